@@ -145,7 +145,13 @@ pub fn generate(model: &Model, options: &Options) -> Result<Generated, GenerateE
         counts.push(OpCounts::of(&pg.graph, &live));
         phases.push(pg);
     }
-    let (tokens, labels) = rust::file_tokens(model, &phases, &counts, options);
+    let frames = (0..model.phases.len())
+        .map(|p| record::record_frames(model, p))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|e| match e {
+            record::RecordError::RuntimeParameter(name) => GenerateError::RuntimeParameter(name),
+        })?;
+    let (tokens, labels) = rust::file_tokens(model, &phases, &frames, &counts, options);
     let body = rust::format(tokens, &labels).map_err(|e| GenerateError::Internal(e.to_string()))?;
     let mut code = header(model, options, &counts);
     code.push_str(&body);

@@ -36,6 +36,14 @@ pub fn function(name: &str) -> Ident {
     format_ident!("{}", name)
 }
 
+/// The frames function of a phase: `right_single_stance` -> `right_single_stance_frames`.
+pub fn frames_function(name: &str) -> Ident {
+    format_ident!("{}_frames", name)
+}
+
+/// Functions every generated file defines besides the phase functions.
+const DISPATCHERS: [&str; 2] = ["inverse_dynamics", "frames"];
+
 /// Names that would collide once made Rust names (validation already made them identifiers,
 /// unique and not keywords).
 pub fn check(model: &Model) -> Result<(), GenerateError> {
@@ -71,5 +79,24 @@ pub fn check(model: &Model) -> Result<(), GenerateError> {
         model.phases.iter().map(|p| p.name.as_str()).collect(),
         &|p| variant(p).to_string(),
     )?;
+    // Phase functions, frames functions and the dispatchers share the module's namespace.
+    let mut functions: Vec<(String, String)> = DISPATCHERS
+        .iter()
+        .map(|d| (format!("(the generated function) {d}"), d.to_string()))
+        .collect();
+    for p in &model.phases {
+        functions.push((p.name.clone(), function(&p.name).to_string()));
+        functions.push((p.name.clone(), frames_function(&p.name).to_string()));
+    }
+    for (i, (a, ra)) in functions.iter().enumerate() {
+        if let Some((b, _)) = functions[..i].iter().find(|(_, rb)| rb == ra) {
+            return Err(GenerateError::NameClash {
+                what: "phase",
+                a: b.clone(),
+                b: a.clone(),
+                rust: ra.clone(),
+            });
+        }
+    }
     Ok(())
 }

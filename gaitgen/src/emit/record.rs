@@ -2,7 +2,7 @@
 
 use crate::dynamics::Real;
 use crate::dynamics::plan::PhasePlan;
-use crate::dynamics::rnea::{Numbers, Output, State, Workspace, inverse_dynamics};
+use crate::dynamics::rnea::{Numbers, Output, State, Workspace, inverse_dynamics, kinematics};
 use crate::expr::{Expr, Graph, Id, Recording};
 use crate::model::{Model, Value};
 use crate::spec::PhaseKind;
@@ -82,33 +82,52 @@ pub enum RecordError {
     RuntimeParameter(String),
 }
 
-/// Records the inverse dynamics of `phase` (an index into the model's phases).
-pub fn record_phase(model: &Model, phase: usize) -> Result<PhaseGraph, RecordError> {
+/// The symbolic inputs of a phase function, in the layout of [`InputRef`] (`sta` is the
+/// constant 0 outside double stance).
+struct Inputs {
+    q: Vec<Expr>,
+    qd: Vec<Expr>,
+    qdd: Vec<Expr>,
+    sta: Expr,
+}
+
+fn inputs(rec: &Recording, model: &Model, double_stance: bool) -> Inputs {
+    let n = model.dofs.len();
+    let of = |f: fn(usize) -> InputRef| -> Vec<Expr> {
+        (0..n).map(|d| rec.input(f(d).number(model))).collect()
+    };
+    Inputs {
+        q: of(InputRef::Q),
+        qd: of(InputRef::Qd),
+        qdd: of(InputRef::Qdd),
+        sta: if double_stance {
+            rec.input(InputRef::Sta.number(model))
+        } else {
+            Expr::from_f64(0.0)
+        },
+    }
+}
+
+fn numbers(model: &Model) -> Result<Numbers<Expr>, RecordError> {
     if let Some(p) = model.params.first() {
         return Err(RecordError::RuntimeParameter(p.name.clone()));
     }
-    let rec = Recording::start().expect("the generator records one phase at a time per thread");
-    let n = model.dofs.len();
-    let input = |k: u32| rec.input(k);
-    let q: Vec<Expr> = (0..n)
-        .map(|d| input(InputRef::Q(d).number(model)))
-        .collect();
-    let qd: Vec<Expr> = (0..n)
-        .map(|d| input(InputRef::Qd(d).number(model)))
-        .collect();
-    let qdd: Vec<Expr> = (0..n)
-        .map(|d| input(InputRef::Qdd(d).number(model)))
-        .collect();
-    let double_stance = model.phases[phase].kind == PhaseKind::DoubleStance;
-    let sta = if double_stance {
-        input(InputRef::Sta.number(model))
-    } else {
-        Expr::from_f64(0.0)
-    };
-    let nums = Numbers::new(model, |v| match v {
+    Ok(Numbers::new(model, |v| match v {
         Value::Fixed(x) => Expr::from_f64(x),
         Value::Param(_) => unreachable!("rejected above"),
-    });
+    }))
+}
+
+fn v3(v: &nalgebra::Vector3<Expr>) -> [Id; 3] {
+    [v.x.0, v.y.0, v.z.0]
+}
+
+/// Records the inverse dynamics of `phase` (an index into the model's phases).
+pub fn record_phase(model: &Model, phase: usize) -> Result<PhaseGraph, RecordError> {
+    let rec = Recording::start().expect("the generator records one phase at a time per thread");
+    let double_stance = model.phases[phase].kind == PhaseKind::DoubleStance;
+    let Inputs { q, qd, qdd, sta } = inputs(&rec, model, double_stance);
+    let nums = numbers(model)?;
     let plan = PhasePlan::new(model, phase);
     let mut ws = Workspace::new(model);
     let mut out: Output<Expr> = Output::new(model);
@@ -120,7 +139,6 @@ pub fn record_phase(model: &Model, phase: usize) -> Result<PhaseGraph, RecordErr
         external: None,
     };
     inverse_dynamics(model, &nums, &plan, &state, &mut ws, &mut out);
-    let v3 = |v: &nalgebra::Vector3<Expr>| [v.x.0, v.y.0, v.z.0];
     let joints: Vec<usize> = model.joints().map(|(b, _)| b).collect();
     let outputs = OutputIds {
         tau: out.tau.iter().map(|e| e.0).collect(),
@@ -139,5 +157,86 @@ pub fn record_phase(model: &Model, phase: usize) -> Result<PhaseGraph, RecordErr
         graph: rec.finish(),
         outputs,
         double_stance,
+    })
+}
+
+/// The output nodes of one segment frame, in the ground frame of the phase (origin where the
+/// stance foot's rollover starts): origin position, rotation (ground <- segment, by rows),
+/// origin velocity, angular velocity.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct FrameIds {
+    pub position: [Id; 3],
+    pub rotation: [[Id; 3]; 3],
+    pub velocity: [Id; 3],
+    pub angular_velocity: [Id; 3],
+}
+
+impl FrameIds {
+    pub fn all(&self) -> impl Iterator<Item = Id> + '_ {
+        self.position
+            .iter()
+            .chain(self.rotation.iter().flatten())
+            .chain(&self.velocity)
+            .chain(&self.angular_velocity)
+            .copied()
+    }
+}
+
+/// A phase's kinematics graph: the frames of the anatomical root and of every rollover foot.
+#[derive(Clone, Debug)]
+pub struct FramesGraph {
+    pub graph: Graph,
+    pub root: FrameIds,
+    /// In foot order.
+    pub feet: Vec<FrameIds>,
+}
+
+impl FramesGraph {
+    pub fn outputs(&self) -> Vec<Id> {
+        self.root
+            .all()
+            .chain(self.feet.iter().flat_map(FrameIds::all))
+            .collect()
+    }
+}
+
+/// Records the positions, orientations and velocities of the anatomical root and the feet in
+/// `phase` (the kinematic consistency of a cycle is judged on them), from `q` and `qd` alone.
+pub fn record_frames(model: &Model, phase: usize) -> Result<FramesGraph, RecordError> {
+    let rec = Recording::start().expect("the generator records one phase at a time per thread");
+    let Inputs { q, qd, .. } = inputs(&rec, model, false);
+    let nums = numbers(model)?;
+    let zero = vec![Expr::from_f64(0.0); model.dofs.len()];
+    let plan = PhasePlan::new(model, phase);
+    let mut ws = Workspace::new(model);
+    let state = State {
+        q: &q,
+        qd: &qd,
+        qdd: &zero,
+        sta: Expr::from_f64(0.0),
+        external: None,
+    };
+    kinematics(model, &nums, &plan, &state, &mut ws);
+    let frame = |b: usize| {
+        let m = &ws.motion[b];
+        let r = &m.rotation;
+        FrameIds {
+            position: v3(&m.position),
+            rotation: [0, 1, 2].map(|i| [r[(i, 0)].0, r[(i, 1)].0, r[(i, 2)].0]),
+            velocity: v3(&(r * m.v)),
+            angular_velocity: v3(&(r * m.w)),
+        }
+    };
+    let root = frame(model.root());
+    let feet = model
+        .rollover
+        .feet
+        .iter()
+        .map(|f| frame(f.segment))
+        .collect();
+    Ok(FramesGraph {
+        graph: rec.finish(),
+        root,
+        feet,
     })
 }

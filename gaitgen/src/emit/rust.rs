@@ -6,7 +6,7 @@
 use proc_macro2::{Ident, Literal, TokenStream};
 use quote::{format_ident, quote};
 
-use super::record::{InputRef, OutputIds, PhaseGraph};
+use super::record::{FrameIds, FramesGraph, InputRef, OutputIds, PhaseGraph};
 use super::{Options, TrigSource, names};
 use crate::expr::analysis::live_nodes;
 use crate::expr::{Graph, Id, Node, OpCounts};
@@ -60,11 +60,11 @@ struct Binding {
 /// reads; keeping the nesting of `let` scopes shallow keeps debug builds (debug info) cheap.
 fn phase_body(
     model: &Model,
-    pg: &PhaseGraph,
+    g: &Graph,
+    outputs: &[Id],
     labels: &mut Vec<String>,
 ) -> (Vec<TokenStream>, Vec<Operand>) {
-    let g: &Graph = &pg.graph;
-    let live = live_nodes(g, pg.outputs.all());
+    let live = live_nodes(g, outputs.iter().copied());
     let mut operand: Vec<Option<Operand>> = vec![None; g.len()];
     // Bindings per section; section 0 holds the inputs.
     let mut groups: Vec<(Option<String>, Vec<Binding>)> = vec![(None, Vec::new())];
@@ -225,7 +225,7 @@ fn phase_body(
             }
         }
     }
-    for id in pg.outputs.all() {
+    for id in outputs {
         last_read[id.index()] = usize::MAX;
     }
     let marker = format_ident!("{}", SECTION_MARKER);
@@ -325,7 +325,8 @@ fn phase_fn(
     let ph = &model.phases[phase];
     let name = names::function(&ph.name);
     let stance = &model.segments[ph.stance].name;
-    let (stmts, operand) = phase_body(model, pg, labels);
+    let outputs: Vec<Id> = pg.outputs.all().collect();
+    let (stmts, operand) = phase_body(model, &pg.graph, &outputs, labels);
     let output = output_struct(pg, &operand);
     let what = if pg.double_stance {
         let heel = ph
@@ -355,6 +356,59 @@ fn phase_fn(
         pub fn #name #generic(q: &[S; DOFS], qd: &[S; DOFS], qdd: &[S; DOFS] #sta) -> Output<S> {
             #(#stmts)*
             #output
+        }
+    }
+}
+
+fn frame_struct(f: &FrameIds, operand: &[Operand]) -> TokenStream {
+    let o = |id: &Id| operand[id.index()].tokens();
+    let o3 = |v: &[Id; 3]| {
+        let [a, b, c] = v.map(|id| o(&id));
+        quote!([#a, #b, #c])
+    };
+    let (p, v, w) = (o3(&f.position), o3(&f.velocity), o3(&f.angular_velocity));
+    let r = f.rotation.iter().map(o3);
+    quote! {
+        Frame {
+            position: #p,
+            rotation: [#(#r),*],
+            velocity: #v,
+            angular_velocity: #w,
+        }
+    }
+}
+
+fn frames_fn(
+    model: &Model,
+    phase: usize,
+    fg: &FramesGraph,
+    labels: &mut Vec<String>,
+    generic: &TokenStream,
+) -> TokenStream {
+    let ph = &model.phases[phase];
+    let name = names::frames_function(&ph.name);
+    let stance = &model.segments[ph.stance].name;
+    let (stmts, operand) = phase_body(model, &fg.graph, &fg.outputs(), labels);
+    let root = frame_struct(&fg.root, &operand);
+    let feet = fg.feet.iter().map(|f| frame_struct(f, &operand));
+    let live = live_nodes(&fg.graph, fg.outputs());
+    let counts = OpCounts::of(&fg.graph, &live);
+    let doc1 = format!(
+        " Frames of the anatomical root and of every foot in phase `{}`: the kinematics rooted at `{stance}`, in its ground frame.",
+        ph.name
+    );
+    let doc2 = format!(" Operation counts: {counts}.");
+    quote! {
+        #[doc = #doc1]
+        #[doc = ""]
+        #[doc = #doc2]
+        #[allow(unused_variables, clippy::too_many_lines, clippy::similar_names, clippy::let_and_return)]
+        pub fn #name #generic(q: &[S; DOFS], qd: &[S; DOFS]) -> Frames<S> {
+            #(#stmts)*
+            Frames {
+                root: #root,
+                feet: [#(#feet),*],
+            }
         }
     }
 }
@@ -442,6 +496,7 @@ fn trig_impls(trig: &TrigSource, fast: bool) -> TokenStream {
 pub fn file_tokens(
     model: &Model,
     phases: &[PhaseGraph],
+    frames: &[FramesGraph],
     counts: &[OpCounts],
     options: &Options,
 ) -> (TokenStream, Vec<String>) {
@@ -501,6 +556,15 @@ pub fn file_tokens(
     let fns: Vec<TokenStream> = (0..np)
         .map(|p| phase_fn(model, p, &phases[p], &counts[p], &mut labels, &generic))
         .collect();
+    let frame_fns: Vec<TokenStream> = (0..np)
+        .map(|p| frames_fn(model, p, &frames[p], &mut labels, &generic))
+        .collect();
+    let frame_fn_names: Vec<Ident> = phase_names
+        .iter()
+        .map(|p| names::frames_function(p))
+        .collect();
+    let root_name = &model.segments[model.root()].name;
+    let root_doc = format!(" The anatomical root, `{root_name}`.");
     let variants: Vec<Ident> = phase_names.iter().map(|p| names::variant(p)).collect();
     let phase_docs: Vec<String> = phase_names.iter().map(|p| format!(" `{p}`")).collect();
     let fn_names: Vec<Ident> = phase_names.iter().map(|p| names::function(p)).collect();
@@ -613,18 +677,18 @@ pub fn file_tokens(
             /// moments.
             pub fn values(&self) -> [S; OUTPUT_VALUES] {
                 let mut v = [self.tau[0]; OUTPUT_VALUES];
-                let all = self
-                    .tau
-                    .iter()
-                    .chain(self.joint_force.iter().flatten())
-                    .chain(self.joint_moment.iter().flatten())
-                    .chain(self.ground_force.iter().flatten())
-                    .chain(self.ground_moment.iter().flatten())
-                    .chain(self.cop.iter().flatten())
-                    .chain(self.free_moment.iter());
-                for (slot, x) in v.iter_mut().zip(all) {
-                    *slot = *x;
-                }
+                let mut k = 0;
+                let mut put = |x: S| {
+                    v[k] = x;
+                    k += 1;
+                };
+                self.tau.iter().for_each(|&x| put(x));
+                for a in &self.joint_force { a.iter().for_each(|&x| put(x)); }
+                for a in &self.joint_moment { a.iter().for_each(|&x| put(x)); }
+                for a in &self.ground_force { a.iter().for_each(|&x| put(x)); }
+                for a in &self.ground_moment { a.iter().for_each(|&x| put(x)); }
+                for a in &self.cop { a.iter().for_each(|&x| put(x)); }
+                self.free_moment.iter().for_each(|&x| put(x));
                 v
             }
         }
@@ -664,7 +728,39 @@ pub fn file_tokens(
             }
         }
 
+        /// A segment frame in the ground frame of a phase (origin where the stance foot's rollover
+        /// starts, axes X right, Y forward, Z up).
+        #[derive(Clone, Copy, Debug, PartialEq)]
+        pub struct Frame<S> {
+            /// The segment origin (its proximal joint centre).
+            pub position: [S; 3],
+            /// Ground <- segment, by rows: `rotation[i][j]` is ground axis `i` of segment axis `j`.
+            pub rotation: [[S; 3]; 3],
+            /// The origin's velocity.
+            pub velocity: [S; 3],
+            /// The segment's angular velocity.
+            pub angular_velocity: [S; 3],
+        }
+
+        /// The frames the kinematic consistency of a gait cycle is judged on.
+        #[derive(Clone, Copy, Debug, PartialEq)]
+        pub struct Frames<S> {
+            #[doc = #root_doc]
+            pub root: Frame<S>,
+            /// Per foot, in the order of [`FOOT_NAMES`].
+            pub feet: [Frame<S>; FEET],
+        }
+
+        /// The frames of the root and the feet in any phase, from `q` and `qd`.
+        pub fn frames #generic(phase: Phase, q: &[S; DOFS], qd: &[S; DOFS]) -> Frames<S> {
+            match phase {
+                #(Phase::#variants => #frame_fn_names(q, qd),)*
+            }
+        }
+
         #(#fns)*
+
+        #(#frame_fns)*
     };
     (tokens, labels)
 }

@@ -199,6 +199,14 @@ impl Model {
         self.phases.iter().position(|p| p.name == name)
     }
 
+    /// The anatomical root (the one segment without a parent; the pelvis of a walking model).
+    pub fn root(&self) -> SegmentId {
+        self.segments
+            .iter()
+            .position(|s| s.parent.is_none())
+            .unwrap_or(0)
+    }
+
     /// The segments that have a joint, in segment order (all but the root).
     pub fn joints(&self) -> impl Iterator<Item = (SegmentId, &Joint)> {
         self.segments
