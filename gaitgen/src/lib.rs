@@ -10,11 +10,12 @@
 //!   simplification;
 //! * [`emit`]: straight-line Rust per phase from the recorded graphs;
 //! * [`macro_input`]: what `gait_model!` does, file and inline forms;
-//! * [`cycle`]: whole gait cycles (Fourier trajectories so far);
+//! * [`cycle`]: whole gait cycles: Fourier trajectories, cycle files, evaluation, reports;
 //! * [`anthropometry`]: published segment parameters, scaled to a body;
 //! * [`trig`]: sine and cosine, shared by the reference and the generated code;
 //! * [`diagnostics`]: errors with file, line and column;
 //! * [`table`]: the CSV interface of the inverse dynamics;
+//! * [`plot`]: line charts as SVG;
 //! * [`describe`]: the resolved model as JSON;
 //! * [`cli`]: the `gaitgen` command, one module per subcommand.
 //!
@@ -31,6 +32,7 @@ pub mod emit;
 pub mod expr;
 pub mod macro_input;
 pub mod model;
+pub mod plot;
 pub mod spec;
 pub mod table;
 pub mod trig;
@@ -40,6 +42,8 @@ use std::path::Path;
 pub use builder::{BuildError, Builder};
 pub use diagnostics::SpecErrors;
 pub use model::Model;
+/// The linear algebra of the public API (frames, wrenches), re-exported so users match versions.
+pub use nalgebra;
 
 /// Reads and validates a spec from TOML text; `origin` names it in error messages.
 pub fn load_spec(origin: &str, text: &str) -> Result<Model, SpecErrors> {

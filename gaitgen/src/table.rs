@@ -281,22 +281,40 @@ pub fn output_columns(model: &Model) -> Vec<String> {
 /// The output values in the order of [`output_columns`].
 pub fn output_values(model: &Model, out: &Output<f64>, values: &mut Vec<f64>) {
     values.clear();
-    values.extend_from_slice(&out.tau);
-    for loads in [&out.joint_force, &out.joint_moment] {
-        for (b, _) in model.joints() {
-            values.extend(loads[b].iter());
-        }
+    values.resize(output_count(model), 0.0);
+    output_values_into(model, out, values);
+}
+
+/// The number of output values (and columns) of a model.
+pub fn output_count(model: &Model) -> usize {
+    let (joints, feet) = (model.joints().count(), model.rollover.feet.len());
+    model.dofs.len() + 6 * joints + 9 * feet
+}
+
+/// The output values written into `values` (of length [`output_count`]; extra slots are left
+/// alone, missing ones dropped), allocating nothing.
+pub fn output_values_into(model: &Model, out: &Output<f64>, values: &mut [f64]) {
+    let all = out
+        .tau
+        .iter()
+        .copied()
+        .chain(
+            model
+                .joints()
+                .flat_map(|(b, _)| out.joint_force[b].iter().copied()),
+        )
+        .chain(
+            model
+                .joints()
+                .flat_map(|(b, _)| out.joint_moment[b].iter().copied()),
+        )
+        .chain(out.ground.iter().flat_map(|g| g.force.iter().copied()))
+        .chain(out.ground.iter().flat_map(|g| g.moment.iter().copied()))
+        .chain(out.ground.iter().flat_map(|g| g.cop))
+        .chain(out.ground.iter().map(|g| g.free_moment));
+    for (slot, x) in values.iter_mut().zip(all) {
+        *slot = x;
     }
-    for g in &out.ground {
-        values.extend(g.force.iter());
-    }
-    for g in &out.ground {
-        values.extend(g.moment.iter());
-    }
-    for g in &out.ground {
-        values.extend(g.cop);
-    }
-    values.extend(out.ground.iter().map(|g| g.free_moment));
 }
 
 /// Writes CSV rows: pass-through cells, then numbers in round-trip form.

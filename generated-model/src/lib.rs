@@ -18,6 +18,14 @@
 
 include!(concat!(env!("OUT_DIR"), "/salehi2017.rs"));
 
+#[cfg(feature = "simd")]
+mod simd;
+
+#[cfg(feature = "std")]
+pub mod cycle;
+#[cfg(feature = "std")]
+pub use cycle::Generated;
+
 /// The skeleton description, as shipped.
 #[cfg(feature = "std")]
 pub const SKELETON_TOML: &str = include_str!("../skeleton.toml");

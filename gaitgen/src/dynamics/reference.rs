@@ -7,7 +7,7 @@
 use std::fmt;
 
 use super::plan::PhasePlan;
-use super::rnea::{Numbers, Output, State, Workspace, Wrench, inverse_dynamics};
+use super::rnea::{Numbers, Output, State, Workspace, Wrench, inverse_dynamics, kinematics};
 use crate::model::{Model, Value};
 
 /// The motion to evaluate: per DOF (in [`Model::dofs`] order) the coordinate, velocity and
@@ -79,6 +79,8 @@ pub struct Reference {
     plans: Vec<PhasePlan>,
     workspace: Workspace<f64>,
     output: Output<f64>,
+    /// Accelerations for a kinematics-only evaluation.
+    zeros: Vec<f64>,
 }
 
 impl Reference {
@@ -91,6 +93,7 @@ impl Reference {
                 .collect(),
             workspace: Workspace::new(model),
             output: Output::new(model),
+            zeros: vec![0.0; model.dofs.len()],
             model: model.clone(),
         }
     }
@@ -101,6 +104,11 @@ impl Reference {
 
     pub fn plan(&self, phase: usize) -> Option<&PhasePlan> {
         self.plans.get(phase)
+    }
+
+    /// The outputs of the last evaluation.
+    pub fn output(&self) -> &Output<f64> {
+        &self.output
     }
 
     /// The segment motions and other intermediate results of the last evaluation.
@@ -127,6 +135,43 @@ impl Reference {
             &mut self.output,
         );
         Ok(&self.output)
+    }
+
+    /// Positions, orientations and velocities of every segment in `phase` (rooted at its stance
+    /// foot, in its ground frame), accelerations left at zero: [`Workspace::motion`].
+    pub fn kinematics(
+        &mut self,
+        phase: usize,
+        q: &[f64],
+        qd: &[f64],
+    ) -> Result<&Workspace<f64>, InputError> {
+        let zeros = std::mem::take(&mut self.zeros);
+        let input = Input {
+            q,
+            qd,
+            qdd: &zeros,
+            sta: 0.0,
+            external: None,
+        };
+        let checked = self.check(phase, &input);
+        if checked.is_ok() {
+            let state = State {
+                q,
+                qd,
+                qdd: &zeros,
+                sta: 0.0,
+                external: None,
+            };
+            kinematics(
+                &self.model,
+                &self.numbers,
+                &self.plans[phase],
+                &state,
+                &mut self.workspace,
+            );
+        }
+        self.zeros = zeros;
+        checked.map(|()| &self.workspace)
     }
 
     fn check(&self, phase: usize, input: &Input<'_>) -> Result<(), InputError> {

@@ -1,0 +1,520 @@
+//! The evaluation of a whole cycle: samples, the phase of each, the loads from a model's phase
+//! functions, and the kinematic consistency residuals an optimiser constrains.
+//!
+//! The trajectories are evaluated for all samples at once as a product of a fixed basis (the
+//! cosines and sines of every harmonic at every sample, computed once per sample grid) with the
+//! coefficients (scaled for the derivatives, signed and shifted for the mirrored side): no trig
+//! call per sample and, after [`Evaluator::new`], no heap allocation at all.
+//!
+//! Residuals, at each heel strike (the stance foot changes): the anatomical root's frame computed
+//! from the old stance foot and from the new one. With both feet on the ground the two ground
+//! frames differ by a horizontal translation, the step; so the root positions differ by the step
+//! (its vertical part is a residual), and orientations, velocities and angular velocities agree.
+//! Along the cycle: the height above the ground of the foot that does not root the kinematics
+//! (positive in swing, zero in double stance when consistent).
+
+use nalgebra::{Matrix3, Vector3};
+
+use super::events::CyclePhase;
+use super::motion::Motion;
+use crate::dynamics::rollover::Profile;
+use crate::dynamics::{Numbers, Reference};
+use crate::model::Model;
+use crate::table::{output_count, output_values_into};
+
+/// Columns of trajectories evaluated together (kept in registers).
+const BLOCK: usize = 8;
+
+/// A segment frame in the ground frame of a phase.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Frame {
+    /// The segment origin.
+    pub position: Vector3<f64>,
+    /// Ground <- segment.
+    pub rotation: Matrix3<f64>,
+    pub velocity: Vector3<f64>,
+    pub angular_velocity: Vector3<f64>,
+}
+
+impl Frame {
+    pub const REST: Frame = Frame {
+        position: Vector3::new(0.0, 0.0, 0.0),
+        rotation: Matrix3::new(1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0),
+        velocity: Vector3::new(0.0, 0.0, 0.0),
+        angular_velocity: Vector3::new(0.0, 0.0, 0.0),
+    };
+}
+
+/// A model the cycle evaluator can run: the interpreted [`Reference`], or generated code
+/// through an adapter (`generated_model::Generated`).
+pub trait CycleModel {
+    fn model(&self) -> &Model;
+
+    /// The loads of one sample of `phase` in the order of [`crate::table::output_columns`]
+    /// (`out.len()` = [`output_count`]).
+    fn loads(
+        &mut self,
+        phase: usize,
+        q: &[f64],
+        qd: &[f64],
+        qdd: &[f64],
+        sta: f64,
+        out: &mut [f64],
+    );
+
+    /// The loads of `count` samples of one phase: sample `s` reads `q[s * stride..][..DOFs]`
+    /// (likewise `qd`, `qdd`) and `sta[s]`, and writes `out[s * outputs..][..outputs]`. Batched
+    /// implementations evaluate several samples at once.
+    #[allow(clippy::too_many_arguments)]
+    fn loads_many(
+        &mut self,
+        phase: usize,
+        count: usize,
+        stride: usize,
+        q: &[f64],
+        qd: &[f64],
+        qdd: &[f64],
+        sta: &[f64],
+        out: &mut [f64],
+    ) {
+        let n = self.model().dofs.len();
+        let m = output_count(self.model());
+        for s in 0..count {
+            let r = s * stride..s * stride + n;
+            self.loads(
+                phase,
+                &q[r.clone()],
+                &qd[r.clone()],
+                &qdd[r],
+                sta[s],
+                &mut out[s * m..(s + 1) * m],
+            );
+        }
+    }
+
+    /// The frames of the anatomical root (`out[0]`) and of every rollover foot (`out[1 + f]`)
+    /// in `phase`, from `q` and `qd`.
+    fn frames(&mut self, phase: usize, q: &[f64], qd: &[f64], out: &mut [Frame]);
+}
+
+impl CycleModel for Reference {
+    fn model(&self) -> &Model {
+        Reference::model(self)
+    }
+
+    fn loads(
+        &mut self,
+        phase: usize,
+        q: &[f64],
+        qd: &[f64],
+        qdd: &[f64],
+        sta: f64,
+        out: &mut [f64],
+    ) {
+        let input = crate::dynamics::Input {
+            q,
+            qd,
+            qdd,
+            sta,
+            external: None,
+        };
+        if self.solve(phase, &input).is_err() {
+            out.fill(f64::NAN);
+            return;
+        }
+        output_values_into(Reference::model(self), self.output(), out);
+    }
+
+    fn frames(&mut self, phase: usize, q: &[f64], qd: &[f64], out: &mut [Frame]) {
+        if self.kinematics(phase, q, qd).is_err() {
+            out.fill(Frame {
+                position: Vector3::repeat(f64::NAN),
+                ..Frame::REST
+            });
+            return;
+        }
+        let (model, ws) = (Reference::model(self), self.workspace());
+        let frame = |b: usize| {
+            let m = &ws.motion[b];
+            Frame {
+                position: m.position,
+                rotation: m.rotation,
+                velocity: m.rotation * m.v,
+                angular_velocity: m.rotation * m.w,
+            }
+        };
+        let segments =
+            std::iter::once(model.root()).chain(model.rollover.feet.iter().map(|f| f.segment));
+        for (slot, b) in out.iter_mut().zip(segments) {
+            *slot = frame(b);
+        }
+    }
+}
+
+/// The consistency of the kinematics at one heel strike.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Transition {
+    /// Seconds into the cycle, and the fraction.
+    pub time: f64,
+    pub fraction: f64,
+    /// The model's phases before and after.
+    pub from: usize,
+    pub to: usize,
+    /// Root position from the old stance foot minus from the new: the step from the old ground
+    /// frame to the new (x: step width, y: step length; z should be 0).
+    pub step: [f64; 3],
+    /// The skew part of `R_old^T R_new` for the root, as a vector (sine of the angle between the
+    /// two orientations times the axis, in the root frame); zero when consistent.
+    pub orientation: [f64; 3],
+    /// Root velocity and angular velocity, old minus new; zero when consistent.
+    pub velocity: [f64; 3],
+    pub angular_velocity: [f64; 3],
+}
+
+impl Transition {
+    /// The largest of the residuals that should vanish: |step z| (m), |orientation| (rad),
+    /// |velocity| (m/s) and |angular velocity| (rad/s), each as a norm.
+    pub fn norms(&self) -> [f64; 4] {
+        let n = |v: &[f64; 3]| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+        [
+            self.step[2].abs(),
+            n(&self.orientation),
+            n(&self.velocity),
+            n(&self.angular_velocity),
+        ]
+    }
+}
+
+/// The state and loads of every sample of one cycle, and its residuals.
+#[derive(Clone, Debug)]
+pub struct Evaluator {
+    samples: usize,
+    n: usize,
+    outputs: usize,
+    /// Harmonics the basis holds.
+    order: usize,
+    /// Per sample: `[1, cos(k theta), sin(k theta) for k = 1..=order]`, theta = 2 pi i/samples.
+    basis: Vec<f64>,
+    /// Per coefficient row `j` (as in the basis), per track (DOFs, then the two ground
+    /// angles): q, qd and qdd coefficients.
+    coef: [Vec<f64>; 3],
+    width: usize,
+    /// Per sample.
+    pub time: Vec<f64>,
+    pub part: Vec<CyclePhase>,
+    pub phase: Vec<usize>,
+    pub sta: Vec<f64>,
+    /// Per sample, `width` values (DOFs, then the right and left ground angle).
+    q: Vec<f64>,
+    qd: Vec<f64>,
+    qdd: Vec<f64>,
+    /// Per sample, `outputs` values in the order of [`crate::table::output_columns`].
+    pub loads: Vec<f64>,
+    /// Per sample: the height of the foot that does not root the kinematics.
+    pub clearance: Vec<f64>,
+    /// Right heel strike (at 0 = the period) and left heel strike.
+    pub transitions: [Transition; 2],
+    profiles: Vec<Profile<f64>>,
+    frames: Vec<Frame>,
+    frames_new: Vec<Frame>,
+    scratch: [Vec<f64>; 3],
+    residuals: bool,
+}
+
+impl Evaluator {
+    /// An evaluator of `samples` evenly spaced samples (from right heel strike, the last one
+    /// before the next) for trajectories of up to `order` harmonics (more grow it on use).
+    pub fn new(model: &Model, samples: usize, order: usize) -> Evaluator {
+        let n = model.dofs.len();
+        // DOFs, two ground angles, padding to whole blocks.
+        let width = (n + 2).div_ceil(BLOCK) * BLOCK;
+        let numbers = Numbers::new(model, |v| v.nominal(model));
+        let mut e = Evaluator {
+            samples,
+            n,
+            outputs: output_count(model),
+            order: 0,
+            basis: Vec::new(),
+            coef: [Vec::new(), Vec::new(), Vec::new()],
+            width,
+            time: vec![0.0; samples],
+            part: vec![CyclePhase::RightDoubleStance; samples],
+            phase: vec![0; samples],
+            sta: vec![0.0; samples],
+            q: vec![0.0; samples * width],
+            qd: vec![0.0; samples * width],
+            qdd: vec![0.0; samples * width],
+            loads: vec![0.0; samples * output_count(model)],
+            clearance: vec![0.0; samples],
+            transitions: [Transition::default(); 2],
+            profiles: numbers.profiles,
+            frames: vec![Frame::REST; 1 + model.rollover.feet.len()],
+            frames_new: vec![Frame::REST; 1 + model.rollover.feet.len()],
+            scratch: [vec![0.0; n], vec![0.0; n], vec![0.0; n]],
+            residuals: true,
+        };
+        e.grow(order);
+        e
+    }
+
+    /// Whether [`Evaluator::run`] computes the residuals (on by default); without them a run is
+    /// the trajectories and the loads alone.
+    pub fn with_residuals(mut self, on: bool) -> Evaluator {
+        self.residuals = on;
+        self
+    }
+
+    pub fn samples(&self) -> usize {
+        self.samples
+    }
+
+    fn grow(&mut self, order: usize) {
+        if order <= self.order && !self.basis.is_empty() {
+            return;
+        }
+        self.order = order.max(self.order);
+        let rows = 1 + 2 * self.order;
+        self.basis = vec![0.0; self.samples * rows];
+        for i in 0..self.samples {
+            let theta = std::f64::consts::TAU * i as f64 / self.samples as f64;
+            let row = &mut self.basis[i * rows..(i + 1) * rows];
+            row[0] = 1.0;
+            for k in 1..=self.order {
+                let (s, c) = crate::trig::sin_cos(k as f64 * theta);
+                row[2 * k - 1] = c;
+                row[2 * k] = s;
+            }
+        }
+        for c in &mut self.coef {
+            *c = vec![0.0; rows * self.width];
+        }
+    }
+
+    /// q, qd and qdd of every sample, as the DOFs of the model (`sample` < samples).
+    pub fn state(&self, sample: usize) -> (&[f64], &[f64], &[f64]) {
+        let r = sample * self.width..sample * self.width + self.n;
+        (&self.q[r.clone()], &self.qd[r.clone()], &self.qdd[r])
+    }
+
+    /// The loads of one sample, in the order of [`crate::table::output_columns`].
+    pub fn sample_loads(&self, sample: usize) -> &[f64] {
+        &self.loads[sample * self.outputs..(sample + 1) * self.outputs]
+    }
+
+    /// Evaluates the cycle: trajectories, phases, loads and (if on) residuals.
+    pub fn run(&mut self, motion: &Motion, model: &mut impl CycleModel) {
+        self.grow(motion.max_order());
+        self.coefficients(motion);
+        self.trajectories(motion);
+        // Loads: one call per run of samples in the same phase.
+        let (w, m) = (self.width, self.outputs);
+        let mut start = 0;
+        while start < self.samples {
+            let phase = self.phase[start];
+            let mut end = start + 1;
+            while end < self.samples && self.phase[end] == phase {
+                end += 1;
+            }
+            model.loads_many(
+                phase,
+                end - start,
+                w,
+                &self.q[start * w..],
+                &self.qd[start * w..],
+                &self.qdd[start * w..],
+                &self.sta[start..end],
+                &mut self.loads[start * m..end * m],
+            );
+            start = end;
+        }
+        if self.residuals {
+            self.clearances(motion, model);
+            self.transitions(motion, model);
+        }
+    }
+
+    /// Coefficient rows: for track `t` with sign `s` and shift 1/2 (harmonic k times (-1)^k),
+    /// `q = sum_j basis_j coef_q[j]`, and likewise the derivatives.
+    fn coefficients(&mut self, motion: &Motion) {
+        let rows = 1 + 2 * self.order;
+        for c in &mut self.coef {
+            c.fill(0.0);
+        }
+        let w = std::f64::consts::TAU / motion.period;
+        let tracks = motion
+            .dofs
+            .iter()
+            .enumerate()
+            .filter_map(|(d, t)| t.as_ref().map(|t| (d, t)))
+            .chain([(self.n, &motion.ground[0]), (self.n + 1, &motion.ground[1])]);
+        for (col, track) in tracks {
+            let f = &track.series;
+            let s = track.sign;
+            self.coef[0][col] = s * f.a0;
+            for k in 1..=f.order() {
+                let shift = if track.shift != 0.0 && k % 2 == 1 {
+                    -1.0
+                } else {
+                    1.0
+                };
+                let (a, b) = (s * shift * f.a[k - 1], s * shift * f.b[k - 1]);
+                let kw = k as f64 * w;
+                let (rc, rs) = ((2 * k - 1) * self.width + col, 2 * k * self.width + col);
+                self.coef[0][rc] = a;
+                self.coef[0][rs] = b;
+                self.coef[1][rc] = kw * b;
+                self.coef[1][rs] = -kw * a;
+                self.coef[2][rc] = -kw * kw * a;
+                self.coef[2][rs] = -kw * kw * b;
+            }
+        }
+        debug_assert!(self.coef[0].len() == rows * self.width);
+    }
+
+    /// Every sample's phase, STA and state (the basis times the coefficients).
+    fn trajectories(&mut self, motion: &Motion) {
+        let rows = 1 + 2 * self.order;
+        let w = self.width;
+        for i in 0..self.samples {
+            let fraction = i as f64 / self.samples as f64;
+            let t = fraction * motion.period;
+            let (part, phase, sta) = motion.phase_at(t);
+            self.time[i] = t;
+            self.part[i] = part;
+            self.phase[i] = phase;
+            self.sta[i] = sta;
+            let basis = &self.basis[i * rows..(i + 1) * rows];
+            let r = i * w..(i + 1) * w;
+            let (q, qd, qdd) = (
+                &mut self.q[r.clone()],
+                &mut self.qd[r.clone()],
+                &mut self.qdd[r],
+            );
+            let [cq, cqd, cqdd] = &self.coef;
+            // Per block of BLOCK columns, the three sums are independent chains accumulated in
+            // registers over the basis.
+            for b in 0..w / BLOCK {
+                let cols = b * BLOCK..(b + 1) * BLOCK;
+                let (mut aq, mut ad, mut add) = ([0.0; BLOCK], [0.0; BLOCK], [0.0; BLOCK]);
+                let coefs = cq
+                    .chunks_exact(w)
+                    .zip(cqd.chunks_exact(w))
+                    .zip(cqdd.chunks_exact(w));
+                for (&bj, ((rq, rd), rdd)) in basis.iter().zip(coefs) {
+                    let (xq, xd, xdd) = (&rq[cols.clone()], &rd[cols.clone()], &rdd[cols.clone()]);
+                    for k in 0..BLOCK {
+                        aq[k] += bj * xq[k];
+                        ad[k] += bj * xd[k];
+                        add[k] += bj * xdd[k];
+                    }
+                }
+                q[cols.clone()].copy_from_slice(&aq);
+                qd[cols.clone()].copy_from_slice(&ad);
+                qdd[cols].copy_from_slice(&add);
+            }
+            // The rollover DOF is the stance foot's ground angle.
+            let ground = self.n + usize::from(!part.right_stance());
+            for out in [q, qd, qdd] {
+                out[motion.rollover] = out[ground];
+            }
+        }
+    }
+
+    /// The height of the foot that does not root the kinematics, at every sample: the lowest
+    /// point of the part of its sole the cycle rolls on (its ground angles while it roots).
+    fn clearances(&mut self, motion: &Motion, model: &mut impl CycleModel) {
+        let w = self.width;
+        let mut range = [[f64::INFINITY, f64::NEG_INFINITY]; 2];
+        for i in 0..self.samples {
+            let side = usize::from(!self.part[i].right_stance());
+            let angle = self.q[i * w + motion.rollover];
+            range[side] = [range[side][0].min(angle), range[side][1].max(angle)];
+        }
+        for i in 0..self.samples {
+            let r = i * w..i * w + self.n;
+            model.frames(
+                self.phase[i],
+                &self.q[r.clone()],
+                &self.qd[r],
+                &mut self.frames,
+            );
+            let other = usize::from(self.part[i].right_stance());
+            let foot = motion.feet[other];
+            self.clearance[i] =
+                foot_height(&self.profiles[foot], &self.frames[1 + foot], range[other]);
+        }
+    }
+
+    /// The residuals at right and left heel strike.
+    fn transitions(&mut self, motion: &Motion, model: &mut impl CycleModel) {
+        let e = &motion.events;
+        let strikes = [
+            (
+                0.0,
+                CyclePhase::LeftSingleStance,
+                CyclePhase::RightDoubleStance,
+            ),
+            (
+                e.left_heel_strike,
+                CyclePhase::RightSingleStance,
+                CyclePhase::LeftDoubleStance,
+            ),
+        ];
+        for (k, (fraction, old, new)) in strikes.into_iter().enumerate() {
+            let t = fraction * motion.period;
+            let [q, qd, qdd] = &mut self.scratch;
+            motion.state_in(old, t, q, qd, qdd);
+            let (from, to) = (motion.phases.phase(old), motion.phases.phase(new));
+            model.frames(from, q, qd, &mut self.frames);
+            motion.state_in(new, t, q, qd, qdd);
+            model.frames(to, q, qd, &mut self.frames_new);
+            let (a, b) = (&self.frames[0], &self.frames_new[0]);
+            let rel = a.rotation.transpose() * b.rotation;
+            let skew = Vector3::new(
+                rel[(2, 1)] - rel[(1, 2)],
+                rel[(0, 2)] - rel[(2, 0)],
+                rel[(1, 0)] - rel[(0, 1)],
+            ) * 0.5;
+            let arr = |v: Vector3<f64>| [v.x, v.y, v.z];
+            self.transitions[k] = Transition {
+                time: t,
+                fraction,
+                from,
+                to,
+                step: arr(a.position - b.position),
+                orientation: arr(skew),
+                velocity: arr(a.velocity - b.velocity),
+                angular_velocity: arr(a.angular_velocity - b.angular_velocity),
+            };
+        }
+    }
+}
+
+/// The height above the ground of the part of a foot's rollover profile it rolls on at ground
+/// angles within `range` (`[min, max]`, rad): for a rocker, the lowest point of that arc of its
+/// circle; for a polynomial profile, the ankle height less the profile's ankle height at the
+/// foot's pitch (clamped to the range).
+pub fn foot_height(profile: &Profile<f64>, foot: &Frame, range: [f64; 2]) -> f64 {
+    let r = &foot.rotation;
+    let (lo, hi) = if range[0] <= range[1] {
+        (range[0], range[1])
+    } else {
+        (0.0, 0.0)
+    };
+    match profile {
+        Profile::Rocker { radius, centre } => {
+            // The rim point at foot angle phi is centre + radius (0, -sin phi, -cos phi); its
+            // height is lowest where phi follows the foot's pitch in the ground frame.
+            let c = foot.position + r * centre;
+            let (r21, r22) = (r[(2, 1)], r[(2, 2)]);
+            let phi = r21.atan2(r22).clamp(lo, hi);
+            let (s, co) = phi.sin_cos();
+            c.z - radius * (r21 * s + r22 * co)
+        }
+        Profile::Polynomial { .. } => {
+            let pitch = r[(2, 1)].atan2(r[(1, 1)]).clamp(lo, hi);
+            let path = profile.ankle(pitch, pitch.sin_cos());
+            foot.position.z - path.position.z
+        }
+    }
+}

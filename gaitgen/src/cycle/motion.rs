@@ -1,0 +1,419 @@
+//! A cycle bound to a model: the trajectory of every DOF, and the phase, STA and state at any
+//! time.
+//!
+//! Sides pair by name: a DOF `right_X` and a DOF `left_X` of the model are the two sides of one
+//! DOF; every other DOF is on the midline. In a symmetric cycle the left DOF is the right one
+//! half a cycle later, mirrored in the sagittal plane: a rotation about X (flexion, tilt) keeps
+//! its sign, one about Y or Z (ab/adduction, axial rotation) changes it. A midline DOF of a
+//! symmetric cycle repeats every step, `q(t + T/2) = q(t)` for X and `-q(t)` for Y and Z, so it
+//! has only even or only odd harmonics. The left foot's ground angle is the right foot's half a
+//! cycle later.
+
+use std::fmt;
+
+use super::description::{Cycle, CycleSpans};
+use super::events::{CyclePhase, Events, EventsError, PhaseMap};
+use super::fourier::{Fourier, Sample};
+use crate::diagnostics::{Diagnostic, SpecErrors, closest};
+use crate::model::{Axis, DofId, DofOwner, JointKind, Model};
+
+/// How one DOF moves: `sign * series(t + shift * period)`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Track {
+    pub series: Fourier,
+    /// Fraction of the cycle (0 or 0.5).
+    pub shift: f64,
+    /// 1 or -1.
+    pub sign: f64,
+}
+
+impl Track {
+    pub fn at(&self, t: f64) -> Sample {
+        let s = self.series.at(t + self.shift * self.series.period);
+        Sample {
+            q: self.sign * s.q,
+            qd: self.sign * s.qd,
+            qdd: self.sign * s.qdd,
+        }
+    }
+}
+
+/// A cycle ready to run on a model.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Motion {
+    pub period: f64,
+    pub events: Events,
+    /// The model's phase for each part of the cycle.
+    pub phases: PhaseMap,
+    /// Per model DOF; `None` for the rollover DOF, which takes the stance foot's ground angle.
+    pub dofs: Vec<Option<Track>>,
+    /// The ground angles of the right and the left foot.
+    pub ground: [Track; 2],
+    /// The right and left foot: indices into the model's rollover feet.
+    pub feet: [usize; 2],
+    pub rollover: DofId,
+}
+
+/// A cycle that does not fit a model. `entry` indices refer to `Cycle::dofs` or
+/// `Cycle::ground_angles`.
+#[derive(Clone, Debug, PartialEq)]
+pub enum BindError {
+    UnknownDof {
+        entry: usize,
+        name: String,
+        hint: Option<String>,
+    },
+    /// The rollover DOF's motion is the ground angle of the stance foot.
+    RolloverDof {
+        entry: usize,
+        name: String,
+    },
+    /// A left-side DOF in a symmetric cycle.
+    LeftOfSymmetric {
+        entry: usize,
+        name: String,
+        right: String,
+    },
+    /// DOFs the cycle does not give.
+    MissingDofs(Vec<String>),
+    /// A midline DOF of a symmetric cycle with a harmonic that changes from step to step.
+    Asymmetric {
+        entry: usize,
+        name: String,
+        harmonic: usize,
+        keeps: &'static str,
+    },
+    /// `right_foot` or `left_foot` (the field) is not a rollover foot of the model.
+    UnknownFoot {
+        field: &'static str,
+        name: String,
+    },
+    SameFoot(String),
+    UnknownGroundAngle {
+        entry: usize,
+        name: String,
+    },
+    /// A foot's ground angle is missing.
+    MissingGroundAngle(String),
+    /// A left foot's ground angle in a symmetric cycle.
+    LeftGroundAngle {
+        entry: usize,
+        name: String,
+    },
+    /// The model lacks a phase the cycle passes through.
+    Phases(EventsError),
+}
+
+impl fmt::Display for BindError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            BindError::UnknownDof { name, .. } => write!(f, "the model has no DOF `{name}`"),
+            BindError::RolloverDof { name, .. } => write!(
+                f,
+                "`{name}` is the rollover DOF: its motion is the stance foot's ground angle, given under [ground_angles]"
+            ),
+            BindError::LeftOfSymmetric { name, right, .. } => write!(
+                f,
+                "a symmetric cycle gives `{name}` as `{right}` half a cycle later; remove it or set symmetric = false"
+            ),
+            BindError::MissingDofs(names) => write!(
+                f,
+                "the cycle gives no series for {}: `{}`",
+                if names.len() == 1 { "DOF" } else { "DOFs" },
+                names.join("`, `")
+            ),
+            BindError::Asymmetric {
+                name,
+                harmonic,
+                keeps,
+                ..
+            } => write!(
+                f,
+                "`{name}` is on the midline of a symmetric cycle, so it has {keeps} harmonics only; harmonic {harmonic} is not zero"
+            ),
+            BindError::UnknownFoot { field, name } => {
+                write!(f, "{field} `{name}` is not a rollover foot of the model")
+            }
+            BindError::SameFoot(name) => {
+                write!(f, "right_foot and left_foot are both `{name}`")
+            }
+            BindError::UnknownGroundAngle { name, .. } => write!(
+                f,
+                "`{name}` is neither the right nor the left foot of the cycle"
+            ),
+            BindError::MissingGroundAngle(name) => {
+                write!(f, "the cycle gives no ground angle for `{name}`")
+            }
+            BindError::LeftGroundAngle { name, .. } => write!(
+                f,
+                "a symmetric cycle gives the ground angle of `{name}` as the right foot's half a cycle later; remove it"
+            ),
+            BindError::Phases(e) => e.fmt(f),
+        }
+    }
+}
+
+/// The axis a DOF rotates about, if it is a joint DOF.
+fn dof_axis(model: &Model, d: DofId) -> Option<Axis> {
+    match model.dofs[d].owner {
+        DofOwner::Rollover => None,
+        DofOwner::Joint { segment, axis } => {
+            let JointKind::Rotation(axes) = model.segments[segment].joint.as_ref()?.kind;
+            Some(axes.axes()[axis])
+        }
+    }
+}
+
+/// The sign a mirror image in the sagittal plane gives a rotation about `axis`.
+fn mirror_sign(axis: Option<Axis>) -> f64 {
+    match axis {
+        Some(Axis::Y | Axis::Z) => -1.0,
+        _ => 1.0,
+    }
+}
+
+/// The other side's name of a DOF or foot, if it starts with `right_` or `left_`.
+pub fn other_side(name: &str) -> Option<String> {
+    if let Some(rest) = name.strip_prefix("right_") {
+        Some(format!("left_{rest}"))
+    } else {
+        name.strip_prefix("left_")
+            .map(|rest| format!("right_{rest}"))
+    }
+}
+
+impl Motion {
+    /// Checks a cycle against a model and resolves every DOF's trajectory; every problem found
+    /// is returned.
+    pub fn bind(cycle: &Cycle, model: &Model) -> Result<Motion, Vec<BindError>> {
+        let mut errors = Vec::new();
+        let foot = |field: &'static str, name: &str| {
+            model
+                .segment_id(name)
+                .and_then(|s| model.rollover.foot_index(s))
+                .ok_or(BindError::UnknownFoot {
+                    field,
+                    name: name.to_string(),
+                })
+        };
+        let right = foot("right_foot", &cycle.right_foot).map_err(|e| errors.push(e));
+        let left = foot("left_foot", &cycle.left_foot).map_err(|e| errors.push(e));
+        if cycle.right_foot == cycle.left_foot && right.is_ok() {
+            errors.push(BindError::SameFoot(cycle.right_foot.clone()));
+        }
+        let phases = PhaseMap::new(model, &cycle.right_foot, &cycle.left_foot);
+        if let (Ok(_), Ok(_), Err(e)) = (&right, &left, &phases) {
+            errors.push(BindError::Phases(e.clone()));
+        }
+        let mirrored = |d: DofId| -> Option<DofId> {
+            other_side(&model.dofs[d].name).and_then(|o| model.dof_id(&o))
+        };
+        let mut dofs: Vec<Option<Track>> = vec![None; model.dofs.len()];
+        for (entry, (name, series)) in cycle.dofs.iter().enumerate() {
+            let Some(d) = model.dof_id(name) else {
+                let names = model.dofs.iter().map(|d| d.name.as_str());
+                errors.push(BindError::UnknownDof {
+                    entry,
+                    name: name.clone(),
+                    hint: closest(name, names).map(|c| format!("did you mean `{c}`?")),
+                });
+                continue;
+            };
+            if d == model.rollover.dof {
+                errors.push(BindError::RolloverDof {
+                    entry,
+                    name: name.clone(),
+                });
+                continue;
+            }
+            let partner = mirrored(d);
+            if cycle.symmetric && name.starts_with("left_") && partner.is_some() {
+                errors.push(BindError::LeftOfSymmetric {
+                    entry,
+                    name: name.clone(),
+                    right: other_side(name).unwrap_or_default(),
+                });
+                continue;
+            }
+            let mut series = series.fourier(cycle.period);
+            let sign = mirror_sign(dof_axis(model, d));
+            if cycle.symmetric && partner.is_none() {
+                // Even harmonics repeat each step; odd ones change sign.
+                let keeps_even = sign > 0.0;
+                for k in 1..=series.order() {
+                    if (k % 2 == 0) != keeps_even {
+                        let (a, b) = (series.a[k - 1], series.b[k - 1]);
+                        if a.abs() > 1e-12 || b.abs() > 1e-12 {
+                            errors.push(BindError::Asymmetric {
+                                entry,
+                                name: name.clone(),
+                                harmonic: k,
+                                keeps: if keeps_even { "even" } else { "odd" },
+                            });
+                            break;
+                        }
+                        (series.a[k - 1], series.b[k - 1]) = (0.0, 0.0);
+                    }
+                }
+            }
+            if cycle.symmetric
+                && let Some(p) = partner
+            {
+                dofs[p] = Some(Track {
+                    series: series.clone(),
+                    shift: 0.5,
+                    sign: mirror_sign(dof_axis(model, p)),
+                });
+            }
+            dofs[d] = Some(Track {
+                series,
+                shift: 0.0,
+                sign: 1.0,
+            });
+        }
+        let missing: Vec<String> = (0..model.dofs.len())
+            .filter(|&d| d != model.rollover.dof && dofs[d].is_none())
+            .filter(|&d| !errors.iter().any(|e| matches!(e, BindError::LeftOfSymmetric { name, .. } if *name == model.dofs[d].name)))
+            .map(|d| model.dofs[d].name.clone())
+            .collect();
+        if !missing.is_empty() {
+            errors.push(BindError::MissingDofs(missing));
+        }
+        let mut ground: [Option<Track>; 2] = [None, None];
+        for (entry, (name, series)) in cycle.ground_angles.iter().enumerate() {
+            let side = if *name == cycle.right_foot {
+                0
+            } else if *name == cycle.left_foot {
+                if cycle.symmetric {
+                    errors.push(BindError::LeftGroundAngle {
+                        entry,
+                        name: name.clone(),
+                    });
+                    continue;
+                }
+                1
+            } else {
+                errors.push(BindError::UnknownGroundAngle {
+                    entry,
+                    name: name.clone(),
+                });
+                continue;
+            };
+            ground[side] = Some(Track {
+                series: series.fourier(cycle.period),
+                shift: 0.0,
+                sign: 1.0,
+            });
+        }
+        if cycle.symmetric
+            && let Some(r) = &ground[0]
+        {
+            ground[1] = Some(Track {
+                shift: 0.5,
+                ..r.clone()
+            });
+        }
+        for (side, name) in [(0, &cycle.right_foot), (1, &cycle.left_foot)] {
+            if ground[side].is_none() && !(cycle.symmetric && side == 1) {
+                errors.push(BindError::MissingGroundAngle(name.clone()));
+            }
+        }
+        match (right, left, phases, ground) {
+            (Ok(r), Ok(l), Ok(phases), [Some(gr), Some(gl)]) if errors.is_empty() => Ok(Motion {
+                period: cycle.period,
+                events: cycle.events,
+                phases,
+                dofs,
+                ground: [gr, gl],
+                feet: [r, l],
+                rollover: model.rollover.dof,
+            }),
+            _ => Err(errors),
+        }
+    }
+
+    /// The part of the cycle, the model's phase and the STA at time `t` (s, modulo the period).
+    pub fn phase_at(&self, t: f64) -> (CyclePhase, usize, f64) {
+        let instant = self.events.at(t / self.period);
+        (instant.phase, self.phases.phase(instant.phase), instant.sta)
+    }
+
+    /// The model's state at time `t`: fills `q`, `qd`, `qdd` (length = DOFs) and returns the
+    /// model's phase and the STA.
+    pub fn state(&self, t: f64, q: &mut [f64], qd: &mut [f64], qdd: &mut [f64]) -> (usize, f64) {
+        let (part, phase, sta) = self.phase_at(t);
+        self.state_in(part, t, q, qd, qdd);
+        (phase, sta)
+    }
+
+    /// The state at `t` with the kinematics rooted as in `part` of the cycle (the rollover DOF
+    /// is that part's stance foot's ground angle).
+    pub fn state_in(
+        &self,
+        part: CyclePhase,
+        t: f64,
+        q: &mut [f64],
+        qd: &mut [f64],
+        qdd: &mut [f64],
+    ) {
+        for (d, track) in self.dofs.iter().enumerate() {
+            let s = match track {
+                Some(track) => track.at(t),
+                None => self.ground[usize::from(!part.right_stance())].at(t),
+            };
+            (q[d], qd[d], qdd[d]) = (s.q, s.qd, s.qdd);
+        }
+    }
+
+    /// The highest harmonic of any trajectory.
+    pub fn max_order(&self) -> usize {
+        self.dofs
+            .iter()
+            .flatten()
+            .chain(&self.ground)
+            .map(|t| t.series.order())
+            .max()
+            .unwrap_or(0)
+    }
+}
+
+/// Reads a cycle file and binds it to a model; every problem is reported with its line and
+/// column.
+pub fn load(origin: &str, text: &str, model: &Model) -> Result<(Cycle, Motion), SpecErrors> {
+    let (cycle, spans) = Cycle::from_toml(origin, text)?;
+    Motion::bind(&cycle, model)
+        .map(|m| (cycle.clone(), m))
+        .map_err(|errors| SpecErrors {
+            origin: origin.to_string(),
+            text: text.to_string(),
+            diagnostics: errors.iter().map(|e| diagnostic(e, &spans)).collect(),
+        })
+}
+
+fn diagnostic(e: &BindError, spans: &CycleSpans) -> Diagnostic {
+    let span = match e {
+        BindError::UnknownDof { entry, .. }
+        | BindError::RolloverDof { entry, .. }
+        | BindError::LeftOfSymmetric { entry, .. }
+        | BindError::Asymmetric { entry, .. } => spans.dofs.get(*entry).copied(),
+        BindError::UnknownGroundAngle { entry, .. } | BindError::LeftGroundAngle { entry, .. } => {
+            spans.ground_angles.get(*entry).copied()
+        }
+        BindError::UnknownFoot { field, .. } => {
+            if *field == "right_foot" {
+                spans.right_foot
+            } else {
+                spans.left_foot
+            }
+        }
+        BindError::SameFoot(_) => spans.left_foot,
+        BindError::MissingDofs(_) | BindError::MissingGroundAngle(_) | BindError::Phases(_) => None,
+    };
+    let d = Diagnostic::new(span, e.to_string());
+    match e {
+        BindError::UnknownDof {
+            hint: Some(hint), ..
+        } => d.with_hint(hint.clone()),
+        _ => d,
+    }
+}

@@ -1,0 +1,4 @@
+//! Shared by the main job, the workspace tests and the benchmarks: the normative gait data the
+//! default cycle is compared with.
+
+pub mod normative;
