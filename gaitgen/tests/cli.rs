@@ -389,3 +389,320 @@ fn generate_writes_the_code_and_prints_operation_counts() {
     let bad = gaitgen(&["generate", "/nonexistent.toml"]);
     assert_eq!(bad.status.code(), Some(1));
 }
+
+/// The default model, as `gaitgen fit` and `gaitgen cycle` use it without a spec.
+fn default_model() -> gaitgen::Model {
+    let text = gaitgen::anthropometry::default_skeleton_toml(
+        gaitgen::anthropometry::Sex::Male,
+        75.0,
+        1.75,
+    )
+    .unwrap();
+    gaitgen::load_spec("skeleton.toml", &text).unwrap()
+}
+
+/// `samples` evenly spaced samples of the default cycle as `gaitgen fit` reads them: `time`,
+/// a numeric column `frame` and a text column `note` that are not the model's, every joint DOF
+/// of both sides, and both feet's ground angles.
+fn default_cycle_csv(samples: usize) -> (gaitgen::cycle::Cycle, String) {
+    let model = default_model();
+    let (cycle, motion) = gaitgen::cycle::default_cycle(&model).unwrap();
+    let dofs: Vec<usize> = (0..model.dofs.len())
+        .filter(|&d| d != model.rollover.dof)
+        .collect();
+    let mut csv = String::from("time,frame");
+    for &d in &dofs {
+        csv.push(',');
+        csv.push_str(&model.dofs[d].name);
+    }
+    csv.push_str(",ground_angle.right_foot,ground_angle.left_foot,note\n");
+    let n = model.dofs.len();
+    let (mut q, mut qd, mut qdd) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    for i in 0..samples {
+        let t = i as f64 / samples as f64 * cycle.period;
+        motion.state(t, &mut q, &mut qd, &mut qdd);
+        let mut row = vec![format!("{t:?}"), i.to_string()];
+        row.extend(dofs.iter().map(|&d| format!("{:?}", q[d])));
+        row.extend(motion.ground.iter().map(|g| format!("{:?}", g.at(t).q)));
+        row.push("walking".into());
+        csv.push_str(&row.join(","));
+        csv.push('\n');
+    }
+    (cycle, csv)
+}
+
+fn assert_same_series(name: &str, a: &gaitgen::cycle::Series, b: &gaitgen::cycle::Series) {
+    let close = |x: f64, y: f64| (x - y).abs() < 1e-9;
+    assert!(close(a.a0, b.a0), "{name}: a0 {} vs {}", a.a0, b.a0);
+    let order = a.order().max(b.order());
+    let at = |v: &[f64], k: usize| v.get(k).copied().unwrap_or(0.0);
+    for k in 0..order {
+        assert!(
+            close(at(&a.a, k), at(&b.a, k)) && close(at(&a.b, k), at(&b.b, k)),
+            "{name}: harmonic {}: {a:?} vs {b:?}",
+            k + 1
+        );
+    }
+}
+
+#[test]
+fn fit_recovers_the_series_of_sampled_default_cycle() {
+    let (original, csv) = default_cycle_csv(50);
+    let input = scratch("fit_in.csv");
+    std::fs::write(&input, csv).unwrap();
+    let output = scratch("fit_out.toml");
+    let out = gaitgen(&[
+        "fit",
+        input.to_str().unwrap(),
+        "-o",
+        output.to_str().unwrap(),
+        "--symmetric",
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let stdout = text(&out.stdout);
+    // One RMS line per series, each ~0 (the samples are of order-5 series).
+    let rms: Vec<(&str, f64)> = stdout
+        .lines()
+        .filter(|l| l.starts_with("  "))
+        .map(|l| {
+            let mut cells = l.split_whitespace();
+            let name = cells.next().unwrap();
+            (name, cells.next().unwrap().parse().unwrap())
+        })
+        .collect();
+    assert_eq!(
+        rms.len(),
+        original.dofs.len() + original.ground_angles.len(),
+        "{stdout}"
+    );
+    for (name, r) in &rms {
+        assert!(*r < 1e-6, "{name}: {r} deg\n{stdout}");
+    }
+    assert!(rms.iter().any(|(n, _)| *n == "ground_angle.right_foot"));
+    assert!(
+        stdout.contains("unused columns: frame, ground_angle.left_foot, note"),
+        "{stdout}"
+    );
+
+    let written = std::fs::read_to_string(&output).unwrap();
+    assert!(
+        written.starts_with("# Fitted by `gaitgen fit`"),
+        "{written}"
+    );
+    assert!(written.contains("#   right_knee_x: 0.0000\n"), "{written}");
+    let (fitted, _) = gaitgen::cycle::Cycle::from_toml("fit_out.toml", &written).unwrap();
+    assert!((fitted.period - original.period).abs() < 1e-9);
+    assert_eq!(fitted.events, original.events);
+    assert!(fitted.symmetric);
+    assert_eq!(fitted.dofs.len(), original.dofs.len());
+    for (name, series) in &original.dofs {
+        let got = fitted
+            .dof(name)
+            .unwrap_or_else(|| panic!("no series `{name}`"));
+        assert_same_series(name, got, series);
+    }
+    assert_eq!(fitted.ground_angles.len(), 1);
+    assert_same_series(
+        "right_foot",
+        fitted.ground_angle("right_foot").unwrap(),
+        original.ground_angle("right_foot").unwrap(),
+    );
+
+    // The written cycle runs.
+    let dir = scratch("fit_cycle_out");
+    let out = gaitgen(&[
+        "cycle",
+        "--cycle",
+        output.to_str().unwrap(),
+        "-o",
+        dir.to_str().unwrap(),
+        "--samples",
+        "20",
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+}
+
+#[test]
+fn fit_without_output_prints_the_cycle_with_its_residuals() {
+    let (_, csv) = default_cycle_csv(50);
+    let input = scratch("fit_stdout.csv");
+    std::fs::write(&input, csv).unwrap();
+    // Both sides fitted on their own, with the period given.
+    let out = gaitgen(&[
+        "fit",
+        input.to_str().unwrap(),
+        "--period",
+        "1.1",
+        "--order",
+        "6",
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let toml = text(&out.stdout);
+    let (fitted, _) = gaitgen::cycle::Cycle::from_toml("stdout", &toml).unwrap();
+    assert!(!fitted.symmetric);
+    assert_eq!(fitted.period, 1.1);
+    assert_eq!(fitted.dofs.len(), 24);
+    assert_eq!(fitted.ground_angles.len(), 2);
+    assert!(fitted.dofs.iter().all(|(_, s)| s.order() == 6));
+    let rms: Vec<f64> = toml
+        .lines()
+        .filter_map(|l| l.strip_prefix("#   "))
+        .map(|l| l.rsplit_once(": ").unwrap().1.parse().unwrap())
+        .collect();
+    assert_eq!(rms.len(), 26, "{toml}");
+    assert!(rms.iter().all(|&r| r < 1e-6), "{toml}");
+    assert!(toml.contains("# Unused columns: frame, note\n"), "{toml}");
+}
+
+#[test]
+fn fit_reports_bad_input_with_the_file_line_and_column() {
+    let (_, csv) = default_cycle_csv(20);
+    let lines: Vec<&str> = csv.lines().collect();
+    let input = scratch("fit_bad.csv");
+    let shown = input.display().to_string();
+    let fit = |content: &str, extra: &[&str]| {
+        std::fs::write(&input, content).unwrap();
+        let mut args = vec!["fit", input.to_str().unwrap()];
+        args.extend_from_slice(extra);
+        let out = gaitgen(&args);
+        assert_eq!(out.status.code(), Some(1), "{}", text(&out.stdout));
+        assert!(out.stdout.is_empty());
+        text(&out.stderr)
+    };
+
+    let no_time = csv.replacen("time,", "t,", 1);
+    let stderr = fit(&no_time, &[]);
+    assert!(
+        stderr.starts_with(&format!("error: {shown}: missing column `time`")),
+        "{stderr}"
+    );
+
+    let col = lines[0]
+        .split(',')
+        .position(|h| h == "right_knee_x")
+        .unwrap();
+    let mut bad: Vec<String> = lines.iter().map(|l| l.to_string()).collect();
+    let mut cells: Vec<&str> = lines[3].split(',').collect();
+    cells[col] = "fast";
+    bad[3] = cells.join(",");
+    let stderr = fit(&bad.join("\n"), &[]);
+    assert!(
+        stderr.contains(&format!(
+            "{shown}: line 4, column `right_knee_x`: `fast` is not a number"
+        )),
+        "{stderr}"
+    );
+
+    let no_dof = csv.replacen(",neck_y,", ",neck_why,", 1);
+    let stderr = fit(&no_dof, &[]);
+    assert!(
+        stderr.contains(&format!("{shown}: no column for DOF `neck_y`")),
+        "{stderr}"
+    );
+
+    let stderr = fit(&csv, &["--events", "0.5,0.12,0.62"]);
+    assert!(
+        stderr.contains("--events `0.5,0.12,0.62`: gait events must satisfy"),
+        "{stderr}"
+    );
+
+    let stderr = fit(&csv, &["--close-yaw", "right_ankel_z"]);
+    assert!(
+        stderr.contains(
+            "the default model has no DOF `right_ankel_z`; did you mean `right_ankle_z`?"
+        ),
+        "{stderr}"
+    );
+
+    let out = gaitgen(&["fit", "/nonexistent/angles.csv"]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(
+        text(&out.stderr).starts_with("error: cannot read /nonexistent/angles.csv"),
+        "{}",
+        text(&out.stderr)
+    );
+}
+
+#[test]
+fn cycle_runs_the_default_cycle_and_writes_csv_and_plots() {
+    let dir = scratch("cycle_out");
+    let out = gaitgen(&["cycle", "-o", dir.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let stdout = text(&out.stdout);
+    assert!(
+        stdout.contains("cycle gaitgen/src/cycle/default_cycle.toml: period 1.1 s"),
+        "{stdout}"
+    );
+    assert!(stdout.contains("consistency at heel strike"), "{stdout}");
+    assert!(stdout.contains("us per cycle of 100 samples"), "{stdout}");
+    let csv = std::fs::read_to_string(dir.join("cycle.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 101);
+    assert!(csv.starts_with("time,percent,phase,q."), "{}", &csv[..60]);
+    for name in [
+        "cycle.csv",
+        "joint_angles.svg",
+        "joint_moments.svg",
+        "ground_reactions.svg",
+    ] {
+        let path = dir.join(name);
+        assert!(
+            stdout.contains(&format!("wrote {}\n", path.display())),
+            "{stdout}"
+        );
+        if name.ends_with(".svg") {
+            assert!(std::fs::read_to_string(&path).unwrap().contains("<svg"));
+        }
+    }
+}
+
+#[test]
+fn cycle_reports_a_bad_cycle_file_with_its_place() {
+    let bad_text =
+        gaitgen::cycle::DEFAULT_CYCLE_TOML.replacen("\nright_knee_x = ", "\nright_kne_x = ", 1);
+    assert_ne!(bad_text, gaitgen::cycle::DEFAULT_CYCLE_TOML);
+    let file = scratch("BAD.toml");
+    std::fs::write(&file, &bad_text).unwrap();
+    let line = bad_text
+        .lines()
+        .position(|l| l.starts_with("right_kne_x = "))
+        .unwrap()
+        + 1;
+    let dir = scratch("bad_cycle_out");
+    let out = gaitgen(&[
+        "cycle",
+        &default_spec(),
+        "--cycle",
+        file.to_str().unwrap(),
+        "-o",
+        dir.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(out.stdout.is_empty(), "{}", text(&out.stdout));
+    let stderr = text(&out.stderr);
+    assert!(
+        stderr.contains(&format!(
+            "error: {}:{line}:1: the model has no DOF `right_kne_x`",
+            file.display()
+        )),
+        "{stderr}"
+    );
+    assert!(
+        stderr.contains("= hint: did you mean `right_knee_x`?"),
+        "{stderr}"
+    );
+    assert!(
+        stderr.contains("the cycle gives no series for DOF: `right_knee_x`\n"),
+        "{stderr}"
+    );
+    assert!(!dir.exists());
+
+    let out = gaitgen(&["cycle", "--cycle", "/nonexistent/cycle.toml"]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(
+        text(&out.stderr).starts_with("error: cannot read /nonexistent/cycle.toml"),
+        "{}",
+        text(&out.stderr)
+    );
+    let out = gaitgen(&["cycle", "--samples", "1"]);
+    assert_eq!(out.status.code(), Some(1));
+}

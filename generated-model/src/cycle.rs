@@ -10,6 +10,7 @@ use crate::{DOFS, FEET, Frames, OUTPUT_VALUES, PHASES, Phase, frames, inverse_dy
 #[derive(Clone, Debug)]
 pub struct Generated {
     model: gaitgen::Model,
+    batched: bool,
 }
 
 impl Generated {
@@ -17,7 +18,15 @@ impl Generated {
     pub fn new() -> Result<Generated, gaitgen::SpecErrors> {
         Ok(Generated {
             model: crate::model()?,
+            batched: true,
         })
+    }
+
+    /// Whether runs of samples in one phase go four at a time through `wide::f64x4` (with the
+    /// `simd` feature; on by default) or one at a time.
+    pub fn with_batches(mut self, on: bool) -> Generated {
+        self.batched = on;
+        self
     }
 }
 
@@ -87,11 +96,12 @@ impl CycleModel for Generated {
             out.fill(f64::NAN);
             return;
         };
+        let batched = if self.batched { count - count % 4 } else { 0 };
+        let mut s = 0;
         let lanes = |x: &[f64], s: usize| -> [f64x4; DOFS] {
             core::array::from_fn(|d| f64x4::new(core::array::from_fn(|l| x[(s + l) * stride + d])))
         };
-        let mut s = 0;
-        while s + 4 <= count {
+        while s < batched {
             let sta4 = f64x4::new(core::array::from_fn(|l| sta[s + l]));
             let v = inverse_dynamics(p, &lanes(q, s), &lanes(qd, s), &lanes(qdd, s), sta4).values();
             for (k, x) in v.iter().enumerate() {

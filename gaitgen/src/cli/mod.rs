@@ -3,7 +3,9 @@
 //! and sets the exit code.
 
 mod check;
+mod cycle;
 mod describe;
+mod fit;
 mod generate;
 mod inverse;
 mod skeleton;
@@ -14,7 +16,8 @@ use std::path::{Path, PathBuf};
 
 use clap::{Parser, Subcommand};
 
-use crate::{LoadError, Model};
+use crate::anthropometry::{Sex, default_skeleton_toml};
+use crate::{LoadError, Model, SpecErrors};
 
 #[derive(Parser, Debug)]
 #[command(
@@ -36,6 +39,44 @@ pub struct Scale {
     /// Body height in m to rescale the model to (needs the spec's `[body]`).
     #[arg(long, value_name = "M")]
     pub height: Option<f64>,
+}
+
+/// The options of `gaitgen fit`.
+#[derive(clap::Args, Debug, Clone)]
+pub struct FitArgs {
+    /// CSV: `time` (s, one cycle from right heel strike) and one column per DOF (rad), named as
+    /// the model's DOFs; optionally `ground_angle.<foot>`, `root_pitch`, `root_yaw` (rad).
+    #[arg(value_name = "IN.csv")]
+    pub input: PathBuf,
+    /// Write the cycle to this file (default: standard output).
+    #[arg(short, long, value_name = "CYCLE.toml")]
+    pub output: Option<PathBuf>,
+    /// The model the columns are the DOFs of (default: the default model, `gaitgen skeleton`).
+    #[arg(long, value_name = "SPEC.toml")]
+    pub model: Option<PathBuf>,
+    /// Fit a symmetric cycle: the left side is the right side half a cycle later, mirrored
+    /// (both sides' columns are used).
+    #[arg(long)]
+    pub symmetric: bool,
+    /// Harmonics per Fourier series.
+    #[arg(long, value_name = "N", default_value_t = 5)]
+    pub order: usize,
+    /// The period in seconds (default: the time span plus one sample interval).
+    #[arg(long, value_name = "SECONDS")]
+    pub period: Option<f64>,
+    /// Left toe-off, left heel strike and right toe-off, as fractions of the cycle.
+    #[arg(long, value_name = "LTO,LHS,RTO", default_value = "0.12,0.5,0.62")]
+    pub events: String,
+    /// A right-side DOF (e.g. right_ankle_z) found by closing the chain so that the root's
+    /// heading follows the column `root_yaw` (0 without it); its own column is not used.
+    #[arg(long, value_name = "DOF")]
+    pub close_yaw: Option<String>,
+    /// The rollover foot that strikes at 0.
+    #[arg(long, value_name = "NAME", default_value = "right_foot")]
+    pub right_foot: String,
+    /// The rollover foot that strikes at the left heel strike.
+    #[arg(long, value_name = "NAME", default_value = "left_foot")]
+    pub left_foot: String,
 }
 
 #[derive(Subcommand, Debug)]
@@ -102,6 +143,23 @@ pub enum Command {
         #[arg(short, long, value_name = "FILE")]
         output: Option<PathBuf>,
     },
+    /// Fit a cycle (Fourier series) to sampled joint angles; print the RMS residuals.
+    Fit(FitArgs),
+    /// Run a whole cycle through the reference solver: summary, CSV of every sample, plots.
+    Cycle {
+        /// The model (default: the default model, `gaitgen skeleton`).
+        #[arg(value_name = "SPEC.toml")]
+        spec: Option<PathBuf>,
+        /// The cycle file (default: the embedded default cycle).
+        #[arg(long, value_name = "CYCLE.toml")]
+        cycle: Option<PathBuf>,
+        /// The folder to write cycle.csv and the plots into (created if needed).
+        #[arg(short, long, value_name = "DIR", default_value = "gaitgen-output")]
+        output: PathBuf,
+        /// Evenly spaced samples per cycle, from right heel strike.
+        #[arg(long, value_name = "N", default_value_t = 100)]
+        samples: usize,
+    },
 }
 
 /// Why a command failed; `main` prints it and exits with status 1.
@@ -130,6 +188,12 @@ impl From<LoadError> for CliError {
     }
 }
 
+impl From<SpecErrors> for CliError {
+    fn from(e: SpecErrors) -> CliError {
+        CliError::Load(LoadError::Spec(e))
+    }
+}
+
 pub(crate) fn message(m: impl Into<String>) -> CliError {
     CliError::Message(m.into())
 }
@@ -152,6 +216,35 @@ pub(crate) fn load(spec: &Path, scale: Scale) -> Result<Model, CliError> {
     model
         .scaled(mass, height)
         .map_err(|e| message(format!("{}: {e}", spec.display())))
+}
+
+/// How messages name the default model.
+pub(crate) const DEFAULT_MODEL: &str = "the default model";
+
+/// Loads a spec, or without one the default model: the default skeleton of `gaitgen skeleton`
+/// (male, 75 kg, 1.75 m; the same as `generated-model/skeleton.toml`).
+pub(crate) fn load_or_default(spec: Option<&Path>) -> Result<Model, CliError> {
+    match spec {
+        Some(spec) => load(
+            spec,
+            Scale {
+                mass: None,
+                height: None,
+            },
+        ),
+        None => {
+            let text = default_skeleton_toml(Sex::Male, 75.0, 1.75)
+                .map_err(|e| message(format!("{DEFAULT_MODEL}: {e}")))?;
+            Ok(crate::load_spec(DEFAULT_MODEL, &text)?)
+        }
+    }
+}
+
+/// How messages name a model: the model of its spec's path, or the default model.
+pub(crate) fn model_name(spec: Option<&Path>) -> String {
+    spec.map_or(DEFAULT_MODEL.to_string(), |p| {
+        format!("the model of {}", p.display())
+    })
 }
 
 pub(crate) fn write_err(e: std::io::Error) -> CliError {
@@ -183,5 +276,12 @@ pub fn run(cli: Cli, out: &mut dyn Write) -> Result<(), CliError> {
             height,
             output,
         } => skeleton::run(&sex, mass, height, output.as_deref(), out),
+        Command::Fit(args) => fit::run(&args, out),
+        Command::Cycle {
+            spec,
+            cycle,
+            output,
+            samples,
+        } => cycle::run(spec.as_deref(), cycle.as_deref(), &output, samples, out),
     }
 }

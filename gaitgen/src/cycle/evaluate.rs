@@ -199,6 +199,8 @@ pub struct Evaluator {
     /// angles): q, qd and qdd coefficients.
     coef: [Vec<f64>; 3],
     width: usize,
+    /// The period of the last cycle run (s).
+    pub period: f64,
     /// Per sample.
     pub time: Vec<f64>,
     pub part: Vec<CyclePhase>,
@@ -212,6 +214,8 @@ pub struct Evaluator {
     pub loads: Vec<f64>,
     /// Per sample: the height of the foot that does not root the kinematics.
     pub clearance: Vec<f64>,
+    /// Per sample: the anatomical root's frame (in the ground frame of the sample's stance foot).
+    pub root: Vec<Frame>,
     /// Right heel strike (at 0 = the period) and left heel strike.
     pub transitions: [Transition; 2],
     profiles: Vec<Profile<f64>>,
@@ -237,6 +241,7 @@ impl Evaluator {
             basis: Vec::new(),
             coef: [Vec::new(), Vec::new(), Vec::new()],
             width,
+            period: 0.0,
             time: vec![0.0; samples],
             part: vec![CyclePhase::RightDoubleStance; samples],
             phase: vec![0; samples],
@@ -246,6 +251,7 @@ impl Evaluator {
             qdd: vec![0.0; samples * width],
             loads: vec![0.0; samples * output_count(model)],
             clearance: vec![0.0; samples],
+            root: vec![Frame::REST; samples],
             transitions: [Transition::default(); 2],
             profiles: numbers.profiles,
             frames: vec![Frame::REST; 1 + model.rollover.feet.len()],
@@ -304,6 +310,7 @@ impl Evaluator {
     /// Evaluates the cycle: trajectories, phases, loads and (if on) residuals.
     pub fn run(&mut self, motion: &Motion, model: &mut impl CycleModel) {
         self.grow(motion.max_order());
+        self.period = motion.period;
         self.coefficients(motion);
         self.trajectories(motion);
         // Loads: one call per run of samples in the same phase.
@@ -438,6 +445,7 @@ impl Evaluator {
                 &self.qd[r],
                 &mut self.frames,
             );
+            self.root[i] = self.frames[0];
             let other = usize::from(self.part[i].right_stance());
             let foot = motion.feet[other];
             self.clearance[i] =

@@ -65,6 +65,8 @@ pub enum FitCycleError {
     Times(String),
     /// A DOF without a column (a symmetric fit needs the right side or the left).
     MissingColumn(String),
+    /// `close_yaw` names no DOF of the model.
+    UnknownDof(String),
     /// A column whose length differs from the times'.
     ColumnLength {
         column: String,
@@ -89,6 +91,7 @@ impl fmt::Display for FitCycleError {
         match self {
             FitCycleError::Times(m) => f.write_str(m),
             FitCycleError::MissingColumn(c) => write!(f, "no column for DOF `{c}`"),
+            FitCycleError::UnknownDof(c) => write!(f, "the model has no DOF `{c}`"),
             FitCycleError::ColumnLength {
                 column,
                 expected,
@@ -152,7 +155,7 @@ pub fn fit_cycle(
         .unwrap_or(span + span / (times.len() - 1) as f64);
     let rel: Vec<f64> = times.iter().map(|t| t - t0).collect();
     let column = |name: &str| columns.iter().find(|(n, _)| n == name).map(|(_, v)| v);
-    let mut used: Vec<String> = vec!["root_pitch".to_string()];
+    let mut used: Vec<String> = Vec::new();
     let mut rms = Vec::new();
     let mut dofs = Vec::new();
     let fit = |series: &str, t: &[f64], v: &[f64]| {
@@ -230,11 +233,10 @@ pub fn fit_cycle(
         vec![&options.right_foot, &options.left_foot]
     };
     let targets = [column("root_pitch"), column("root_yaw")].map(|c| c.map(|v| v.as_slice()));
-    used.push("root_yaw".to_string());
     if let Some(y) = &options.close_yaw
         && model.dof_id(y).is_none()
     {
-        return Err(FitCycleError::MissingColumn(y.clone()));
+        return Err(FitCycleError::UnknownDof(y.clone()));
     }
     for (side, foot) in feet.into_iter().enumerate() {
         let key = format!("ground_angle.{foot}");
@@ -250,7 +252,13 @@ pub fn fit_cycle(
                 used.push(key.clone());
                 (v.clone(), None)
             }
-            _ => closing_angles(model, &cycle, side, &rel, targets, yaw_dof.as_deref())?,
+            _ => {
+                used.push("root_pitch".to_string());
+                if yaw_dof.is_some() {
+                    used.push("root_yaw".to_string());
+                }
+                closing_angles(model, &cycle, side, &rel, targets, yaw_dof.as_deref())?
+            }
         };
         let (f, r) = fit(&key, &rel, &closed.0)?;
         rms.push((key, r));
@@ -268,6 +276,15 @@ pub fn fit_cycle(
         .map(|(n, _)| n.clone())
         .filter(|n| !used.contains(n))
         .collect();
+    // The cycle must load: feet and phases are checked only by binding.
+    Motion::bind(&cycle, model).map_err(|e| {
+        FitCycleError::Bind(
+            e.iter()
+                .map(ToString::to_string)
+                .collect::<Vec<_>>()
+                .join("; "),
+        )
+    })?;
     Ok((cycle, FitReport { rms, unused }))
 }
 

@@ -12,6 +12,7 @@
 //! * [`fit`]: a cycle fitted to sampled joint angles, ground angles closing the chain;
 //! * [`evaluate`]: a whole cycle through a model (reference or generated): per-sample loads,
 //!   and the kinematic consistency residuals;
+//! * [`parallel`]: many cycles across cores;
 //! * [`report`]: an evaluated cycle's summary table, CSV and SVG plots.
 
 pub mod description;
@@ -20,6 +21,7 @@ pub mod events;
 pub mod fit;
 pub mod fourier;
 pub mod motion;
+pub mod parallel;
 pub mod report;
 
 pub use description::{Cycle, CycleSpans, Series};

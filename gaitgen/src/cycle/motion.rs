@@ -273,7 +273,17 @@ impl Motion {
         }
         let missing: Vec<String> = (0..model.dofs.len())
             .filter(|&d| d != model.rollover.dof && dofs[d].is_none())
-            .filter(|&d| !errors.iter().any(|e| matches!(e, BindError::LeftOfSymmetric { name, .. } if *name == model.dofs[d].name)))
+            .filter(|&d| {
+                let name = &model.dofs[d].name;
+                let given_as_left = errors
+                    .iter()
+                    .any(|e| matches!(e, BindError::LeftOfSymmetric { name: n, .. } if n == name));
+                // A symmetric cycle's left DOF is missing because its right one is.
+                let follows_right = cycle.symmetric
+                    && name.starts_with("left_")
+                    && mirrored(d).is_some_and(|p| dofs[p].is_none());
+                !given_as_left && !follows_right
+            })
             .map(|d| model.dofs[d].name.clone())
             .collect();
         if !missing.is_empty() {

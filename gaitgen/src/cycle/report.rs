@@ -126,7 +126,7 @@ impl Summary {
             }
         }
         let stride = ev.transitions[0].step[1] + ev.transitions[1].step[1];
-        let period = ev.time.get(1).map_or(0.0, |t| t * n as f64);
+        let period = ev.period;
         Summary {
             mass,
             samples: n,

@@ -1,0 +1,152 @@
+//! Plausibility of the default walking cycle on the default model, against what walking is
+//! known to look like: the mean vertical ground reaction over a cycle equals body weight (the
+//! body's height is periodic); the vertical ground reaction of single stance has the two peaks
+//! of walking; the peak ankle plantarflexion moment is in the range of normal gait; the sagittal
+//! joint moments correlate with the normative means of Schwartz et al. (2008); and the
+//! kinematic consistency residuals at heel strike are small.
+
+use gaitgen::cycle::{CyclePhase, Evaluator, default_cycle};
+use gaitgen::table::output_columns;
+use gaitgen_suite::normative::{SAGITTAL_MOMENTS, at_percents, curve, pearson};
+use generated_model::Generated;
+
+struct Run {
+    ev: Evaluator,
+    model: gaitgen::Model,
+    weight: f64,
+}
+
+fn run() -> Run {
+    let model = generated_model::model().unwrap_or_else(|e| panic!("{e}"));
+    let (_, motion) = default_cycle(&model).unwrap_or_else(|e| panic!("{e}"));
+    let mut generated = Generated::new().unwrap_or_else(|e| panic!("{e}"));
+    let mut ev = Evaluator::new(&model, 100, 5);
+    ev.run(&motion, &mut generated);
+    let weight = model.total_mass() * -model.gravity[2];
+    Run { ev, model, weight }
+}
+
+impl Run {
+    fn column(&self, name: &str) -> Vec<f64> {
+        let c = output_columns(&self.model)
+            .iter()
+            .position(|c| c == name)
+            .unwrap_or_else(|| panic!("no column {name}"));
+        (0..self.ev.samples())
+            .map(|i| self.ev.sample_loads(i)[c])
+            .collect()
+    }
+}
+
+#[test]
+fn mean_vertical_ground_reaction_is_body_weight_within_3_percent() {
+    let r = run();
+    let (right, left) = (r.column("grf.right_foot.z"), r.column("grf.left_foot.z"));
+    let mean = right.iter().zip(&left).map(|(a, b)| a + b).sum::<f64>() / right.len() as f64;
+    let ratio = mean / r.weight;
+    assert!(
+        (ratio - 1.0).abs() < 0.03,
+        "mean vertical GRF {ratio:.4} BW"
+    );
+}
+
+#[test]
+fn single_stance_has_the_two_peaks_of_walking() {
+    let r = run();
+    let v: Vec<f64> = r
+        .column("grf.right_foot.z")
+        .iter()
+        .map(|f| f / r.weight)
+        .collect();
+    // Right single stance: the samples between left toe-off and left heel strike.
+    let stance: Vec<usize> = (0..r.ev.samples())
+        .filter(|&i| r.ev.part[i] == CyclePhase::RightSingleStance)
+        .collect();
+    let mid = stance.len() / 2;
+    let max_of = |s: &[usize]| {
+        s.iter()
+            .map(|&i| (v[i], i))
+            .fold((f64::NEG_INFINITY, 0), |a, b| if b.0 > a.0 { b } else { a })
+    };
+    let (first, i1) = max_of(&stance[..mid]);
+    let (second, i2) = max_of(&stance[mid..]);
+    let trough = (i1..=i2).map(|i| v[i]).fold(f64::INFINITY, f64::min);
+    for (name, peak) in [("first", first), ("second", second)] {
+        assert!(
+            (0.9..=1.4).contains(&peak),
+            "{name} peak {peak:.3} BW not within 0.9-1.4"
+        );
+    }
+    // Two peaks, not one: a trough well below both between them.
+    assert!(
+        trough < first - 0.1 && trough < second - 0.1,
+        "peaks {first:.3} (sample {i1}) and {second:.3} (sample {i2}), trough {trough:.3}"
+    );
+}
+
+#[test]
+fn peak_ankle_plantarflexion_moment_is_that_of_normal_walking() {
+    let r = run();
+    // Plantarflexor = minus the moment about X (see gaitgen_suite::normative).
+    let peak = r
+        .column("moment.right_ankle.x")
+        .iter()
+        .map(|m| -m / r.model.total_mass())
+        .fold(f64::NEG_INFINITY, f64::max);
+    assert!(
+        (0.8..=2.0).contains(&peak),
+        "peak plantarflexion moment {peak:.3} Nm/kg"
+    );
+}
+
+/// Pearson r of the model's sagittal moment curves with the normative means.
+fn correlations(r: &Run) -> Vec<(&'static str, f64)> {
+    let mass = r.model.total_mass();
+    SAGITTAL_MOMENTS
+        .iter()
+        .map(|&(joint, variable, sign, label)| {
+            let ours: Vec<f64> = r
+                .column(&format!("moment.{joint}.x"))
+                .iter()
+                .map(|m| sign * m / mass)
+                .collect();
+            let norm = curve(variable, "X", 1e-3).unwrap_or_else(|e| panic!("{e}"));
+            let rr = pearson(&at_percents(&ours, &norm.percent[..50]), &norm.mean[..50]);
+            (label, rr)
+        })
+        .collect()
+}
+
+#[test]
+fn sagittal_moments_correlate_with_the_normative_means() {
+    let r = run();
+    let rs = correlations(&r);
+    // Figures in the README (section "The default walking cycle"): hip 0.47, knee 0.27, ankle
+    // 0.83. The ankle meets the aim of 0.7; hip and knee correlate, but not as well.
+    let [(_, hip), (_, knee), (_, ankle)] = rs[..] else {
+        panic!("three joints")
+    };
+    assert!(ankle > 0.7, "{rs:?}");
+    assert!(hip > 0.4 && knee > 0.2, "{rs:?}");
+}
+
+#[test]
+fn consistency_residuals_at_heel_strike_are_small() {
+    let r = run();
+    for t in &r.ev.transitions {
+        let [height, angle, velocity, angular_velocity] = t.norms();
+        assert!(height < 0.015, "{t:?}");
+        assert!(angle < 1.5f64.to_radians().sin(), "{t:?}");
+        assert!(velocity < 0.2, "{t:?}");
+        assert!(angular_velocity < 0.1, "{t:?}");
+        // The step is a step: about half the stride forward, a hip width across.
+        assert!((0.5..0.7).contains(&t.step[1]), "{t:?}");
+        assert!((0.15..0.2).contains(&t.step[0].abs()), "{t:?}");
+    }
+    // The swing foot clears the ground.
+    for i in 0..r.ev.samples() {
+        if r.ev.part[i].kind() == gaitgen::spec::PhaseKind::SingleStance {
+            assert!(r.ev.clearance[i] > 0.0, "sample {i}: {}", r.ev.clearance[i]);
+        }
+    }
+}
