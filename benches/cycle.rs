@@ -1,6 +1,6 @@
 //! Whole gait cycles of the default model: one 100-sample cycle of the default walking cycle,
 //! trajectories (Fourier series and their derivatives) included, through the generated code
-//! four samples at a time (`wide::f64x4`), one sample at a time, and through the interpreted
+//! eight or four samples at a time (`wide::f64x8`, `f64x4`), one sample at a time, and through the interpreted
 //! reference; the trajectories alone; the cycle with its consistency residuals (root and feet
 //! frames at every sample and at the heel strikes); and a population of 64 cycles on all cores
 //! (rayon) against one core.
@@ -49,8 +49,9 @@ fn cycles(c: &mut Criterion) {
     let model = generated_model::model().unwrap_or_else(|e| panic!("{e}"));
     let (_, motion) = default_cycle(&model).unwrap_or_else(|e| panic!("{e}"));
     let generated = Generated::new().unwrap_or_else(|e| panic!("{e}"));
-    let mut batched = generated.clone();
-    let mut scalar = generated.clone().with_batches(false);
+    let mut eight = generated.clone().with_lanes(8);
+    let mut batched = generated.clone().with_lanes(4);
+    let mut scalar = generated.clone().with_lanes(1);
     let mut reference = Reference::new(&model);
     let mut nothing = Trajectories(model.clone());
     let mut ev = Evaluator::new(&model, SAMPLES, 5).with_residuals(false);
@@ -59,6 +60,12 @@ fn cycles(c: &mut Criterion) {
     group.bench_function("generated_f64x4", |b| {
         b.iter(|| {
             ev.run(black_box(&motion), &mut batched);
+            black_box(ev.loads[0])
+        })
+    });
+    group.bench_function("generated_f64x8", |b| {
+        b.iter(|| {
+            ev.run(black_box(&motion), &mut eight);
             black_box(ev.loads[0])
         })
     });
@@ -93,11 +100,7 @@ fn cycles(c: &mut Criterion) {
     let mut group = c.benchmark_group("population_64_cycles");
     group.throughput(Throughput::Elements(motions.len() as u64));
     group.bench_function("all_cores", |b| {
-        b.iter(|| {
-            black_box(evaluate_all(&generated, &motions, SAMPLES, |ev| {
-                ev.loads[0]
-            }))
-        })
+        b.iter(|| black_box(evaluate_all(&generated, &ev, &motions, |ev| ev.loads[0])))
     });
     let mut one = generated.clone();
     group.bench_function("one_core", |b| {

@@ -167,7 +167,10 @@ fn parameters(cycle: &Cycle) -> Vec<(&'static str, usize)> {
             "lumbosacral_y" | "lumbosacral_z" => Some(1),
             _ => None,
         };
-        p.push((name, 0));
+        // The constant is harmonic 0: even.
+        if parity.is_none_or(|r| r == 0) {
+            p.push((name, 0));
+        }
         for k in 1..=series.order() {
             if parity.is_none_or(|r| k % 2 == r) {
                 p.push((name, 2 * k - 1));

@@ -14,8 +14,9 @@ use std::time::Instant;
 use gaitgen::cycle::report::{Summary, write_all};
 use gaitgen::cycle::{DEFAULT_CYCLE_PATH, Evaluator, default_cycle};
 use gaitgen::dynamics::Reference;
+use gaitgen::plot::{Chart, Series, stacked_svg};
 use gaitgen::table::output_columns;
-use gaitgen_suite::normative::{SAGITTAL_MOMENTS, at_percents, curve, pearson};
+use gaitgen_suite::normative::{SAGITTAL_MOMENTS, at_percents, curve, pearson, pearson_where};
 use generated_model::Generated;
 
 const SAMPLES: usize = 100;
@@ -98,11 +99,19 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
         "\nsagittal joint moments against the normative means (Schwartz et al. 2008, free speed):"
     );
     println!(
-        "{:<20} {:>12} {:>12} {:>10}",
-        "", "peak Nm/kg", "normative", "Pearson r"
+        "{:<20} {:>12} {:>12} {:>10} {:>22}",
+        "", "peak Nm/kg", "normative", "Pearson r", "r outside dbl. stance"
     );
+    // The normative percentages (0, 2, ..., 98) outside the model's double stances.
+    let single: Vec<bool> = (0..50)
+        .map(|j| {
+            let (part, _, _) = motion.phase_at(j as f64 / 50.0 * motion.period);
+            part.kind() == gaitgen::spec::PhaseKind::SingleStance
+        })
+        .collect();
     let cols = output_columns(&model);
     let mass = model.total_mass();
+    let mut compared = Vec::new();
     for (joint, variable, sign, label) in SAGITTAL_MOMENTS {
         let c = cols
             .iter()
@@ -112,15 +121,19 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
             .map(|i| sign * ev.sample_loads(i)[c] / mass)
             .collect();
         let norm = curve(variable, "X", 1e-3)?;
-        let r = pearson(&at_percents(&ours, &norm.percent[..50]), &norm.mean[..50]);
+        let at = at_percents(&ours, &norm.percent[..50]);
+        let r = pearson(&at, &norm.mean[..50]);
+        let r_single = pearson_where(&at, &norm.mean[..50], &single);
         let peak = |v: &[f64]| v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
         println!(
-            "{:<20} {:>12.3} {:>12.3} {:>10.3}",
+            "{:<20} {:>12.3} {:>12.3} {:>10.3} {:>22.3}",
             label,
             peak(&ours),
             peak(&norm.mean),
-            r
+            r,
+            r_single
         );
+        compared.push((label, at_percents(&ours, &norm.percent), norm));
     }
 
     println!(
@@ -135,5 +148,31 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
     for path in write_all(&out_dir, &model, &motion, &ev)? {
         println!("wrote {}", path.display());
     }
+    // The sagittal moments over the normative mean +- 1 SD.
+    let charts: Vec<Chart> = compared
+        .iter()
+        .map(|(label, ours, norm)| Chart {
+            title: label,
+            x_label: "gait cycle (%)",
+            y_label: "Nm/kg",
+            x: &norm.percent,
+            series: vec![
+                Series {
+                    label: "default cycle",
+                    y: ours,
+                },
+                Series {
+                    label: "Schwartz et al. 2008 (mean, +-1 SD)",
+                    y: &norm.mean,
+                },
+            ],
+            markers: Vec::new(),
+            bands: vec![(1, &norm.lower, &norm.upper)],
+        })
+        .collect();
+    let path = out_dir.join("sagittal_moments_vs_normative.svg");
+    std::fs::write(&path, stacked_svg(&charts, 900, 260)?)
+        .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+    println!("wrote {}", path.display());
     Ok(())
 }

@@ -73,6 +73,18 @@ pub fn pearson(a: &[f64], b: &[f64]) -> f64 {
     sab / (saa * sbb).sqrt()
 }
 
+/// Pearson's r over the entries where `keep` is true.
+pub fn pearson_where(a: &[f64], b: &[f64], keep: &[bool]) -> f64 {
+    let pick = |v: &[f64]| -> Vec<f64> {
+        v.iter()
+            .zip(keep)
+            .filter(|(_, k)| **k)
+            .map(|(x, _)| *x)
+            .collect()
+    };
+    pearson(&pick(a), &pick(b))
+}
+
 /// A model curve (one value per sample, samples evenly spread over the cycle from 0) at the
 /// normative curve's percentages (0, 2, ..., 98: the last row repeats the first), by linear
 /// interpolation.

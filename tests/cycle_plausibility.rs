@@ -7,7 +7,7 @@
 
 use gaitgen::cycle::{CyclePhase, Evaluator, default_cycle};
 use gaitgen::table::output_columns;
-use gaitgen_suite::normative::{SAGITTAL_MOMENTS, at_percents, curve, pearson};
+use gaitgen_suite::normative::{SAGITTAL_MOMENTS, at_percents, curve, pearson, pearson_where};
 use generated_model::Generated;
 
 struct Run {
@@ -99,8 +99,9 @@ fn peak_ankle_plantarflexion_moment_is_that_of_normal_walking() {
     );
 }
 
-/// Pearson r of the model's sagittal moment curves with the normative means.
-fn correlations(r: &Run) -> Vec<(&'static str, f64)> {
+/// Pearson r of the model's sagittal moment curves with the normative means, over the whole
+/// cycle and outside double stance.
+fn correlations(r: &Run) -> Vec<(&'static str, f64, f64)> {
     let mass = r.model.total_mass();
     SAGITTAL_MOMENTS
         .iter()
@@ -111,8 +112,16 @@ fn correlations(r: &Run) -> Vec<(&'static str, f64)> {
                 .map(|m| sign * m / mass)
                 .collect();
             let norm = curve(variable, "X", 1e-3).unwrap_or_else(|e| panic!("{e}"));
-            let rr = pearson(&at_percents(&ours, &norm.percent[..50]), &norm.mean[..50]);
-            (label, rr)
+            let at = at_percents(&ours, &norm.percent[..50]);
+            // Sample 2j of 100 is at the normative row j (0, 2, ..., 98 %).
+            let single: Vec<bool> = (0..50)
+                .map(|j| r.ev.part[2 * j].kind() == gaitgen::spec::PhaseKind::SingleStance)
+                .collect();
+            (
+                label,
+                pearson(&at, &norm.mean[..50]),
+                pearson_where(&at, &norm.mean[..50], &single),
+            )
         })
         .collect()
 }
@@ -121,13 +130,16 @@ fn correlations(r: &Run) -> Vec<(&'static str, f64)> {
 fn sagittal_moments_correlate_with_the_normative_means() {
     let r = run();
     let rs = correlations(&r);
-    // Figures in the README (section "The default walking cycle"): hip 0.47, knee 0.27, ankle
-    // 0.83. The ankle meets the aim of 0.7; hip and knee correlate, but not as well.
-    let [(_, hip), (_, knee), (_, ankle)] = rs[..] else {
+    // Figures in the README (section "The default walking cycle"). Over the whole cycle: hip
+    // 0.47, knee 0.27, ankle 0.83; outside double stance 0.88, 0.75, 0.91. Double stance is
+    // where the seed's split of the total ground reaction (one centre of pressure for both
+    // feet) departs from walking.
+    let [(_, hip, hip_s), (_, knee, knee_s), (_, ankle, ankle_s)] = rs[..] else {
         panic!("three joints")
     };
     assert!(ankle > 0.7, "{rs:?}");
     assert!(hip > 0.4 && knee > 0.2, "{rs:?}");
+    assert!(hip_s > 0.7 && knee_s > 0.7 && ankle_s > 0.7, "{rs:?}");
 }
 
 #[test]

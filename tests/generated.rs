@@ -82,6 +82,57 @@ macro_rules! agrees_with_reference {
     }};
 }
 
+/// Compares a generated module's frames functions (root and feet) with the reference
+/// kinematics on random states of every phase.
+macro_rules! frames_agree_with_reference {
+    ($module:ident, $model:expr) => {{
+        let model: Model = $model;
+        let mut reference = Reference::new(&model);
+        let mut rng = Rng::new(7);
+        let segments: Vec<usize> = std::iter::once(model.root())
+            .chain(model.rollover.feet.iter().map(|f| f.segment))
+            .collect();
+        for (p, phase) in $module::Phase::ALL.into_iter().enumerate() {
+            for _ in 0..200 {
+                let (q, qd, _) = random_state(&model, &mut rng);
+                let arr = |v: &[f64]| -> [f64; $module::DOFS] { v.try_into().unwrap() };
+                let f = $module::frames(phase, &arr(&q), &arr(&qd));
+                let ws = reference.kinematics(p, &q, &qd).unwrap();
+                let generated = std::iter::once(&f.root).chain(f.feet.iter());
+                for (g, &b) in generated.zip(&segments) {
+                    let m = &ws.motion[b];
+                    let (v, w) = (m.rotation * m.v, m.rotation * m.w);
+                    let mut expected: Vec<f64> = m.position.iter().copied().collect();
+                    expected.extend(
+                        (0..3)
+                            .flat_map(|i| (0..3).map(move |j| (i, j)))
+                            .map(|ij| m.rotation[ij]),
+                    );
+                    expected.extend(v.iter().chain(w.iter()));
+                    let mut got: Vec<f64> = g.position.to_vec();
+                    got.extend(g.rotation.iter().flatten());
+                    got.extend(g.velocity.iter().chain(&g.angular_velocity));
+                    let err = worst_error(&got, &expected);
+                    assert!(
+                        err < 1e-12,
+                        "{} phase {} segment {}: error {err:e}",
+                        model.name,
+                        phase.name(),
+                        model.segments[b].name
+                    );
+                }
+            }
+        }
+    }};
+}
+
+#[test]
+fn frames_agree_with_the_reference_kinematics() {
+    frames_agree_with_reference!(generated_model, model("default"));
+    frames_agree_with_reference!(every_axis, model("every_axis"));
+    frames_agree_with_reference!(double_pendulum, model("double_pendulum"));
+}
+
 #[test]
 fn the_default_model_agrees_with_the_reference() {
     let worst = agrees_with_reference!(generated_model, model("default"));

@@ -10,7 +10,7 @@ use crate::{DOFS, FEET, Frames, OUTPUT_VALUES, PHASES, Phase, frames, inverse_dy
 #[derive(Clone, Debug)]
 pub struct Generated {
     model: gaitgen::Model,
-    batched: bool,
+    lanes: usize,
 }
 
 impl Generated {
@@ -18,14 +18,15 @@ impl Generated {
     pub fn new() -> Result<Generated, gaitgen::SpecErrors> {
         Ok(Generated {
             model: crate::model()?,
-            batched: true,
+            lanes: 4,
         })
     }
 
-    /// Whether runs of samples in one phase go four at a time through `wide::f64x4` (with the
-    /// `simd` feature; on by default) or one at a time.
-    pub fn with_batches(mut self, on: bool) -> Generated {
-        self.batched = on;
+    /// How many samples of one phase go through one call of a phase function: 4 (`f64x4`, the
+    /// default: the fastest here), 8 (`wide::f64x8`, then `f64x4` for a remainder of four or
+    /// more) or 1. Without the `simd` feature, always 1.
+    pub fn with_lanes(mut self, lanes: usize) -> Generated {
+        self.lanes = lanes;
         self
     }
 }
@@ -91,25 +92,37 @@ impl CycleModel for Generated {
         sta: &[f64],
         out: &mut [f64],
     ) {
-        use wide::f64x4;
+        use wide::{f64x4, f64x8};
         let Some(p) = phase(phase_index) else {
             out.fill(f64::NAN);
             return;
         };
-        let batched = if self.batched { count - count % 4 } else { 0 };
         let mut s = 0;
-        let lanes = |x: &[f64], s: usize| -> [f64x4; DOFS] {
-            core::array::from_fn(|d| f64x4::new(core::array::from_fn(|l| x[(s + l) * stride + d])))
-        };
-        while s < batched {
-            let sta4 = f64x4::new(core::array::from_fn(|l| sta[s + l]));
-            let v = inverse_dynamics(p, &lanes(q, s), &lanes(qd, s), &lanes(qdd, s), sta4).values();
-            for (k, x) in v.iter().enumerate() {
-                for (l, lane) in x.to_array().into_iter().enumerate() {
-                    out[(s + l) * OUTPUT_VALUES + k] = lane;
+        // Samples s.. through a lane type of $n lanes while $n remain.
+        macro_rules! batches {
+            ($t:ident, $n:literal) => {
+                while s + $n <= count {
+                    let lanes = |x: &[f64]| -> [$t; DOFS] {
+                        core::array::from_fn(|d| {
+                            $t::new(core::array::from_fn(|l| x[(s + l) * stride + d]))
+                        })
+                    };
+                    let sta = $t::new(core::array::from_fn(|l| sta[s + l]));
+                    let v = inverse_dynamics(p, &lanes(q), &lanes(qd), &lanes(qdd), sta).values();
+                    for (k, x) in v.iter().enumerate() {
+                        for (l, lane) in x.to_array().into_iter().enumerate() {
+                            out[(s + l) * OUTPUT_VALUES + k] = lane;
+                        }
+                    }
+                    s += $n;
                 }
-            }
-            s += 4;
+            };
+        }
+        if self.lanes >= 8 {
+            batches!(f64x8, 8);
+        }
+        if self.lanes >= 4 {
+            batches!(f64x4, 4);
         }
         for s in s..count {
             let r = s * stride..s * stride + DOFS;

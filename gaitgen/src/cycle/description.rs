@@ -257,8 +257,8 @@ impl Cycle {
         }
         let _ = writeln!(t, "period = {:?}", self.period);
         let _ = writeln!(t, "symmetric = {}", self.symmetric);
-        let _ = writeln!(t, "right_foot = {:?}", self.right_foot);
-        let _ = writeln!(t, "left_foot = {:?}", self.left_foot);
+        let _ = writeln!(t, "right_foot = {}", toml_string(&self.right_foot));
+        let _ = writeln!(t, "left_foot = {}", toml_string(&self.left_foot));
         let e = &self.events;
         let _ = writeln!(
             t,
@@ -276,7 +276,8 @@ impl Cycle {
                 };
                 let _ = writeln!(
                     t,
-                    "{name} = {{ a0 = {:?}, a = [{}], b = [{}] }}",
+                    "{} = {{ a0 = {:?}, a = [{}], b = [{}] }}",
+                    toml_key(name),
                     s.a0,
                     list(&s.a),
                     list(&s.b)
@@ -309,6 +310,30 @@ impl Cycle {
             .map(|(_, s)| 1 + 2 * s.order())
             .sum()
     }
+}
+
+/// A TOML basic string.
+fn toml_string(s: &str) -> String {
+    let mut out = String::with_capacity(s.len() + 2);
+    out.push('"');
+    for c in s.chars() {
+        match c {
+            '"' => out.push_str("\\\""),
+            '\\' => out.push_str("\\\\"),
+            c if c.is_control() => out.push_str(&format!("\\u{:04X}", c as u32)),
+            c => out.push(c),
+        }
+    }
+    out.push('"');
+    out
+}
+
+/// A TOML key: bare if it can be, else quoted.
+fn toml_key(s: &str) -> String {
+    let bare = !s.is_empty()
+        && s.chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-');
+    if bare { s.to_string() } else { toml_string(s) }
 }
 
 #[cfg(test)]

@@ -520,7 +520,7 @@ pub fn foot_height(profile: &Profile<f64>, foot: &Frame, range: [f64; 2]) -> f64
             c.z - radius * (r21 * s + r22 * co)
         }
         Profile::Polynomial { .. } => {
-            let pitch = r[(2, 1)].atan2(r[(1, 1)]).clamp(lo, hi);
+            let pitch = r[(2, 1)].atan2(r[(2, 2)]).clamp(lo, hi);
             let path = profile.ankle(pitch, pitch.sin_cos());
             foot.position.z - path.position.z
         }

@@ -208,6 +208,9 @@ pub fn fit_cycle(
         let (mut f, _) = fit(name, &t, &v)?;
         if options.symmetric && partner.is_none() {
             let keeps_even = sign > 0.0;
+            if !keeps_even {
+                f.a0 = 0.0;
+            }
             for k in 1..=f.order() {
                 if (k % 2 == 0) != keeps_even {
                     (f.a[k - 1], f.b[k - 1]) = (0.0, 0.0);

@@ -129,7 +129,12 @@ impl fmt::Display for BindError {
                 ..
             } => write!(
                 f,
-                "`{name}` is on the midline of a symmetric cycle, so it has {keeps} harmonics only; harmonic {harmonic} is not zero"
+                "`{name}` is on the midline of a symmetric cycle, so it has {keeps} harmonics only; {} is not zero",
+                if *harmonic == 0 {
+                    "its constant (harmonic 0, `a0`)".to_string()
+                } else {
+                    format!("harmonic {harmonic}")
+                }
             ),
             BindError::UnknownFoot { field, name } => {
                 write!(f, "{field} `{name}` is not a rollover foot of the model")
@@ -238,8 +243,20 @@ impl Motion {
             let mut series = series.fourier(cycle.period);
             let sign = mirror_sign(dof_axis(model, d));
             if cycle.symmetric && partner.is_none() {
-                // Even harmonics repeat each step; odd ones change sign.
+                // Even harmonics (the constant is harmonic 0) repeat each step; odd ones change
+                // sign.
                 let keeps_even = sign > 0.0;
+                if !keeps_even && series.a0.abs() > 1e-12 {
+                    errors.push(BindError::Asymmetric {
+                        entry,
+                        name: name.clone(),
+                        harmonic: 0,
+                        keeps: "odd",
+                    });
+                }
+                if !keeps_even {
+                    series.a0 = 0.0;
+                }
                 for k in 1..=series.order() {
                     if (k % 2 == 0) != keeps_even {
                         let (a, b) = (series.a[k - 1], series.b[k - 1]);
