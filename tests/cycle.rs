@@ -2036,3 +2036,27 @@ fn evaluating_a_cycle_again_allocates_nothing() {
         }
     }
 }
+
+#[test]
+fn a_motion_of_another_model_leaves_nan_and_does_not_panic() {
+    let model = default_model();
+    let (_, motion) = default_cycle(&model).unwrap_or_else(|e| panic!("{e}"));
+    let pendulum = gaitgen::load_spec(
+        "pendulum.toml",
+        &std::fs::read_to_string(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/tests/models/pendulum.toml"
+        ))
+        .unwrap(),
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    // The evaluator and the solver of the pendulum, the motion of the walker.
+    let mut ev = Evaluator::new(&pendulum, 10, 5);
+    ev.run(&motion, &mut Reference::new(&pendulum));
+    assert!(ev.loads.iter().all(|x| x.is_nan()));
+    assert!(ev.transitions[0].step[0].is_nan());
+    // The walker's evaluator, the pendulum's solver.
+    let mut ev = Evaluator::new(&model, 10, 5);
+    ev.run(&motion, &mut Reference::new(&pendulum));
+    assert!(ev.loads.iter().all(|x| x.is_nan()));
+}

@@ -308,7 +308,30 @@ impl Evaluator {
     }
 
     /// Evaluates the cycle: trajectories, phases, loads and (if on) residuals.
+    ///
+    /// A motion bound to another model than the evaluator's (a different number of DOFs or
+    /// feet) or a model with other DOFs leaves every result NaN.
     pub fn run(&mut self, motion: &Motion, model: &mut impl CycleModel) {
+        let fits = |m: &Model| {
+            m.dofs.len() == self.n
+                && output_count(m) == self.outputs
+                && motion.dofs.len() == self.n
+                && motion.rollover < self.n
+                && 1 + m.rollover.feet.len() == self.frames.len()
+                && motion.feet.iter().all(|&f| f < m.rollover.feet.len())
+                && motion.phases.phases.iter().all(|&p| p < m.phases.len())
+        };
+        if !fits(model.model()) {
+            for v in [&mut self.loads, &mut self.q, &mut self.qd, &mut self.qdd] {
+                v.fill(f64::NAN);
+            }
+            self.clearance.fill(f64::NAN);
+            self.transitions = [Transition {
+                step: [f64::NAN; 3],
+                ..Transition::default()
+            }; 2];
+            return;
+        }
         self.grow(motion.max_order());
         self.period = motion.period;
         self.coefficients(motion);
