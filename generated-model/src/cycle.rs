@@ -23,8 +23,8 @@ impl Generated {
     }
 
     /// How many samples of one phase go through one call of a phase function: 4 (`f64x4`, the
-    /// default: the fastest here), 8 (`wide::f64x8`, then `f64x4` for a remainder of four or
-    /// more) or 1. Without the `simd` feature, always 1.
+    /// default), 8 (`wide::f64x8`, then `f64x4` for a remainder of four or more; as fast as 4
+    /// within the noise here) or 1. Without the `simd` feature, always 1.
     pub fn with_lanes(mut self, lanes: usize) -> Generated {
         self.lanes = lanes;
         self
