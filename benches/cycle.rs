@@ -1,7 +1,8 @@
 //! Whole gait cycles of the default model: one 100-sample cycle of the default walking cycle,
 //! trajectories (Fourier series and their derivatives) included, through the generated code
 //! eight or four samples at a time (`wide::f64x8`, `f64x4`), one sample at a time, and through the interpreted
-//! reference; the trajectories alone; the cycle with its consistency residuals (root and feet
+//! reference; half the cycle evaluated and mirrored (a symmetric cycle on a mirror-symmetric
+//! model); the trajectories alone; the cycle with its consistency residuals (root and feet
 //! frames at every sample and at the heel strikes); and a population of 64 cycles on all cores
 //! (rayon) against one core.
 
@@ -61,6 +62,14 @@ fn cycles(c: &mut Criterion) {
         b.iter(|| {
             ev.run(black_box(&motion), &mut batched);
             black_box(ev.loads[0])
+        })
+    });
+    let mirror = gaitgen::cycle::mirror::Mirror::of(&mut batched).unwrap_or_else(|e| panic!("{e}"));
+    let mut mirrored = ev.clone().with_mirror(mirror);
+    group.bench_function("generated_f64x4_mirrored_half", |b| {
+        b.iter(|| {
+            mirrored.run(black_box(&motion), &mut batched);
+            black_box(mirrored.loads[0])
         })
     });
     group.bench_function("generated_f64x8", |b| {

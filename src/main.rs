@@ -11,6 +11,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
 
+use gaitgen::cycle::mirror::Mirror;
 use gaitgen::cycle::report::{Summary, write_all};
 use gaitgen::cycle::{DEFAULT_CYCLE_PATH, Evaluator, default_cycle};
 use gaitgen::dynamics::Reference;
@@ -88,6 +89,10 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
     // Rough timings (the benchmarks give the real figures).
     let mut loads_only = Evaluator::new(&model, SAMPLES, 5).with_residuals(false);
     let t_generated = median_time(15, 40, || loads_only.run(&motion, &mut generated));
+    let mut half = Evaluator::new(&model, SAMPLES, 5)
+        .with_residuals(false)
+        .with_mirror(Mirror::of(&mut generated)?);
+    let t_half = median_time(15, 40, || half.run(&motion, &mut generated));
     let t_full = median_time(15, 40, || ev.run(&motion, &mut generated));
     let t_reference = median_time(5, 10, || check.run(&motion, &mut reference));
 
@@ -138,9 +143,11 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
 
     println!(
         "\nevaluation of one {SAMPLES}-sample cycle (trajectories included): generated {:.1} us \
-         ({:.1} us with the consistency residuals), reference {:.1} us ({:.1} times slower); \
-         largest relative difference generated vs reference {largest:.1e}",
+         ({:.1} us evaluating half and mirroring it, {:.1} us with the consistency residuals), \
+         reference {:.1} us ({:.1} times slower); largest relative difference generated vs \
+         reference {largest:.1e}",
         t_generated * 1e6,
+        t_half * 1e6,
         t_full * 1e6,
         t_reference * 1e6,
         t_reference / t_generated

@@ -2060,3 +2060,89 @@ fn a_motion_of_another_model_leaves_nan_and_does_not_panic() {
     ev.run(&motion, &mut Reference::new(&pendulum));
     assert!(ev.loads.iter().all(|x| x.is_nan()));
 }
+
+#[test]
+fn half_a_symmetric_cycle_mirrored_equals_the_whole_cycle() {
+    let model = default_model();
+    let (_, motion) = default_cycle(&model).unwrap_or_else(|e| panic!("{e}"));
+    let mut generated = Generated::new().unwrap_or_else(|e| panic!("{e}"));
+    let mirror =
+        gaitgen::cycle::mirror::Mirror::of(&mut generated).unwrap_or_else(|e| panic!("{e}"));
+    for samples in [100, 64, 37] {
+        let mut full = Evaluator::new(&model, samples, 5);
+        let mut half = Evaluator::new(&model, samples, 5).with_mirror(mirror.clone());
+        full.run(&motion, &mut generated);
+        half.run(&motion, &mut generated);
+        let m = gaitgen::table::output_count(&model);
+        let (worst, _) = worst_relative(&full.loads, &half.loads, m);
+        assert!(worst < 1e-12, "{samples} samples: loads {worst:e}");
+        for i in 0..samples {
+            let (a, b) = (full.state(i), half.state(i));
+            for (x, y) in [(a.0, b.0), (a.1, b.1), (a.2, b.2)] {
+                for (u, v) in x.iter().zip(y) {
+                    assert!((u - v).abs() <= 1e-12 * u.abs().max(1.0), "sample {i}");
+                }
+            }
+            assert!((full.clearance[i] - half.clearance[i]).abs() < 1e-12);
+            let (ra, rb) = (&full.root[i], &half.root[i]);
+            assert!((ra.position - rb.position).norm() < 1e-12, "sample {i}");
+            assert!((ra.rotation - rb.rotation).norm() < 1e-12, "sample {i}");
+            assert!((ra.velocity - rb.velocity).norm() < 1e-12, "sample {i}");
+            assert!(
+                (ra.angular_velocity - rb.angular_velocity).norm() < 1e-12,
+                "sample {i}"
+            );
+        }
+        assert_eq!(full.transitions, half.transitions);
+    }
+}
+
+#[test]
+fn a_model_that_is_not_its_own_mirror_image_is_refused() {
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/generated-model/skeleton.toml"
+    ))
+    .unwrap();
+    // A heavier left shank.
+    let at = text.find("name = \"left_shank\"").unwrap();
+    let mut lopsided = text.clone();
+    let mass = at + text[at..].find("mass = ").unwrap();
+    lopsided.replace_range(mass..mass + "mass = 3.2475".len(), "mass = 4.0");
+    let model = gaitgen::load_spec("lopsided.toml", &lopsided).unwrap_or_else(|e| panic!("{e}"));
+    let err = gaitgen::cycle::mirror::Mirror::of(&mut Reference::new(&model)).unwrap_err();
+    assert!(
+        err.to_string()
+            .starts_with("the model is not its own mirror image: in phase"),
+        "{err}"
+    );
+    // The default model is.
+    assert!(gaitgen::cycle::mirror::Mirror::of(&mut Reference::new(&default_model())).is_ok());
+    // A model without sides maps onto itself, and is its mirror image only if its midline
+    // segments are: the pendulum's bob has products of inertia Ixy and Ixz.
+    let pendulum =
+        gaitgen::load_spec("pendulum.toml", &pendulum_text()).unwrap_or_else(|e| panic!("{e}"));
+    let err = gaitgen::cycle::mirror::Mirror::of(&mut Reference::new(&pendulum)).unwrap_err();
+    assert!(
+        matches!(&err, gaitgen::cycle::mirror::MirrorError::NotSymmetric { phase, .. } if phase == "hanging"),
+        "{err}"
+    );
+    let symmetric = pendulum_text().replace(
+        "inertia = [[0.05, 0.01, -0.002], [0.01, 0.04, 0.003], [-0.002, 0.003, 0.03]]",
+        "inertia = [[0.05, 0.0, 0.0], [0.0, 0.04, 0.003], [0.0, 0.003, 0.03]]",
+    );
+    let pendulum =
+        gaitgen::load_spec("symmetric.toml", &symmetric).unwrap_or_else(|e| panic!("{e}"));
+    let mirror = gaitgen::cycle::mirror::Mirror::of(&mut Reference::new(&pendulum))
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(mirror.phase, [0]);
+    assert!(mirror.dof.iter().enumerate().all(|(d, &(p, _))| p == d));
+}
+
+fn pendulum_text() -> String {
+    std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/models/pendulum.toml"
+    ))
+    .unwrap()
+}

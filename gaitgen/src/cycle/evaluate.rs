@@ -16,6 +16,7 @@
 use nalgebra::{Matrix3, Vector3};
 
 use super::events::CyclePhase;
+use super::mirror::Mirror;
 use super::motion::Motion;
 use crate::dynamics::rollover::Profile;
 use crate::dynamics::{Numbers, Reference};
@@ -223,6 +224,7 @@ pub struct Evaluator {
     frames_new: Vec<Frame>,
     scratch: [Vec<f64>; 3],
     residuals: bool,
+    mirror: Option<Mirror>,
 }
 
 impl Evaluator {
@@ -258,6 +260,7 @@ impl Evaluator {
             frames_new: vec![Frame::REST; 1 + model.rollover.feet.len()],
             scratch: [vec![0.0; n], vec![0.0; n], vec![0.0; n]],
             residuals: true,
+            mirror: None,
         };
         e.grow(order);
         e
@@ -267,6 +270,15 @@ impl Evaluator {
     /// the trajectories and the loads alone.
     pub fn with_residuals(mut self, on: bool) -> Evaluator {
         self.residuals = on;
+        self
+    }
+
+    /// With a model's mirror image ([`Mirror::of`]), a symmetric cycle with an even number of
+    /// samples evaluates its first half and mirrors it into the second: half the work, the
+    /// same results up to rounding (the second half's states come from the first's, not from
+    /// their own series). Other cycles run in full.
+    pub fn with_mirror(mut self, mirror: Mirror) -> Evaluator {
+        self.mirror = Some(mirror);
         self
     }
 
@@ -335,14 +347,17 @@ impl Evaluator {
         self.grow(motion.max_order());
         self.period = motion.period;
         self.coefficients(motion);
-        self.trajectories(motion);
+        self.phases(motion);
+        let half = self.mirrored_half(motion);
+        let count = half.unwrap_or(self.samples);
+        self.trajectories(motion, count);
         // Loads: one call per run of samples in the same phase.
         let (w, m) = (self.width, self.outputs);
         let mut start = 0;
-        while start < self.samples {
+        while start < count {
             let phase = self.phase[start];
             let mut end = start + 1;
-            while end < self.samples && self.phase[end] == phase {
+            while end < count && self.phase[end] == phase {
                 end += 1;
             }
             model.loads_many(
@@ -357,9 +372,75 @@ impl Evaluator {
             );
             start = end;
         }
+        if let Some(h) = half {
+            self.mirror_states_and_loads(h);
+        }
         if self.residuals {
-            self.clearances(motion, model);
+            self.clearances(motion, model, count);
+            if let Some(h) = half {
+                self.mirror_frames(h);
+            }
             self.transitions(motion, model);
+        }
+    }
+
+    /// With a mirror: half the samples, if the cycle's second half is its first mirrored
+    /// (a symmetric cycle, an even number of samples, each sample of the second half in the
+    /// mirrored phase of its partner with the same STA).
+    fn mirrored_half(&self, motion: &Motion) -> Option<usize> {
+        let mirror = self.mirror.as_ref()?;
+        let h = self.samples / 2;
+        let fits = motion.symmetric
+            && self.samples.is_multiple_of(2)
+            && mirror.dof.len() == self.n
+            && mirror.output.len() == self.outputs
+            && (0..h).all(|i| {
+                mirror.phase.get(self.phase[i]) == Some(&self.phase[i + h])
+                    && (self.sta[i] - self.sta[i + h]).abs() < 1e-12
+            });
+        fits.then_some(h)
+    }
+
+    /// Samples `h..2h` from `0..h`, mirrored: states and loads.
+    fn mirror_states_and_loads(&mut self, h: usize) {
+        let Some(mirror) = &self.mirror else {
+            return;
+        };
+        let (w, m, n) = (self.width, self.outputs, self.n);
+        for x in [&mut self.q, &mut self.qd, &mut self.qdd] {
+            let (first, second) = x.split_at_mut(h * w);
+            for i in 0..h {
+                let (a, b) = (&first[i * w..(i + 1) * w], &mut second[i * w..(i + 1) * w]);
+                mirror.state(&a[..n], &mut b[..n]);
+                // The ground angles of the right and left foot change places.
+                (b[n], b[n + 1]) = (a[n + 1], a[n]);
+            }
+        }
+        let (first, second) = self.loads.split_at_mut(h * m);
+        for i in 0..h {
+            mirror.loads(&first[i * m..(i + 1) * m], &mut second[i * m..(i + 1) * m]);
+        }
+    }
+
+    /// Clearance and root frames of samples `h..2h` from `0..h`, mirrored.
+    fn mirror_frames(&mut self, h: usize) {
+        for i in 0..h {
+            self.clearance[i + h] = self.clearance[i];
+            let f = self.root[i];
+            let r = f.rotation;
+            let flip = |v: Vector3<f64>| Vector3::new(-v.x, v.y, v.z);
+            self.root[i + h] = Frame {
+                position: flip(f.position),
+                rotation: Matrix3::from_fn(|a, b| {
+                    if (a == 0) != (b == 0) {
+                        -r[(a, b)]
+                    } else {
+                        r[(a, b)]
+                    }
+                }),
+                velocity: flip(f.velocity),
+                angular_velocity: -flip(f.angular_velocity),
+            };
         }
     }
 
@@ -401,10 +482,8 @@ impl Evaluator {
         debug_assert!(self.coef[0].len() == rows * self.width);
     }
 
-    /// Every sample's phase, STA and state (the basis times the coefficients).
-    fn trajectories(&mut self, motion: &Motion) {
-        let rows = 1 + 2 * self.order;
-        let w = self.width;
+    /// Every sample's time, part of the cycle, phase and STA.
+    fn phases(&mut self, motion: &Motion) {
         for i in 0..self.samples {
             let fraction = i as f64 / self.samples as f64;
             let t = fraction * motion.period;
@@ -413,6 +492,15 @@ impl Evaluator {
             self.part[i] = part;
             self.phase[i] = phase;
             self.sta[i] = sta;
+        }
+    }
+
+    /// The state of samples `0..count` (the basis times the coefficients).
+    fn trajectories(&mut self, motion: &Motion, count: usize) {
+        let rows = 1 + 2 * self.order;
+        let w = self.width;
+        for i in 0..count {
+            let part = self.part[i];
             let basis = &self.basis[i * rows..(i + 1) * rows];
             let r = i * w..(i + 1) * w;
             let (q, qd, qdd) = (
@@ -452,7 +540,7 @@ impl Evaluator {
 
     /// The height of the foot that does not root the kinematics, at every sample: the lowest
     /// point of the part of its sole the cycle rolls on (its ground angles while it roots).
-    fn clearances(&mut self, motion: &Motion, model: &mut impl CycleModel) {
+    fn clearances(&mut self, motion: &Motion, model: &mut impl CycleModel, count: usize) {
         let w = self.width;
         let mut range = [[f64::INFINITY, f64::NEG_INFINITY]; 2];
         for i in 0..self.samples {
@@ -460,7 +548,7 @@ impl Evaluator {
             let angle = self.q[i * w + motion.rollover];
             range[side] = [range[side][0].min(angle), range[side][1].max(angle)];
         }
-        for i in 0..self.samples {
+        for i in 0..count {
             let r = i * w..i * w + self.n;
             model.frames(
                 self.phase[i],

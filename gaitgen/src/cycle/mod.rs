@@ -12,6 +12,7 @@
 //! * [`fit`]: a cycle fitted to sampled joint angles, ground angles closing the chain;
 //! * [`evaluate`]: a whole cycle through a model (reference or generated): per-sample loads,
 //!   and the kinematic consistency residuals;
+//! * [`mirror`]: a model's mirror image, for evaluating half of a symmetric cycle;
 //! * [`parallel`]: many cycles across cores;
 //! * [`report`]: an evaluated cycle's summary table, CSV and SVG plots.
 
@@ -20,6 +21,7 @@ pub mod evaluate;
 pub mod events;
 pub mod fit;
 pub mod fourier;
+pub mod mirror;
 pub mod motion;
 pub mod parallel;
 pub mod report;

@@ -52,6 +52,8 @@ pub struct Motion {
     /// The right and left foot: indices into the model's rollover feet.
     pub feet: [usize; 2],
     pub rollover: DofId,
+    /// From a symmetric cycle: the second half is the first mirrored.
+    pub symmetric: bool,
 }
 
 /// A cycle that does not fit a model. `entry` indices refer to `Cycle::dofs` or
@@ -354,6 +356,7 @@ impl Motion {
                 ground: [gr, gl],
                 feet: [r, l],
                 rollover: model.rollover.dof,
+                symmetric: cycle.symmetric,
             }),
             _ => Err(errors),
         }
