@@ -16,9 +16,9 @@ use std::fmt;
 use super::description::{Cycle, Series};
 use super::events::{CyclePhase, Events, PhaseMap};
 use super::fourier::{FitError, Fourier};
-use super::motion::{Motion, other_side};
+use super::motion::{Motion, mirror_sign, other_side};
 use crate::dynamics::Reference;
-use crate::model::{Axis, DofOwner, JointKind, Model};
+use crate::model::{DofOwner, Model};
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct FitOptions {
@@ -112,17 +112,6 @@ impl fmt::Display for FitCycleError {
 
 impl std::error::Error for FitCycleError {}
 
-fn dof_axis(model: &Model, name: &str) -> Option<Axis> {
-    let d = model.dof_id(name)?;
-    match model.dofs[d].owner {
-        DofOwner::Rollover => None,
-        DofOwner::Joint { segment, axis } => {
-            let JointKind::Rotation(axes) = model.segments[segment].joint.as_ref()?.kind;
-            Some(axes.axes()[axis])
-        }
-    }
-}
-
 /// Fits a cycle to sampled angles; see the module documentation.
 pub fn fit_cycle(
     model: &Model,
@@ -183,10 +172,7 @@ pub fn fit_cycle(
             dofs.push((name.to_string(), Series::constant(0.0, options.order)));
             continue;
         }
-        let sign = match dof_axis(model, name) {
-            Some(Axis::Y | Axis::Z) => -1.0,
-            _ => 1.0,
-        };
+        let sign = model.dof_id(name).map_or(1.0, |d| mirror_sign(model, d));
         let (mut t, mut v) = (Vec::new(), Vec::new());
         if let Some(values) = column(name) {
             used.push(name.to_string());

@@ -13,8 +13,8 @@
 use std::fmt;
 
 use super::evaluate::CycleModel;
-use super::motion::other_side;
-use crate::model::{Axis, DofOwner, JointKind, Model};
+use super::motion::{mirror_sign, other_side};
+use crate::model::Model;
 use crate::table::output_columns;
 
 /// The maps of a model's mirror image.
@@ -87,19 +87,7 @@ impl Mirror {
     /// the mirrored state equal to the mirrored loads within 1e-9 of each state's largest).
     pub fn of(cycle_model: &mut impl CycleModel) -> Result<Mirror, MirrorError> {
         let model: Model = cycle_model.model().clone();
-        let sign_of_axis = |d: usize| match model.dofs[d].owner {
-            DofOwner::Rollover => 1.0,
-            DofOwner::Joint { segment, axis } => match model.segments[segment].joint.as_ref() {
-                Some(j) => {
-                    let JointKind::Rotation(axes) = j.kind;
-                    match axes.axes()[axis] {
-                        Axis::X => 1.0,
-                        Axis::Y | Axis::Z => -1.0,
-                    }
-                }
-                None => 1.0,
-            },
-        };
+        let sign_of_axis = |d: usize| mirror_sign(&model, d);
         let mut dof = Vec::with_capacity(model.dofs.len());
         for (d, x) in model.dofs.iter().enumerate() {
             let o = mirrored_name(&x.name, |n| model.dof_id(n).is_some())?;

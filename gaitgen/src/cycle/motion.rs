@@ -171,9 +171,10 @@ fn dof_axis(model: &Model, d: DofId) -> Option<Axis> {
     }
 }
 
-/// The sign a mirror image in the sagittal plane gives a rotation about `axis`.
-fn mirror_sign(axis: Option<Axis>) -> f64 {
-    match axis {
+/// The sign a mirror image in the sagittal plane gives DOF `d`: +1 for a rotation about X (and
+/// the rollover DOF, a rotation about X), -1 about Y or Z.
+pub fn mirror_sign(model: &Model, d: DofId) -> f64 {
+    match dof_axis(model, d) {
         Some(Axis::Y | Axis::Z) => -1.0,
         _ => 1.0,
     }
@@ -243,7 +244,7 @@ impl Motion {
                 continue;
             }
             let mut series = series.fourier(cycle.period);
-            let sign = mirror_sign(dof_axis(model, d));
+            let sign = mirror_sign(model, d);
             if cycle.symmetric && partner.is_none() {
                 // Even harmonics (the constant is harmonic 0) repeat each step; odd ones change
                 // sign.
@@ -281,7 +282,7 @@ impl Motion {
                 dofs[p] = Some(Track {
                     series: series.clone(),
                     shift: 0.5,
-                    sign: mirror_sign(dof_axis(model, p)),
+                    sign: mirror_sign(model, p),
                 });
             }
             dofs[d] = Some(Track {
