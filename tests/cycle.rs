@@ -8,12 +8,13 @@
 //! here with the rest.
 
 mod common;
+#[path = "common/counting.rs"]
+mod counting;
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
 use std::f64::consts::TAU;
 
 use common::{Rng, model};
+use counting::allocations;
 use gaitgen::Model;
 use gaitgen::cycle::{
     Cycle, CyclePhase, DEFAULT_CYCLE_PATH, DEFAULT_CYCLE_TOML, Evaluator, Events, FitOptions,
@@ -24,36 +25,6 @@ use gaitgen::dynamics::{Input, Reference};
 use gaitgen::model::{Axis, DofOwner, JointKind};
 use generated_model::Generated;
 use nalgebra::{Matrix3, Vector3};
-
-// ---------------------------------------------------------------------------------------------
-// A counting allocator (per thread, so concurrent tests do not disturb each other).
-
-struct Counting;
-
-thread_local! {
-    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.with(|a| a.set(a.get() + 1));
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.with(|a| a.set(a.get() + 1));
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
-
-fn allocations() -> usize {
-    ALLOCATIONS.with(Cell::get)
-}
 
 // ---------------------------------------------------------------------------------------------
 // Independent helpers: the cycle's meaning computed from its coefficients and the model's
@@ -1996,14 +1967,6 @@ fn the_height_of_a_polynomial_foot_is_its_ankle_above_the_profile() {
 
 // ---------------------------------------------------------------------------------------------
 // 9. No allocation per evaluated cycle.
-
-#[test]
-fn the_counter_sees_allocations() {
-    let before = allocations();
-    let v = std::hint::black_box(vec![1u8; 10]);
-    assert!(allocations() > before);
-    drop(v);
-}
 
 #[test]
 fn evaluating_a_cycle_again_allocates_nothing() {
