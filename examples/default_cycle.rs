@@ -32,6 +32,7 @@
 //! 1 cm) and the effort (generalised joint forces, 1 Nm/kg) are made small. The residuals left
 //! are printed by the main job (`cargo run --release`).
 
+use gaitgen::cycle::motion::{midline_keeps, mirror_sign, other_side};
 use gaitgen::cycle::{
     Cycle, CycleModel, CyclePhase, Evaluator, Events, FitOptions, Motion, fit_cycle,
 };
@@ -157,22 +158,21 @@ const TUNED: [&str; 10] = [
 ];
 
 /// Where each tuning parameter is: (series name, coefficient: 0 = a0, 2k-1 = a_k, 2k = b_k).
-fn parameters(cycle: &Cycle) -> Vec<(&'static str, usize)> {
+fn parameters(model: &gaitgen::Model, cycle: &Cycle) -> Vec<(&'static str, usize)> {
     let mut p = Vec::new();
     for name in TUNED {
         let series = series(cycle, name);
-        // Midline series of a symmetric cycle keep their harmonics' parity.
-        let parity = match name {
-            "lumbosacral_x" => Some(0),
-            "lumbosacral_y" | "lumbosacral_z" => Some(1),
-            _ => None,
-        };
-        // The constant is harmonic 0: even.
-        if parity.is_none_or(|r| r == 0) {
+        // Midline DOFs of a symmetric cycle keep only the harmonics of their parity.
+        let midline = model
+            .dof_id(name)
+            .filter(|_| other_side(name).is_none())
+            .map(|d| mirror_sign(model, d));
+        let keeps = |k: usize| midline.is_none_or(|sign| midline_keeps(sign, k));
+        if keeps(0) {
             p.push((name, 0));
         }
         for k in 1..=series.order() {
-            if parity.is_none_or(|r| k % 2 == r) {
+            if keeps(k) {
                 p.push((name, 2 * k - 1));
                 p.push((name, 2 * k));
             }
@@ -318,7 +318,7 @@ fn residuals(
 fn tune(model: &gaitgen::Model, fitted: &Cycle, cols: &[(String, Vec<f64>)]) -> Cycle {
     let mut generated = Generated::new().unwrap_or_else(|e| panic!("{e}"));
     let mut ev = Evaluator::new(model, 100, 5);
-    let params = parameters(fitted);
+    let params = parameters(model, fitted);
     // Targets: the data where there are data, the fitted closure for the ankle's rotation, zero
     // for the trunk; every 2nd sample of 100 is a data sample (0, 2, ..., 98 %).
     let fitted_motion = Motion::bind(fitted, model).unwrap_or_else(|e| panic!("{e:?}"));

@@ -16,7 +16,7 @@ use std::fmt;
 use super::description::{Cycle, Series};
 use super::events::{CyclePhase, Events, PhaseMap};
 use super::fourier::{FitError, Fourier};
-use super::motion::{Motion, mirror_sign, other_side};
+use super::motion::{Motion, midline_keeps, mirror_sign, other_side};
 use crate::dynamics::Reference;
 use crate::model::{DofOwner, Model};
 
@@ -193,12 +193,11 @@ pub fn fit_cycle(
         }
         let (mut f, _) = fit(name, &t, &v)?;
         if options.symmetric && partner.is_none() {
-            let keeps_even = sign > 0.0;
-            if !keeps_even {
+            if !midline_keeps(sign, 0) {
                 f.a0 = 0.0;
             }
             for k in 1..=f.order() {
-                if (k % 2 == 0) != keeps_even {
+                if !midline_keeps(sign, k) {
                     (f.a[k - 1], f.b[k - 1]) = (0.0, 0.0);
                 }
             }

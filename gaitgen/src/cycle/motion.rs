@@ -180,6 +180,13 @@ pub fn mirror_sign(model: &Model, d: DofId) -> f64 {
     }
 }
 
+/// Whether harmonic `k` (0: the constant) of a midline DOF with mirror sign `sign` stays in a
+/// symmetric cycle: a midline DOF repeats each step, `q(t + T/2) = sign q(t)`, so with sign +1
+/// (rotations about X) only even harmonics, with -1 (about Y or Z) only odd ones.
+pub fn midline_keeps(sign: f64, k: usize) -> bool {
+    k.is_multiple_of(2) == (sign > 0.0)
+}
+
 /// The other side's name of a DOF or foot, if it starts with `right_` or `left_`.
 pub fn other_side(name: &str) -> Option<String> {
     if let Some(rest) = name.strip_prefix("right_") {
@@ -246,33 +253,31 @@ impl Motion {
             let mut series = series.fourier(cycle.period);
             let sign = mirror_sign(model, d);
             if cycle.symmetric && partner.is_none() {
-                // Even harmonics (the constant is harmonic 0) repeat each step; odd ones change
-                // sign.
-                let keeps_even = sign > 0.0;
-                if !keeps_even && series.a0.abs() > 1e-12 {
-                    errors.push(BindError::Asymmetric {
-                        entry,
-                        name: name.clone(),
-                        harmonic: 0,
-                        keeps: "odd",
-                    });
-                }
-                if !keeps_even {
-                    series.a0 = 0.0;
-                }
-                for k in 1..=series.order() {
-                    if (k % 2 == 0) != keeps_even {
-                        let (a, b) = (series.a[k - 1], series.b[k - 1]);
-                        if a.abs() > 1e-12 || b.abs() > 1e-12 {
-                            errors.push(BindError::Asymmetric {
-                                entry,
-                                name: name.clone(),
-                                harmonic: k,
-                                keeps: if keeps_even { "even" } else { "odd" },
-                            });
+                let keeps = if sign > 0.0 { "even" } else { "odd" };
+                for k in 0..=series.order() {
+                    if midline_keeps(sign, k) {
+                        continue;
+                    }
+                    let (a, b) = if k == 0 {
+                        (&mut series.a0, None)
+                    } else {
+                        (&mut series.a[k - 1], Some(&mut series.b[k - 1]))
+                    };
+                    if a.abs() > 1e-12 || b.as_ref().is_some_and(|b| b.abs() > 1e-12) {
+                        errors.push(BindError::Asymmetric {
+                            entry,
+                            name: name.clone(),
+                            harmonic: k,
+                            keeps,
+                        });
+                        // The constant is reported on its own; of the harmonics, the first.
+                        if k > 0 {
                             break;
                         }
-                        (series.a[k - 1], series.b[k - 1]) = (0.0, 0.0);
+                    }
+                    *a = 0.0;
+                    if let Some(b) = b {
+                        *b = 0.0;
                     }
                 }
             }
