@@ -52,9 +52,9 @@ pub struct Summary {
     pub speed: f64,
 }
 
-/// Column index of a named output.
-fn column(model: &Model, name: &str) -> Option<usize> {
-    output_columns(model).iter().position(|c| c == name)
+/// Index of a named output among `cols` (`table::output_columns`).
+fn column(cols: &[String], name: &str) -> Option<usize> {
+    cols.iter().position(|c| c == name)
 }
 
 impl Summary {
@@ -63,7 +63,7 @@ impl Summary {
         let weight = mass * -model.gravity[2];
         let n = ev.samples();
         let cols = output_columns(model);
-        let at = |name: &str| cols.iter().position(|c| c == name);
+        let at = |name: &str| column(&cols, name);
         let joints = model
             .joints()
             .map(|(_, j)| {
@@ -274,6 +274,7 @@ pub fn plots(
     motion: &Motion,
     ev: &Evaluator,
 ) -> Result<Vec<(String, String)>, PlotError> {
+    let cols = output_columns(model);
     let n = ev.samples();
     let x: Vec<f64> = (0..n).map(|i| 100.0 * i as f64 / n as f64).collect();
     let e = &motion.events;
@@ -320,7 +321,7 @@ pub fn plots(
                     (0..n).map(|i| ev.state(i).0[d].to_degrees()).collect(),
                 ));
             }
-            if let Some(c) = column(model, &format!("moment.{}.x", j.name)) {
+            if let Some(c) = column(&cols, &format!("moment.{}.x", j.name)) {
                 moments.push((
                     j.name.clone(),
                     (0..n).map(|i| ev.sample_loads(i)[c] / mass).collect(),
@@ -368,7 +369,7 @@ pub fn plots(
         .map(|a| {
             feet.iter()
                 .filter_map(|f| {
-                    let c = column(model, &format!("grf.{f}.{a}"))?;
+                    let c = column(&cols, &format!("grf.{f}.{a}"))?;
                     Some((
                         f.to_string(),
                         (0..n).map(|i| ev.sample_loads(i)[c] / weight).collect(),
