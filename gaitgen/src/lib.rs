@@ -32,6 +32,7 @@ pub mod emit;
 pub mod expr;
 pub mod macro_input;
 pub mod model;
+pub mod optimise;
 pub mod plot;
 pub mod spec;
 pub mod table;

@@ -1,10 +1,13 @@
 //! The generated code as a [`CycleModel`], for [`gaitgen::cycle::Evaluator`]: whole cycles
 //! through the generated phase functions, four samples at a time with the `simd` feature.
 
-use gaitgen::cycle::{CycleModel, Frame};
+use gaitgen::cycle::{CycleGradient, CycleModel, Frame};
 use gaitgen::nalgebra::{Matrix3, Vector3};
 
-use crate::{DOFS, FEET, Frames, OUTPUT_VALUES, PHASES, Phase, frames, inverse_dynamics};
+use crate::{
+    DOFS, FEET, FRAME_VALUES, Frames, OUTPUT_VALUES, PHASES, Phase, frames, frames_vjp,
+    inverse_dynamics, inverse_dynamics_vjp,
+};
 
 /// The generated model with the validated model it came from.
 #[derive(Clone, Debug)]
@@ -152,5 +155,64 @@ impl CycleModel for Generated {
         for (slot, x) in out.iter_mut().zip(all) {
             *slot = frame(x);
         }
+    }
+}
+
+fn values<const N: usize>(x: &[f64]) -> [f64; N] {
+    let mut a = [0.0; N];
+    for (slot, v) in a.iter_mut().zip(x) {
+        *slot = *v;
+    }
+    a
+}
+
+fn write(out: &mut [f64], values: Option<&[f64; DOFS]>) {
+    match values {
+        Some(v) => {
+            for (slot, x) in out.iter_mut().zip(v) {
+                *slot = *x;
+            }
+        }
+        None => out.fill(f64::NAN),
+    }
+}
+
+impl CycleGradient for Generated {
+    fn loads_vjp(
+        &mut self,
+        phase_index: usize,
+        q: &[f64],
+        qd: &[f64],
+        qdd: &[f64],
+        sta: f64,
+        bar: &[f64],
+        q_bar: &mut [f64],
+        qd_bar: &mut [f64],
+        qdd_bar: &mut [f64],
+    ) {
+        let c = phase(phase_index).map(|p| {
+            let bar: [f64; OUTPUT_VALUES] = values(bar);
+            inverse_dynamics_vjp(p, &array(q), &array(qd), &array(qdd), sta, &bar)
+        });
+        write(q_bar, c.as_ref().map(|c| &c.q));
+        write(qd_bar, c.as_ref().map(|c| &c.qd));
+        write(qdd_bar, c.as_ref().map(|c| &c.qdd));
+    }
+
+    fn frames_vjp(
+        &mut self,
+        phase_index: usize,
+        q: &[f64],
+        qd: &[f64],
+        bar: &[f64],
+        q_bar: &mut [f64],
+        qd_bar: &mut [f64],
+    ) {
+        let c = phase(phase_index).map(|p| {
+            let bar: [f64; FRAME_VALUES] = values(bar);
+            frames_vjp(p, &array(q), &array(qd), &bar)
+        });
+        write(q_bar, c.as_ref().map(|c| &c.q));
+        write(qd_bar, c.as_ref().map(|c| &c.qd));
     }
 }

@@ -8,6 +8,7 @@ mod describe;
 mod fit;
 mod generate;
 mod inverse;
+mod predict;
 mod skeleton;
 
 use std::fmt;
@@ -160,6 +161,37 @@ pub enum Command {
         #[arg(long, value_name = "N", default_value_t = 100)]
         samples: usize,
     },
+    /// Predict a walking cycle: least effort at a given speed and stride, physically
+    /// consistent; writes the cycle file, its CSV and plots.
+    Predict(PredictArgs),
+}
+
+#[derive(Debug, clap::Args)]
+pub struct PredictArgs {
+    /// The model (default: the default model).
+    #[arg(value_name = "SPEC.toml")]
+    pub spec: Option<PathBuf>,
+    /// Walking speed (m/s).
+    #[arg(long, default_value_t = 1.1)]
+    pub speed: f64,
+    /// Stride length, both steps (m).
+    #[arg(long, default_value_t = 1.2)]
+    pub stride: f64,
+    /// Where to start: `standing`, `default` (the default cycle) or a cycle file.
+    #[arg(long, value_name = "START", default_value = "standing")]
+    pub from: String,
+    /// Give up after this many seconds (the best point so far is written).
+    #[arg(long, value_name = "SECONDS", default_value_t = 600.0)]
+    pub time_limit: f64,
+    /// At most this many outer (multiplier) iterations.
+    #[arg(long, value_name = "N", default_value_t = 50)]
+    pub iterations: usize,
+    /// Samples per cycle.
+    #[arg(long, value_name = "N", default_value_t = 100)]
+    pub samples: usize,
+    /// The folder to write predicted_cycle.toml, cycle.csv and the plots into.
+    #[arg(short, long, value_name = "DIR", default_value = "gaitgen-prediction")]
+    pub output: PathBuf,
 }
 
 /// Why a command failed; `main` prints it and exits with status 1.
@@ -283,5 +315,6 @@ pub fn run(cli: Cli, out: &mut dyn Write) -> Result<(), CliError> {
             output,
             samples,
         } => cycle::run(spec.as_deref(), cycle.as_deref(), &output, samples, out),
+        Command::Predict(args) => predict::run(&args, out),
     }
 }

@@ -189,17 +189,17 @@ impl Transition {
 /// The state and loads of every sample of one cycle, and its residuals.
 #[derive(Clone, Debug)]
 pub struct Evaluator {
-    samples: usize,
-    n: usize,
-    outputs: usize,
+    pub(super) samples: usize,
+    pub(super) n: usize,
+    pub(super) outputs: usize,
     /// Harmonics the basis holds.
-    order: usize,
+    pub(super) order: usize,
     /// Per sample: `[1, cos(k theta), sin(k theta) for k = 1..=order]`, theta = 2 pi i/samples.
-    basis: Vec<f64>,
+    pub(super) basis: Vec<f64>,
     /// Per coefficient row `j` (as in the basis), per track (DOFs, then the two ground
     /// angles): q, qd and qdd coefficients.
-    coef: [Vec<f64>; 3],
-    width: usize,
+    pub(super) coef: [Vec<f64>; 3],
+    pub(super) width: usize,
     /// The period of the last cycle run (s).
     pub period: f64,
     /// Per sample.
@@ -208,9 +208,9 @@ pub struct Evaluator {
     pub phase: Vec<usize>,
     pub sta: Vec<f64>,
     /// Per sample, `width` values (DOFs, then the right and left ground angle).
-    q: Vec<f64>,
-    qd: Vec<f64>,
-    qdd: Vec<f64>,
+    pub(super) q: Vec<f64>,
+    pub(super) qd: Vec<f64>,
+    pub(super) qdd: Vec<f64>,
     /// Per sample, `outputs` values in the order of [`crate::table::output_columns`].
     pub loads: Vec<f64>,
     /// Per sample: the height of the foot that does not root the kinematics.
@@ -222,7 +222,11 @@ pub struct Evaluator {
     profiles: Vec<Profile<f64>>,
     frames: Vec<Frame>,
     frames_new: Vec<Frame>,
-    scratch: [Vec<f64>; 3],
+    pub(super) scratch: [Vec<f64>; 3],
+    /// For [`Evaluator::pullback`]: per sample, the state cotangents (`width` values each),
+    /// and per basis row, their basis-weighted sums.
+    pub(super) scratch_bar: [Vec<f64>; 3],
+    pub(super) basis_sums: [Vec<f64>; 3],
     residuals: bool,
     mirror: Option<Mirror>,
 }
@@ -259,6 +263,8 @@ impl Evaluator {
             frames: vec![Frame::REST; 1 + model.rollover.feet.len()],
             frames_new: vec![Frame::REST; 1 + model.rollover.feet.len()],
             scratch: [vec![0.0; n], vec![0.0; n], vec![0.0; n]],
+            scratch_bar: [0, 1, 2].map(|_| vec![0.0; samples * width]),
+            basis_sums: [Vec::new(), Vec::new(), Vec::new()],
             residuals: true,
             mirror: None,
         };
@@ -303,7 +309,7 @@ impl Evaluator {
                 row[2 * k] = s;
             }
         }
-        for c in &mut self.coef {
+        for c in self.coef.iter_mut().chain(self.basis_sums.iter_mut()) {
             *c = vec![0.0; rows * self.width];
         }
     }
@@ -636,4 +642,66 @@ pub fn foot_height(profile: &Profile<f64>, foot: &Frame, range: [f64; 2]) -> f64
             foot.position.z - path.position.z
         }
     }
+}
+
+/// [`foot_height`] and its partial derivatives: with respect to the foot frame's values (in
+/// the order of [`super::gradient::frame_values`]: position, rotation by rows, ...) and to the
+/// two ends of `range` (non-zero only where the foot's pitch is clamped to one).
+pub fn foot_height_partials(
+    profile: &Profile<f64>,
+    foot: &Frame,
+    range: [f64; 2],
+) -> (
+    f64,
+    [f64; super::gradient::FRAME_VALUES_PER_FRAME],
+    [f64; 2],
+) {
+    let h = foot_height(profile, foot, range);
+    let mut d_frame = [0.0; super::gradient::FRAME_VALUES_PER_FRAME];
+    let mut d_range = [0.0; 2];
+    let r = &foot.rotation;
+    let (lo, hi) = if range[0] <= range[1] {
+        (range[0], range[1])
+    } else {
+        (0.0, 0.0)
+    };
+    let ordered = range[0] <= range[1];
+    let (r21, r22) = (r[(2, 1)], r[(2, 2)]);
+    let free = r21.atan2(r22);
+    let angle = free.clamp(lo, hi);
+    // Where the angle is clamped, it moves with the end of the range it sits on.
+    let mut d_angle_to_range = |d: f64| {
+        if ordered && angle != free {
+            d_range[usize::from(angle == hi && free > hi)] += d;
+        }
+    };
+    // Rows 2 of the rotation, and the position's z.
+    let (i_p, i_r2) = (2, 9);
+    d_frame[i_p] = 1.0;
+    match profile {
+        Profile::Rocker { radius, centre } => {
+            let (s, co) = angle.sin_cos();
+            for j in 0..3 {
+                d_frame[i_r2 + j] += centre[j];
+            }
+            d_frame[i_r2 + 1] -= radius * s;
+            d_frame[i_r2 + 2] -= radius * co;
+            // At the free angle the height is stationary in it (the lowest rim point).
+            d_angle_to_range(-radius * (r21 * co - r22 * s));
+        }
+        Profile::Polynomial { .. } => {
+            let path = profile.ankle(angle, angle.sin_cos());
+            let dh = -path.d1.z;
+            if angle == free {
+                let n2 = r21 * r21 + r22 * r22;
+                if n2 > 0.0 {
+                    d_frame[i_r2 + 1] += dh * r22 / n2;
+                    d_frame[i_r2 + 2] -= dh * r21 / n2;
+                }
+            } else {
+                d_angle_to_range(dh);
+            }
+        }
+    }
+    (h, d_frame, d_range)
 }

@@ -12,6 +12,8 @@
 //! * [`fit`]: a cycle fitted to sampled joint angles, ground angles closing the chain;
 //! * [`evaluate`]: a whole cycle through a model (reference or generated): per-sample loads,
 //!   and the kinematic consistency residuals;
+//! * [`gradient`]: exact gradients of a cycle's results with respect to its coefficients, by
+//!   reverse mode through the model's vector-Jacobian products;
 //! * [`mirror`]: a model's mirror image, for evaluating half of a symmetric cycle;
 //! * [`parallel`]: many cycles across cores;
 //! * [`report`]: an evaluated cycle's summary table, CSV and SVG plots.
@@ -21,6 +23,7 @@ pub mod evaluate;
 pub mod events;
 pub mod fit;
 pub mod fourier;
+pub mod gradient;
 pub mod mirror;
 pub mod motion;
 pub mod parallel;
@@ -31,6 +34,7 @@ pub use evaluate::{CycleModel, Evaluator, Frame, Transition, foot_height};
 pub use events::{CyclePhase, Events, EventsError, Instant, PhaseMap};
 pub use fit::{FitCycleError, FitOptions, FitReport, fit_cycle};
 pub use fourier::{FitError, Fourier};
+pub use gradient::{CycleGradient, Interpreted, MotionGradient, Seed, SeriesGradient};
 pub use motion::{BindError, Motion, Track, load};
 
 /// The default walking cycle of the default model (`default_cycle.toml`: fitted to published

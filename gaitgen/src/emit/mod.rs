@@ -58,23 +58,26 @@ pub struct Generated {
     pub code: String,
     /// Per phase, in model order: (name, operation counts).
     pub counts: Vec<(String, OpCounts)>,
+    /// Per phase: (name, operation counts of its vector-Jacobian product `<phase>_vjp`).
+    pub vjp_counts: Vec<(String, OpCounts)>,
 }
 
 impl Generated {
-    /// The operation counts as a table, a phase a row (`gaitgen generate --stats`).
+    /// The operation counts as a table, a function a row (`gaitgen generate --stats`): each
+    /// phase function, then each vector-Jacobian product.
     pub fn counts_table(&self) -> String {
-        let width = self
+        let rows: Vec<(String, &OpCounts)> = self
             .counts
             .iter()
-            .map(|(n, _)| n.len())
-            .max()
-            .unwrap_or(0)
-            .max(5);
+            .map(|(n, c)| (n.clone(), c))
+            .chain(self.vjp_counts.iter().map(|(n, c)| (format!("{n}_vjp"), c)))
+            .collect();
+        let width = rows.iter().map(|(n, _)| n.len()).max().unwrap_or(0).max(5);
         let mut t = format!(
             "{:<width$} {:>6} {:>6} {:>6} {:>5} {:>5} {:>8} {:>7}\n",
-            "phase", "add", "sub", "mul", "div", "neg", "sin_cos", "total"
+            "function", "add", "sub", "mul", "div", "neg", "sin_cos", "total"
         );
-        for (name, c) in &self.counts {
+        for (name, c) in rows {
             t.push_str(&format!(
                 "{name:<width$} {:>6} {:>6} {:>6} {:>5} {:>5} {:>8} {:>7}\n",
                 c.adds,
@@ -151,17 +154,30 @@ pub fn generate(model: &Model, options: &Options) -> Result<Generated, GenerateE
         .map_err(|e| match e {
             record::RecordError::RuntimeParameter(name) => GenerateError::RuntimeParameter(name),
         })?;
-    let (tokens, labels) = rust::file_tokens(model, &phases, &frames, &counts, options);
+    let vjps: Vec<(record::VjpGraph, record::VjpGraph)> = phases
+        .iter()
+        .zip(&frames)
+        .map(|(pg, fg)| {
+            (
+                record::record_phase_vjp(pg, model),
+                record::record_frames_vjp(fg, model),
+            )
+        })
+        .collect();
+    let vjp_counts: Vec<OpCounts> = vjps
+        .iter()
+        .map(|(v, _)| OpCounts::of(&v.graph, &live_nodes(&v.graph, v.outputs())))
+        .collect();
+    let (tokens, labels) = rust::file_tokens(model, &phases, &frames, &vjps, &counts, options);
     let body = rust::format(tokens, &labels).map_err(|e| GenerateError::Internal(e.to_string()))?;
     let mut code = header(model, options, &counts);
     code.push_str(&body);
-    let counts = model
-        .phases
-        .iter()
-        .map(|p| p.name.clone())
-        .zip(counts)
-        .collect();
-    Ok(Generated { code, counts })
+    let names = || model.phases.iter().map(|p| p.name.clone());
+    Ok(Generated {
+        code,
+        counts: names().zip(counts).collect(),
+        vjp_counts: names().zip(vjp_counts).collect(),
+    })
 }
 
 fn header(model: &Model, options: &Options, counts: &[OpCounts]) -> String {

@@ -41,8 +41,23 @@ pub fn frames_function(name: &str) -> Ident {
     format_ident!("{}_frames", name)
 }
 
+/// The vector-Jacobian product of a phase function: `right_single_stance_vjp`.
+pub fn vjp_function(name: &str) -> Ident {
+    format_ident!("{}_vjp", name)
+}
+
+/// The vector-Jacobian product of a frames function: `right_single_stance_frames_vjp`.
+pub fn frames_vjp_function(name: &str) -> Ident {
+    format_ident!("{}_frames_vjp", name)
+}
+
 /// Functions every generated file defines besides the phase functions.
-const DISPATCHERS: [&str; 2] = ["inverse_dynamics", "frames"];
+const DISPATCHERS: [&str; 4] = [
+    "inverse_dynamics",
+    "frames",
+    "inverse_dynamics_vjp",
+    "frames_vjp",
+];
 
 /// Names that would collide once made Rust names (validation already made them identifiers,
 /// unique and not keywords).
@@ -87,6 +102,8 @@ pub fn check(model: &Model) -> Result<(), GenerateError> {
     for p in &model.phases {
         functions.push((p.name.clone(), function(&p.name).to_string()));
         functions.push((p.name.clone(), frames_function(&p.name).to_string()));
+        functions.push((p.name.clone(), vjp_function(&p.name).to_string()));
+        functions.push((p.name.clone(), frames_vjp_function(&p.name).to_string()));
     }
     for (i, (a, ra)) in functions.iter().enumerate() {
         if let Some((b, _)) = functions[..i].iter().find(|(_, rb)| rb == ra) {

@@ -8,13 +8,15 @@ use crate::model::{Model, Value};
 use crate::spec::PhaseKind;
 
 /// An input of a phase function. Input number `k` of the graph is, for `n` DOFs: `q[k]` for
-/// `k < n`, `qd[k - n]`, `qdd[k - 2n]`, then `sta` (`k = 3n`).
+/// `k < n`, `qd[k - n]`, `qdd[k - 2n]`, then `sta` (`k = 3n`), then the cotangents of the
+/// outputs of a vector-Jacobian product (`bar[k - 3n - 1]`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum InputRef {
     Q(usize),
     Qd(usize),
     Qdd(usize),
     Sta,
+    Cotangent(usize),
 }
 
 impl InputRef {
@@ -25,6 +27,7 @@ impl InputRef {
             InputRef::Qd(d) => n + d,
             InputRef::Qdd(d) => 2 * n + d,
             InputRef::Sta => 3 * n,
+            InputRef::Cotangent(j) => 3 * n + 1 + j,
         }) as u32
     }
 
@@ -34,7 +37,8 @@ impl InputRef {
             0 => InputRef::Q(k),
             1 => InputRef::Qd(k - n),
             2 => InputRef::Qdd(k - 2 * n),
-            _ => InputRef::Sta,
+            _ if k == 3 * n => InputRef::Sta,
+            _ => InputRef::Cotangent(k - 3 * n - 1),
         }
     }
 }
@@ -239,4 +243,88 @@ pub fn record_frames(model: &Model, phase: usize) -> Result<FramesGraph, RecordE
         root,
         feet,
     })
+}
+
+/// A vector-Jacobian product as a graph: the forward nodes it needs and the adjoints of the
+/// inputs, for cotangents of the outputs given as inputs ([`InputRef::Cotangent`], one per
+/// output in the order of the forward function's outputs).
+#[derive(Clone, Debug)]
+pub struct VjpGraph {
+    pub graph: Graph,
+    /// Per DOF: the cotangents of `q`, `qd` and (of a phase function) `qdd`.
+    pub q: Vec<Id>,
+    pub qd: Vec<Id>,
+    pub qdd: Vec<Id>,
+}
+
+impl VjpGraph {
+    pub fn outputs(&self) -> Vec<Id> {
+        self.q
+            .iter()
+            .chain(&self.qd)
+            .chain(&self.qdd)
+            .copied()
+            .collect()
+    }
+
+    /// `x̄ = J^T bar` of the `outputs` of `graph` with respect to `q`, `qd` and, if `with_qdd`,
+    /// `qdd`.
+    fn of(model: &Model, mut graph: Graph, outputs: &[Id], with_qdd: bool) -> VjpGraph {
+        let seeds: Vec<Id> = (0..outputs.len())
+            .map(|j| graph.input(InputRef::Cotangent(j).number(model)))
+            .collect();
+        let n = model.dofs.len();
+        let refs: [fn(usize) -> InputRef; 3] = [InputRef::Q, InputRef::Qd, InputRef::Qdd];
+        let kinds = if with_qdd { 3 } else { 2 };
+        let wrt: Vec<Id> = refs[..kinds]
+            .iter()
+            .flat_map(|f| (0..n).map(f))
+            .map(|r| graph.input(r.number(model)))
+            .collect();
+        let bars = crate::expr::reverse::adjoints(&mut graph, outputs, &seeds, &wrt);
+        let mut chunks = bars.chunks(n.max(1)).map(<[Id]>::to_vec);
+        let (q, qd) = (
+            chunks.next().unwrap_or_default(),
+            chunks.next().unwrap_or_default(),
+        );
+        VjpGraph {
+            graph,
+            q,
+            qd,
+            qdd: chunks.next().unwrap_or_default(),
+        }
+    }
+}
+
+/// The vector-Jacobian product of a phase function: cotangents of `q`, `qd`, `qdd` from
+/// cotangents of its outputs (in the order of [`OutputIds::all`]).
+pub fn record_phase_vjp(pg: &PhaseGraph, model: &Model) -> VjpGraph {
+    let outputs: Vec<Id> = pg.outputs.all().collect();
+    VjpGraph::of(model, pg.graph.clone(), &outputs, true)
+}
+
+/// The vector-Jacobian product of a frames function: cotangents of `q` and `qd` from
+/// cotangents of its outputs (in the order of [`FramesGraph::outputs`]).
+pub fn record_frames_vjp(fg: &FramesGraph, model: &Model) -> VjpGraph {
+    VjpGraph::of(model, fg.graph.clone(), &fg.outputs(), false)
+}
+
+/// The names of the values of the frames functions, in the order of [`FramesGraph::outputs`]:
+/// per frame (the anatomical root, then each foot, by segment name) `position.x`,
+/// `rotation.xy` (ground axis x of segment axis y), `velocity.z`, `angular_velocity.x` ...
+pub fn frame_value_names(model: &Model) -> Vec<String> {
+    let axes = ["x", "y", "z"];
+    let segments =
+        std::iter::once(model.root()).chain(model.rollover.feet.iter().map(|f| f.segment));
+    let mut names = Vec::new();
+    for b in segments {
+        let s = &model.segments[b].name;
+        names.extend(axes.map(|a| format!("{s}.position.{a}")));
+        for i in axes {
+            names.extend(axes.map(|j| format!("{s}.rotation.{i}{j}")));
+        }
+        names.extend(axes.map(|a| format!("{s}.velocity.{a}")));
+        names.extend(axes.map(|a| format!("{s}.angular_velocity.{a}")));
+    }
+    names
 }

@@ -6,7 +6,7 @@
 use proc_macro2::{Ident, Literal, TokenStream};
 use quote::{format_ident, quote};
 
-use super::record::{FrameIds, FramesGraph, InputRef, OutputIds, PhaseGraph};
+use super::record::{FrameIds, FramesGraph, InputRef, OutputIds, PhaseGraph, VjpGraph};
 use super::{Options, TrigSource, names};
 use crate::expr::analysis::live_nodes;
 use crate::expr::{Graph, Id, Node, OpCounts};
@@ -58,10 +58,14 @@ struct Binding {
 /// One phase function's body: the bindings of the live nodes in id order, grouped in one block
 /// per section of the recursion. Each block hands on, as a tuple, only the values later code
 /// reads; keeping the nesting of `let` scopes shallow keeps debug builds (debug info) cheap.
+///
+/// `bar_names` names the cotangent inputs of a vector-Jacobian product (`bar[j]`, bound as
+/// `bar_<name>`); empty for a forward function.
 fn phase_body(
     model: &Model,
     g: &Graph,
     outputs: &[Id],
+    bar_names: &[String],
     labels: &mut Vec<String>,
 ) -> (Vec<TokenStream>, Vec<Operand>) {
     let live = live_nodes(g, outputs.iter().copied());
@@ -112,6 +116,20 @@ fn phase_body(
                 let (array, prefix, d) = match InputRef::of_number(model, k) {
                     InputRef::Sta => {
                         operand[i] = Some(Operand::Sta);
+                        continue;
+                    }
+                    InputRef::Cotangent(j) => {
+                        let stem = bar_names
+                            .get(j)
+                            .map_or_else(|| format!("{j}"), |name| name.replace('.', "_"));
+                        let name = format_ident!("bar_{}", stem);
+                        let index = Literal::usize_unsuffixed(j);
+                        operand[i] = Some(Operand::Bound(name.clone()));
+                        groups[0].1.push(Binding {
+                            tokens: quote!(let #name = bar[#index];),
+                            defines: vec![(id, name)],
+                            reads: vec![],
+                        });
                         continue;
                     }
                     InputRef::Q(d) => (quote!(q), "q", d),
@@ -326,7 +344,7 @@ fn phase_fn(
     let name = names::function(&ph.name);
     let stance = &model.segments[ph.stance].name;
     let outputs: Vec<Id> = pg.outputs.all().collect();
-    let (stmts, operand) = phase_body(model, &pg.graph, &outputs, labels);
+    let (stmts, operand) = phase_body(model, &pg.graph, &outputs, &[], labels);
     let output = output_struct(pg, &operand);
     let what = if pg.double_stance {
         let heel = ph
@@ -388,7 +406,7 @@ fn frames_fn(
     let ph = &model.phases[phase];
     let name = names::frames_function(&ph.name);
     let stance = &model.segments[ph.stance].name;
-    let (stmts, operand) = phase_body(model, &fg.graph, &fg.outputs(), labels);
+    let (stmts, operand) = phase_body(model, &fg.graph, &fg.outputs(), &[], labels);
     let root = frame_struct(&fg.root, &operand);
     let feet = fg.feet.iter().map(|f| frame_struct(f, &operand));
     let live = live_nodes(&fg.graph, fg.outputs());
@@ -408,6 +426,72 @@ fn frames_fn(
             Frames {
                 root: #root,
                 feet: [#(#feet),*],
+            }
+        }
+    }
+}
+
+/// `[a, b, ...]` of the nodes' operands.
+fn array_of(ids: &[Id], operand: &[Operand]) -> TokenStream {
+    let items = ids.iter().map(|id| operand[id.index()].tokens());
+    quote!([#(#items),*])
+}
+
+/// The vector-Jacobian product of a phase function (`with_qdd`) or of a frames function.
+#[allow(clippy::too_many_arguments)]
+fn vjp_fn(
+    model: &Model,
+    phase: usize,
+    vg: &VjpGraph,
+    bar_names: &[String],
+    double_stance: bool,
+    labels: &mut Vec<String>,
+    generic: &TokenStream,
+    frames: bool,
+) -> TokenStream {
+    let ph = &model.phases[phase];
+    let (stmts, operand) = phase_body(model, &vg.graph, &vg.outputs(), bar_names, labels);
+    let (q, qd) = (array_of(&vg.q, &operand), array_of(&vg.qd, &operand));
+    let live = live_nodes(&vg.graph, vg.outputs());
+    let counts = OpCounts::of(&vg.graph, &live);
+    let doc2 = format!(" Operation counts: {counts}.");
+    let allow = quote!(#[allow(unused_variables, clippy::too_many_lines, clippy::similar_names, clippy::let_and_return)]);
+    if frames {
+        let name = names::frames_vjp_function(&ph.name);
+        let forward = names::frames_function(&ph.name).to_string();
+        let doc1 = format!(
+            " The vector-Jacobian product of [`{forward}`]: the cotangents of `q` and `qd` for cotangents `bar` of its values (in the order of [`Frames::values`])."
+        );
+        quote! {
+            #[doc = #doc1]
+            #[doc = ""]
+            #[doc = #doc2]
+            #allow
+            pub fn #name #generic(q: &[S; DOFS], qd: &[S; DOFS], bar: &[S; FRAME_VALUES]) -> FrameCotangents<S> {
+                #(#stmts)*
+                FrameCotangents { q: #q, qd: #qd }
+            }
+        }
+    } else {
+        let name = names::vjp_function(&ph.name);
+        let forward = names::function(&ph.name).to_string();
+        let qdd = array_of(&vg.qdd, &operand);
+        let doc1 = format!(
+            " The vector-Jacobian product of [`{forward}`]: the cotangents of `q`, `qd` and `qdd` for cotangents `bar` of its outputs (in the order of [`Output::values`]); `sta` is held fixed."
+        );
+        let sta = if double_stance {
+            quote!(sta: S,)
+        } else {
+            quote!()
+        };
+        quote! {
+            #[doc = #doc1]
+            #[doc = ""]
+            #[doc = #doc2]
+            #allow
+            pub fn #name #generic(q: &[S; DOFS], qd: &[S; DOFS], qdd: &[S; DOFS], #sta bar: &[S; OUTPUT_VALUES]) -> Cotangents<S> {
+                #(#stmts)*
+                Cotangents { q: #q, qd: #qd, qdd: #qdd }
             }
         }
     }
@@ -493,10 +577,12 @@ fn trig_impls(trig: &TrigSource, fast: bool) -> TokenStream {
 
 /// The whole file, before formatting.
 /// The whole file before formatting, and the labels of its section markers.
+#[allow(clippy::too_many_lines)]
 pub fn file_tokens(
     model: &Model,
     phases: &[PhaseGraph],
     frames: &[FramesGraph],
+    vjps: &[(VjpGraph, VjpGraph)],
     counts: &[OpCounts],
     options: &Options,
 ) -> (TokenStream, Vec<String>) {
@@ -558,6 +644,47 @@ pub fn file_tokens(
         .collect();
     let frame_fns: Vec<TokenStream> = (0..np)
         .map(|p| frames_fn(model, p, &frames[p], &mut labels, &generic))
+        .collect();
+    let output_names = crate::table::output_columns(model);
+    let frame_names = super::record::frame_value_names(model);
+    let vjp_fns: Vec<TokenStream> = (0..np)
+        .map(|p| {
+            let (phase, frames) = &vjps[p];
+            let d = phases[p].double_stance;
+            let a = vjp_fn(
+                model,
+                p,
+                phase,
+                &output_names,
+                d,
+                &mut labels,
+                &generic,
+                false,
+            );
+            let b = vjp_fn(
+                model,
+                p,
+                frames,
+                &frame_names,
+                d,
+                &mut labels,
+                &generic,
+                true,
+            );
+            quote!(#a #b)
+        })
+        .collect();
+    let vjp_calls = phases.iter().zip(&phase_names).map(|(pg, p)| {
+        let f = names::vjp_function(p);
+        if pg.double_stance {
+            quote!(#f(q, qd, qdd, sta, bar))
+        } else {
+            quote!(#f(q, qd, qdd, bar))
+        }
+    });
+    let frames_vjp_names: Vec<Ident> = phase_names
+        .iter()
+        .map(|p| names::frames_vjp_function(p))
         .collect();
     let frame_fn_names: Vec<Ident> = phase_names
         .iter()
@@ -758,9 +885,68 @@ pub fn file_tokens(
             }
         }
 
+        /// The number of values of [`Frames::values`]: 18 per frame.
+        pub const FRAME_VALUES: usize = 18 * (1 + FEET);
+
+        impl<S: Copy> Frames<S> {
+            /// Every value in one array: per frame (the root, then each foot) the position, the
+            /// rotation by rows, the velocity and the angular velocity.
+            pub fn values(&self) -> [S; FRAME_VALUES] {
+                let mut v = [self.root.position[0]; FRAME_VALUES];
+                let mut k = 0;
+                let mut put = |f: &Frame<S>| {
+                    let rows = &f.rotation;
+                    for x in f.position.iter().chain(rows[0].iter()).chain(rows[1].iter()).chain(rows[2].iter()).chain(f.velocity.iter()).chain(f.angular_velocity.iter()) {
+                        v[k] = *x;
+                        k += 1;
+                    }
+                };
+                put(&self.root);
+                for f in &self.feet {
+                    put(f);
+                }
+                v
+            }
+        }
+
+        /// The cotangents of the inputs of a phase function (a vector-Jacobian product).
+        #[derive(Clone, Copy, Debug, PartialEq)]
+        pub struct Cotangents<S> {
+            pub q: [S; DOFS],
+            pub qd: [S; DOFS],
+            pub qdd: [S; DOFS],
+        }
+
+        /// The cotangents of the inputs of a frames function.
+        #[derive(Clone, Copy, Debug, PartialEq)]
+        pub struct FrameCotangents<S> {
+            pub q: [S; DOFS],
+            pub qd: [S; DOFS],
+        }
+
+        /// The vector-Jacobian product of [`inverse_dynamics`] in any phase: cotangents of `q`,
+        /// `qd` and `qdd` from cotangents `bar` of the outputs (in the order of
+        /// [`Output::values`]), `sta` held fixed.
+        #[allow(unused_variables)]
+        pub fn inverse_dynamics_vjp #generic(phase: Phase, q: &[S; DOFS], qd: &[S; DOFS], qdd: &[S; DOFS], sta: S, bar: &[S; OUTPUT_VALUES]) -> Cotangents<S> {
+            match phase {
+                #(Phase::#variants => #vjp_calls,)*
+            }
+        }
+
+        /// The vector-Jacobian product of [`frames`] in any phase: cotangents of `q` and `qd`
+        /// from cotangents `bar` of [`Frames::values`].
+        pub fn frames_vjp #generic(phase: Phase, q: &[S; DOFS], qd: &[S; DOFS], bar: &[S; FRAME_VALUES]) -> FrameCotangents<S> {
+            match phase {
+                #(Phase::#variants => #frames_vjp_names(q, qd, bar),)*
+            }
+        }
+
         #(#fns)*
 
         #(#frame_fns)*
+
+        #(#vjp_fns)*
     };
     (tokens, labels)
 }

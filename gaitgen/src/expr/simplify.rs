@@ -171,6 +171,7 @@ pub fn canonical_order(op: BinOp, a: Id, b: Id) -> (Id, Id) {
 
 #[cfg(test)]
 mod tests {
+    use super::super::eval::evaluate;
     use super::*;
 
     fn setup() -> (Graph, Id, Id) {
@@ -314,8 +315,8 @@ mod tests {
                     1 => (g.binary(BinOp::Sub, a, b), va - vb),
                     2 => (g.binary(BinOp::Mul, a, b), va * vb),
                     3 => (g.unary(UnOp::Neg, a), -va),
-                    4 => (g.unary(UnOp::Sin, a), va.sin()),
-                    _ => (g.unary(UnOp::Cos, a), va.cos()),
+                    4 => (g.unary(UnOp::Sin, a), crate::trig::sin_cos(va).0),
+                    _ => (g.unary(UnOp::Cos, a), crate::trig::sin_cos(va).1),
                 };
                 pool.push((id, v));
             }
@@ -328,32 +329,5 @@ mod tests {
                 );
             }
         }
-    }
-
-    fn evaluate(g: &Graph, inputs: &[f64]) -> Vec<f64> {
-        let mut v: Vec<f64> = Vec::with_capacity(g.len());
-        for n in g.nodes() {
-            let x = |id: Id| v[id.index()];
-            let value = match *n {
-                Node::Const(bits) => f64::from_bits(bits),
-                Node::Input(k) => inputs[k as usize],
-                Node::Add(a, b) => x(a) + x(b),
-                Node::Sub(a, b) => x(a) - x(b),
-                Node::Mul(a, b) => x(a) * x(b),
-                Node::Div(a, b) => x(a) / x(b),
-                Node::Neg(a) => -x(a),
-                Node::Sin(a) => x(a).sin(),
-                Node::Cos(a) => x(a).cos(),
-                Node::DivIfLoaded(a, b) => {
-                    if x(b).abs() > MIN_LOAD_FOR_COP {
-                        x(a) / x(b)
-                    } else {
-                        0.0
-                    }
-                }
-            };
-            v.push(value);
-        }
-        v
     }
 }

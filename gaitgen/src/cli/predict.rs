@@ -1,0 +1,120 @@
+//! `gaitgen predict [SPEC] --speed V --stride L [--from START] [-o DIR]`: a predicted cycle
+//! through the interpreted model (reference values, tape gradients), with a progress bar.
+
+use std::io::Write;
+use std::time::Duration;
+
+use indicatif::{ProgressBar, ProgressStyle};
+
+use super::{CliError, DEFAULT_MODEL, PredictArgs, load_or_default, message, write_err};
+use crate::cycle::report::{Summary, write_all};
+use crate::cycle::{Evaluator, Interpreted, Motion, default_cycle};
+use crate::optimise::predict::effort_of;
+use crate::optimise::{PredictOptions, Progress, Start, predict};
+
+pub(super) fn run(args: &PredictArgs, out: &mut dyn Write) -> Result<(), CliError> {
+    if !(args.time_limit.is_finite() && args.time_limit > 0.0) {
+        return Err(message(format!(
+            "--time-limit must be a positive number of seconds, not {}",
+            args.time_limit
+        )));
+    }
+    if args.samples < 4 {
+        return Err(message(format!(
+            "--samples must be at least 4, not {}",
+            args.samples
+        )));
+    }
+    let model = load_or_default(args.spec.as_deref())?;
+    let start = match args.from.as_str() {
+        "standing" => Start::Standing,
+        "default" => Start::Cycle(Box::new(default_cycle(&model)?.0)),
+        path => {
+            let text = std::fs::read_to_string(path)
+                .map_err(|e| message(format!("cannot read {path}: {e}")))?;
+            Start::Cycle(Box::new(crate::cycle::load(path, &text, &model)?.0))
+        }
+    };
+    let interpreted =
+        || Interpreted::new(&model).map_err(|e| message(format!("cannot differentiate: {e}")));
+    let mut options = PredictOptions::new(args.speed, args.stride);
+    options.start = start;
+    options.samples = args.samples;
+    options.solver.time_limit = Some(Duration::from_secs_f64(args.time_limit));
+    options.solver.max_outer_iterations = args.iterations;
+    writeln!(
+        out,
+        "predicting a cycle of model `{}` ({}) at {} m/s, stride {} m, from {}",
+        model.name,
+        args.spec
+            .as_ref()
+            .map_or(DEFAULT_MODEL.to_string(), |p| p.display().to_string()),
+        args.speed,
+        args.stride,
+        args.from
+    )
+    .map_err(write_err)?;
+    // The bar runs over the time limit; it draws only on a terminal.
+    let bar = ProgressBar::new((args.time_limit * 10.0) as u64);
+    if let Ok(style) = ProgressStyle::with_template("{bar:30} {elapsed:>4} outer {prefix} {msg}") {
+        bar.set_style(style);
+    }
+    let result = predict(interpreted()?, options, &mut |p: &Progress| {
+        bar.set_position((p.elapsed.as_secs_f64() * 10.0) as u64);
+        bar.set_prefix(p.outer_iteration.to_string());
+        bar.set_message(format!(
+            "effort {:.4}, largest violation {:.3e}",
+            p.objective, p.max_violation
+        ));
+        true
+    })
+    .map_err(|e| message(e.to_string()))?;
+    bar.finish_and_clear();
+    out.write_all(result.report().as_bytes())
+        .map_err(write_err)?;
+
+    std::fs::create_dir_all(&args.output)
+        .map_err(|e| message(format!("cannot create {}: {e}", args.output.display())))?;
+    let path = args.output.join("predicted_cycle.toml");
+    let header = format!(
+        "Predicted by gaitgen {} for model `{}`: {} m/s, stride {} m, from {}.",
+        env!("CARGO_PKG_VERSION"),
+        model.name,
+        args.speed,
+        args.stride,
+        args.from
+    );
+    std::fs::write(&path, result.cycle.to_toml(&header))
+        .map_err(|e| message(format!("cannot write {}: {e}", path.display())))?;
+    let motion = Motion::bind(&result.cycle, &model)
+        .map_err(|_| message("the predicted cycle does not bind (a bug)".to_string()))?;
+    let mut ev = Evaluator::new(&model, args.samples, motion.max_order());
+    let mut reference = crate::dynamics::Reference::new(&model);
+    ev.run(&motion, &mut reference);
+    let summary = Summary::of(&model, &ev);
+    writeln!(out).map_err(write_err)?;
+    out.write_all(summary.table(&model, None).as_bytes())
+        .map_err(write_err)?;
+    if let Ok((mut default, _)) = default_cycle(&model) {
+        // The default cycle with its period set for the same speed.
+        let mut ev = Evaluator::new(&model, args.samples, 5);
+        let (_, m) = default_cycle(&model)?;
+        ev.run(&m, &mut reference);
+        let stride = ev.transitions[0].step[1] + ev.transitions[1].step[1];
+        default.period = stride / args.speed;
+        if let Ok(e) = effort_of(interpreted()?, &default, args.samples) {
+            writeln!(
+                out,
+                "effort of the default cycle at {} m/s (stride {stride:.3} m): {e:.4}",
+                args.speed
+            )
+            .map_err(write_err)?;
+        }
+    }
+    let written = write_all(&args.output, &model, &motion, &ev).map_err(message)?;
+    writeln!(out, "\nwrote {}", path.display()).map_err(write_err)?;
+    for p in written {
+        writeln!(out, "wrote {}", p.display()).map_err(write_err)?;
+    }
+    Ok(())
+}

@@ -1,0 +1,763 @@
+//! Gait optimisation as a nonlinear program: an objective over a cycle, constraints as
+//! residual vectors, and exact gradients of both with respect to the cycle's free Fourier
+//! coefficients ([`super::parameters::Parameters`]).
+//!
+//! Every value is a function of the evaluated cycle (per-sample loads, states and frames, and
+//! the frames at the heel strikes). Each objective term and each constraint row knows its
+//! partial derivatives with respect to those results; the gradient of any combination
+//! `f + sum_j y_j c_j` is then one reverse pass ([`crate::cycle::Evaluator::pullback`]), which
+//! is what the augmented-Lagrangian solver asks for.
+//!
+//! Constraints are divided by their tolerances, so a scaled violation below 1 is within
+//! tolerance for every kind.
+
+use nalgebra::Vector3;
+
+use super::parameters::Parameters;
+use super::solver::Nlp;
+use crate::cycle::evaluate::foot_height_partials;
+use crate::cycle::gradient::{
+    FRAME_VALUES_PER_FRAME, MotionGradient, Seed, frame_value_count, frame_values,
+};
+use crate::cycle::{CycleGradient, CyclePhase, Evaluator, Frame, Motion};
+use crate::dynamics::Numbers;
+use crate::dynamics::rollover::Profile;
+use crate::model::Model;
+use crate::table::output_count;
+
+/// Standard gravity (m/s^2), for body weights.
+const G: f64 = 9.81;
+
+/// Power (W/kg) below which the work terms are smoothed: `max(p, 0)` becomes
+/// `(p + sqrt(p^2 + e^2) - e) / 2` and `|p|` becomes `sqrt(p^2 + e^2) - e`, so that their
+/// gradients exist where a joint's power changes sign (or stays zero, as for a joint that does
+/// not move).
+pub const WORK_SMOOTHING: f64 = 1e-3;
+
+/// A joint power's work rate (smoothed, see [`WORK_SMOOTHING`]) and its derivative.
+fn smooth_work(p: f64, positive: bool) -> (f64, f64) {
+    let e = WORK_SMOOTHING;
+    let r = (p * p + e * e).sqrt();
+    if positive {
+        (0.5 * (p + r - e), 0.5 * (1.0 + p / r))
+    } else {
+        (r - e, p / r)
+    }
+}
+
+/// One sample as a user-defined objective sees it.
+#[derive(Clone, Copy, Debug)]
+pub struct SampleView<'a> {
+    /// Seconds into the cycle.
+    pub time: f64,
+    /// The model's phase.
+    pub phase: usize,
+    pub q: &'a [f64],
+    pub qd: &'a [f64],
+    pub qdd: &'a [f64],
+    /// In the order of [`crate::table::output_columns`].
+    pub loads: &'a [f64],
+}
+
+/// Where a user-defined objective writes its partial derivatives for one sample (added to;
+/// the same layouts as [`SampleView`]).
+#[derive(Debug)]
+pub struct SamplePartials<'a> {
+    pub q: &'a mut [f64],
+    pub qd: &'a mut [f64],
+    pub qdd: &'a mut [f64],
+    pub loads: &'a mut [f64],
+}
+
+/// A user-defined objective: a sum over samples of a function of each sample, with its exact
+/// partial derivatives. The cycle's objective adds `dt * cost` per sample (an integral over
+/// the cycle).
+pub trait SampleCost {
+    /// The cost of one sample; adds its partial derivatives into `partials` (or leaves them if
+    /// `partials` is `None`).
+    fn cost(&self, sample: &SampleView<'_>, partials: Option<&mut SamplePartials<'_>>) -> f64;
+}
+
+/// One term of an objective. Integrals over the cycle are sums over samples times the sample
+/// interval; loads enter per kilogram of body mass (Nm/kg, W/kg), so the figures compare across
+/// bodies.
+pub enum Term {
+    /// `integral sum_d w_d (tau_d / m)^2 dt`, weights per DOF (`None`: 1 for every joint DOF,
+    /// 0 for the rollover DOF, whose generalised force no muscle supplies).
+    SquaredTorques(Option<Vec<f64>>),
+    /// `integral sum_j w_j |M_j / m|^2 dt` over the 3D joint moments (weights per joint).
+    SquaredJointMoments(Option<Vec<f64>>),
+    /// `integral sum_d max(tau_d qd_d, 0) / m dt`: positive mechanical work of the joints (J/kg;
+    /// smoothed, [`WORK_SMOOTHING`]).
+    PositiveWork,
+    /// `integral sum_d |tau_d qd_d| / m dt`: total absolute work of the joints (J/kg; smoothed).
+    AbsoluteWork,
+    /// The largest total vertical ground reaction over the cycle, in body weights.
+    PeakGroundReaction,
+    /// A user-defined cost per sample.
+    Custom(Box<dyn SampleCost + Send + Sync>),
+}
+
+impl std::fmt::Debug for Term {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Term::SquaredTorques(w) => write!(f, "SquaredTorques({w:?})"),
+            Term::SquaredJointMoments(w) => write!(f, "SquaredJointMoments({w:?})"),
+            Term::PositiveWork => write!(f, "PositiveWork"),
+            Term::AbsoluteWork => write!(f, "AbsoluteWork"),
+            Term::PeakGroundReaction => write!(f, "PeakGroundReaction"),
+            Term::Custom(_) => write!(f, "Custom(..)"),
+        }
+    }
+}
+
+/// A weighted sum of terms.
+#[derive(Debug, Default)]
+pub struct Objective {
+    pub terms: Vec<(f64, Term)>,
+}
+
+impl Objective {
+    /// The effort measure of the seed papers: the integral of the squared joint torques.
+    pub fn effort() -> Objective {
+        Objective {
+            terms: vec![(1.0, Term::SquaredTorques(None))],
+        }
+    }
+
+    pub fn with(mut self, weight: f64, term: Term) -> Objective {
+        self.terms.push((weight, term));
+        self
+    }
+}
+
+/// Which constraints hold, and their tolerances (each residual is divided by its tolerance).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Constraints {
+    /// At both heel strikes the root's frame from the old and the new stance foot agrees:
+    /// height of the step (m), orientation (rad), velocity (m/s), angular velocity (rad/s).
+    pub consistency: Option<[f64; 4]>,
+    /// In double stance the foot that does not root the kinematics is on the ground (its
+    /// height, m).
+    pub contact: Option<f64>,
+    /// The swing foot's height: at least 0 all along the swing, and at least `min` in the
+    /// middle half of it: `(min, tolerance)` in m.
+    pub clearance: Option<(f64, f64)>,
+    /// Every foot on the ground is pressed onto it: vertical reaction at least 0 (tolerance in
+    /// N).
+    pub unilateral: Option<f64>,
+    /// The ground reaction stays in the friction cone: `mu fz - |f_horizontal| >= 0`
+    /// (`(mu, tolerance in N)`).
+    pub friction: Option<(f64, f64)>,
+    /// Stride length, the sum of both steps (`(m, tolerance m)`).
+    pub stride: Option<(f64, f64)>,
+    /// Walking speed, stride over period (`(m/s, tolerance m/s)`).
+    pub speed: Option<(f64, f64)>,
+}
+
+impl Default for Constraints {
+    fn default() -> Constraints {
+        Constraints {
+            consistency: Some([1e-3, 0.01, 0.01, 0.02]),
+            contact: Some(2e-3),
+            clearance: Some((0.01, 1e-3)),
+            unilateral: Some(1.0),
+            friction: Some((0.8, 1.0)),
+            stride: None,
+            speed: None,
+        }
+    }
+}
+
+/// What one constraint row is.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Row {
+    /// Heel strike `k` (0 right, 1 left): step height.
+    StepHeight(usize),
+    /// Heel strike `k`, axis: orientation, velocity, angular velocity differences.
+    Orientation(usize, usize),
+    Velocity(usize, usize),
+    AngularVelocity(usize, usize),
+    Stride,
+    Speed,
+    /// Sample `i`: the height of the foot that does not root the kinematics, in double stance.
+    Contact(usize),
+    /// Sample `i`: the swing foot's height above `min` (m).
+    Clearance(usize, f64),
+    /// Sample `i`, foot `f`: vertical ground reaction.
+    Unilateral(usize, usize),
+    /// Sample `i`, foot `f`: friction cone.
+    Friction(usize, usize, f64),
+}
+
+impl Row {
+    pub fn is_equality(&self) -> bool {
+        matches!(
+            self,
+            Row::StepHeight(_)
+                | Row::Orientation(..)
+                | Row::Velocity(..)
+                | Row::AngularVelocity(..)
+                | Row::Stride
+                | Row::Speed
+                | Row::Contact(_)
+        )
+    }
+
+    /// A short description, for reports: `"orientation x at left heel strike"`.
+    pub fn describe(&self) -> String {
+        let strike = |k: usize| if k == 0 { "right" } else { "left" };
+        let axis = |a: usize| ["x", "y", "z"][a.min(2)];
+        match *self {
+            Row::StepHeight(k) => format!("step height at {} heel strike", strike(k)),
+            Row::Orientation(k, a) => {
+                format!("orientation {} at {} heel strike", axis(a), strike(k))
+            }
+            Row::Velocity(k, a) => format!("velocity {} at {} heel strike", axis(a), strike(k)),
+            Row::AngularVelocity(k, a) => {
+                format!("angular velocity {} at {} heel strike", axis(a), strike(k))
+            }
+            Row::Stride => "stride length".into(),
+            Row::Speed => "walking speed".into(),
+            Row::Contact(i) => format!("ground contact at sample {i}"),
+            Row::Clearance(i, _) => format!("swing clearance at sample {i}"),
+            Row::Unilateral(i, f) => format!("vertical reaction of foot {f} at sample {i}"),
+            Row::Friction(i, f, _) => format!("friction cone of foot {f} at sample {i}"),
+        }
+    }
+}
+
+/// The heel strikes: (fraction of the cycle, part before, part after).
+fn strikes(motion: &Motion) -> [(f64, CyclePhase, CyclePhase); 2] {
+    [
+        (
+            0.0,
+            CyclePhase::LeftSingleStance,
+            CyclePhase::RightDoubleStance,
+        ),
+        (
+            motion.events.left_heel_strike,
+            CyclePhase::RightSingleStance,
+            CyclePhase::LeftDoubleStance,
+        ),
+    ]
+}
+
+/// A gait optimisation over the free coefficients of a cycle.
+pub struct GaitProblem<M: CycleGradient> {
+    pub model: M,
+    pub motion: Motion,
+    pub parameters: Parameters,
+    pub objective: Objective,
+    pub constraints: Constraints,
+    pub evaluator: Evaluator,
+    rows: Vec<(Row, f64)>,
+    equalities: usize,
+    profiles: Vec<Profile<f64>>,
+    mass: f64,
+    seed: Seed,
+    grad: MotionGradient,
+    frames: Vec<Frame>,
+    values: Vec<f64>,
+    /// The frames at the heel strikes of the last evaluation: [strike][before, after].
+    strike_frames: [[Vec<Frame>; 2]; 2],
+    /// Per side: the samples where the side's foot roots with the lowest and the highest
+    /// ground angle (the range its sole rolls over).
+    range_samples: [[usize; 2]; 2],
+    scratch: [Vec<f64>; 3],
+    /// Where the last evaluation was, and its objective.
+    at: Vec<f64>,
+    objective_value: f64,
+    pub evaluations: usize,
+}
+
+impl<M: CycleGradient> GaitProblem<M> {
+    /// A problem over the free coefficients of `parameters` of `motion` with `samples` samples
+    /// per cycle.
+    pub fn new(
+        model: M,
+        motion: Motion,
+        parameters: Parameters,
+        objective: Objective,
+        constraints: Constraints,
+        samples: usize,
+    ) -> GaitProblem<M> {
+        let m: Model = model.model().clone();
+        let evaluator = Evaluator::new(&m, samples, motion.max_order());
+        let frames = vec![Frame::REST; 1 + m.rollover.feet.len()];
+        let numbers = Numbers::new(&m, |v| v.nominal(&m));
+        let n = m.dofs.len();
+        let mut p = GaitProblem {
+            rows: Vec::new(),
+            equalities: 0,
+            profiles: numbers.profiles,
+            mass: m.total_mass(),
+            seed: Seed::new(&m, samples),
+            grad: MotionGradient::zeros(&motion),
+            values: vec![0.0; frame_value_count(&m)],
+            strike_frames: [0, 1].map(|_| [frames.clone(), frames.clone()]),
+            frames,
+            range_samples: [[0; 2]; 2],
+            scratch: [vec![0.0; n], vec![0.0; n], vec![0.0; n]],
+            at: Vec::new(),
+            objective_value: f64::NAN,
+            evaluations: 0,
+            model,
+            motion,
+            parameters,
+            objective,
+            constraints,
+            evaluator,
+        };
+        p.evaluator.run(&p.motion, &mut p.model);
+        p.rows = p.make_rows();
+        p.equalities = p.rows.iter().filter(|(r, _)| r.is_equality()).count();
+        p
+    }
+
+    /// The constraint rows with their tolerances, equalities first. Which samples are in
+    /// swing or double stance follows from the events, which the optimisation does not move.
+    fn make_rows(&self) -> Vec<(Row, f64)> {
+        let c = &self.constraints;
+        let ev = &self.evaluator;
+        let mut rows = Vec::new();
+        if let Some([step, orientation, velocity, angular]) = c.consistency {
+            for k in 0..2 {
+                rows.push((Row::StepHeight(k), step));
+                for a in 0..3 {
+                    rows.push((Row::Orientation(k, a), orientation));
+                    rows.push((Row::Velocity(k, a), velocity));
+                    rows.push((Row::AngularVelocity(k, a), angular));
+                }
+            }
+        }
+        if let Some((_, tol)) = c.stride {
+            rows.push((Row::Stride, tol));
+        }
+        if let Some((_, tol)) = c.speed {
+            rows.push((Row::Speed, tol));
+        }
+        let samples = ev.samples();
+        let double = |i: usize| {
+            matches!(
+                ev.part[i],
+                CyclePhase::RightDoubleStance | CyclePhase::LeftDoubleStance
+            )
+        };
+        if let Some(tol) = c.contact {
+            rows.extend(
+                (0..samples)
+                    .filter(|&i| double(i))
+                    .map(|i| (Row::Contact(i), tol)),
+            );
+        }
+        if let Some((min, tol)) = c.clearance {
+            // Each run of swing samples; the middle half of it must clear `min`.
+            let mut i = 0;
+            while i < samples {
+                if double(i) {
+                    i += 1;
+                    continue;
+                }
+                let start = i;
+                while i < samples && !double(i) && ev.part[i] == ev.part[start] {
+                    i += 1;
+                }
+                let len = i - start;
+                for j in start..i {
+                    let middle = (j - start) * 4 >= len && (j - start) * 4 < 3 * len;
+                    rows.push((Row::Clearance(j, if middle { min } else { 0.0 }), tol));
+                }
+            }
+        }
+        let motion = &self.motion;
+        for i in 0..samples {
+            let feet: &[usize] = if double(i) {
+                &motion.feet
+            } else if ev.part[i].right_stance() {
+                &motion.feet[..1]
+            } else {
+                &motion.feet[1..]
+            };
+            for &f in feet {
+                if let Some(tol) = c.unilateral {
+                    rows.push((Row::Unilateral(i, f), tol));
+                }
+                if let Some((mu, tol)) = c.friction {
+                    rows.push((Row::Friction(i, f, mu), tol));
+                }
+            }
+        }
+        rows.sort_by_key(|(r, _)| !r.is_equality());
+        rows
+    }
+
+    /// The constraint rows and their tolerances, in the order of the constraint vector.
+    pub fn rows(&self) -> &[(Row, f64)] {
+        &self.rows
+    }
+
+    fn dt(&self) -> f64 {
+        self.motion.period / self.evaluator.samples() as f64
+    }
+
+    fn grf_index(&self, foot: usize, axis: usize) -> usize {
+        let m = self.model.model();
+        m.dofs.len() + 6 * m.joints().count() + 3 * foot + axis
+    }
+
+    /// Runs the cycle at `x` and keeps the frames the constraints need.
+    fn run(&mut self, x: &[f64]) {
+        self.parameters.apply(x, &mut self.motion);
+        self.evaluator.run(&self.motion, &mut self.model);
+        let [q, qd, qdd] = &mut self.scratch;
+        for (k, (fraction, old, new)) in strikes(&self.motion).into_iter().enumerate() {
+            let t = fraction * self.motion.period;
+            for (side, part) in [old, new].into_iter().enumerate() {
+                self.motion.state_in(part, t, q, qd, qdd);
+                let phase = self.motion.phases.phase(part);
+                self.model
+                    .frames(phase, q, qd, &mut self.strike_frames[k][side]);
+            }
+        }
+        // The sample with the lowest and the highest ground angle while each side roots.
+        let ev = &self.evaluator;
+        let mut best = [[(f64::INFINITY, 0usize), (f64::NEG_INFINITY, 0usize)]; 2];
+        for i in 0..ev.samples() {
+            let side = usize::from(!ev.part[i].right_stance());
+            let angle = ev.state(i).0[self.motion.rollover];
+            if angle < best[side][0].0 {
+                best[side][0] = (angle, i);
+            }
+            if angle > best[side][1].0 {
+                best[side][1] = (angle, i);
+            }
+        }
+        self.range_samples = best.map(|b| [b[0].1, b[1].1]);
+        self.at = x.to_vec();
+        self.evaluations += 1;
+    }
+
+    /// The objective of the last run; with `seed`, its partials are added into it.
+    fn objective_of_run(&mut self, weight: f64, mut seed: Option<&mut Seed>) -> f64 {
+        let ev = &self.evaluator;
+        let model = self.model.model();
+        let (n, m) = (model.dofs.len(), output_count(model));
+        let (dt, mass) = (self.dt(), self.mass);
+        let rollover = self.motion.rollover;
+        let mut total = 0.0;
+        for (w, term) in &self.objective.terms {
+            let w = w * weight;
+            let mut value = 0.0;
+            match term {
+                Term::SquaredTorques(weights) => {
+                    for i in 0..ev.samples() {
+                        let loads = ev.sample_loads(i);
+                        for (d, load) in loads.iter().enumerate().take(n) {
+                            let wd = match weights {
+                                Some(v) => v.get(d).copied().unwrap_or(0.0),
+                                None => f64::from(u8::from(d != rollover)),
+                            };
+                            let tau = load / mass;
+                            value += wd * tau * tau * dt;
+                            if let Some(s) = seed.as_deref_mut() {
+                                s.loads[i * m + d] += w * 2.0 * wd * tau * dt / mass;
+                            }
+                        }
+                    }
+                }
+                Term::SquaredJointMoments(weights) => {
+                    let joints = model.joints().count();
+                    let base = n + 3 * joints;
+                    for i in 0..ev.samples() {
+                        let loads = ev.sample_loads(i);
+                        for j in 0..joints {
+                            let wj = weights
+                                .as_ref()
+                                .map_or(1.0, |v| v.get(j).copied().unwrap_or(0.0));
+                            for a in 0..3 {
+                                let k = base + 3 * j + a;
+                                let x = loads[k] / mass;
+                                value += wj * x * x * dt;
+                                if let Some(s) = seed.as_deref_mut() {
+                                    s.loads[i * m + k] += w * 2.0 * wj * x * dt / mass;
+                                }
+                            }
+                        }
+                    }
+                }
+                Term::PositiveWork | Term::AbsoluteWork => {
+                    let positive = matches!(term, Term::PositiveWork);
+                    for i in 0..ev.samples() {
+                        let (_, qd, _) = ev.state(i);
+                        let loads = ev.sample_loads(i);
+                        for d in (0..n).filter(|&d| d != rollover) {
+                            let p = loads[d] * qd[d] / mass;
+                            let (v, slope) = smooth_work(p, positive);
+                            value += v * dt;
+                            if let Some(s) = seed.as_deref_mut() {
+                                s.loads[i * m + d] += w * slope * qd[d] * dt / mass;
+                                s.qd[i * n + d] += w * slope * loads[d] * dt / mass;
+                            }
+                        }
+                    }
+                }
+                Term::PeakGroundReaction => {
+                    let weight_n = mass * G;
+                    let feet = model.rollover.feet.len();
+                    let mut best = (f64::NEG_INFINITY, 0);
+                    for i in 0..ev.samples() {
+                        let loads = ev.sample_loads(i);
+                        let fz: f64 = (0..feet).map(|f| loads[self.grf_index(f, 2)]).sum();
+                        if fz > best.0 {
+                            best = (fz, i);
+                        }
+                    }
+                    value = best.0 / weight_n;
+                    if let Some(s) = seed.as_deref_mut() {
+                        for f in 0..feet {
+                            s.loads[best.1 * m + self.grf_index(f, 2)] += w / weight_n;
+                        }
+                    }
+                }
+                Term::Custom(cost) => {
+                    for i in 0..ev.samples() {
+                        let (q, qd, qdd) = ev.state(i);
+                        let view = SampleView {
+                            time: ev.time[i],
+                            phase: ev.phase[i],
+                            q,
+                            qd,
+                            qdd,
+                            loads: ev.sample_loads(i),
+                        };
+                        let c = match seed.as_deref_mut() {
+                            Some(s) => {
+                                let (sq, sqd, sqdd, sl) = (
+                                    &mut s.q[i * n..(i + 1) * n],
+                                    &mut s.qd[i * n..(i + 1) * n],
+                                    &mut s.qdd[i * n..(i + 1) * n],
+                                    &mut s.loads[i * m..(i + 1) * m],
+                                );
+                                // The cost's partials scaled by w dt: collect, then scale.
+                                let mut part = [sq.to_vec(), sqd.to_vec(), sqdd.to_vec()];
+                                let mut loads_part = sl.to_vec();
+                                for v in part.iter_mut().chain([&mut loads_part]) {
+                                    v.fill(0.0);
+                                }
+                                let [pq, pqd, pqdd] = &mut part;
+                                let c = cost.cost(
+                                    &view,
+                                    Some(&mut SamplePartials {
+                                        q: pq,
+                                        qd: pqd,
+                                        qdd: pqdd,
+                                        loads: &mut loads_part,
+                                    }),
+                                );
+                                for (dst, src) in
+                                    [(sq, &part[0]), (sqd, &part[1]), (sqdd, &part[2])]
+                                {
+                                    for (a, b) in dst.iter_mut().zip(src) {
+                                        *a += w * dt * b;
+                                    }
+                                }
+                                for (a, b) in sl.iter_mut().zip(&loads_part) {
+                                    *a += w * dt * b;
+                                }
+                                c
+                            }
+                            None => cost.cost(&view, None),
+                        };
+                        value += c * dt;
+                    }
+                }
+            }
+            total += w * value;
+        }
+        total
+    }
+
+    /// The root frames' values before and after heel strike `k`.
+    fn strike_values(&self, k: usize) -> [&Frame; 2] {
+        [&self.strike_frames[k][0][0], &self.strike_frames[k][1][0]]
+    }
+
+    /// The scaled value of every row of the last run; with `seed` and multipliers `y`, adds
+    /// `sum_j y_j dc_j` into the seed.
+    fn constraints_of_run(&mut self, c: &mut [f64], mut seed: Option<(&mut Seed, &[f64])>) {
+        let model = self.model.model().clone();
+        let (n, m, fv) = (
+            model.dofs.len(),
+            output_count(&model),
+            frame_value_count(&model),
+        );
+        let period = self.motion.period;
+        for (j, &(row, tol)) in self.rows.iter().enumerate() {
+            let y = seed
+                .as_ref()
+                .map_or(0.0, |(_, y)| y.get(j).copied().unwrap_or(0.0));
+            let scale = 1.0 / tol;
+            let value = match row {
+                Row::StepHeight(k) | Row::Velocity(k, _) | Row::AngularVelocity(k, _) => {
+                    let (base, a) = match row {
+                        Row::StepHeight(_) => (0, 2),
+                        Row::Velocity(_, a) => (12, a),
+                        Row::AngularVelocity(_, a) => (15, a),
+                        _ => unreachable!("matched above"),
+                    };
+                    let [old, new] = self.strike_values(k);
+                    let pick = |f: &Frame| match base {
+                        0 => f.position[a],
+                        12 => f.velocity[a],
+                        _ => f.angular_velocity[a],
+                    };
+                    if let Some((s, _)) = seed.as_mut() {
+                        s.transitions[k][0][base + a] += y * scale;
+                        s.transitions[k][1][base + a] -= y * scale;
+                    }
+                    pick(old) - pick(new)
+                }
+                Row::Orientation(k, a) => {
+                    // skew(A^T B) / 2, rel_ij = sum_r A_ri B_rj.
+                    let [old, new] = self.strike_values(k);
+                    let (ra, rb) = (old.rotation, new.rotation);
+                    let (i1, j1) = [(2, 1), (0, 2), (1, 0)][a];
+                    let rel =
+                        |i: usize, j: usize| (0..3).map(|r| ra[(r, i)] * rb[(r, j)]).sum::<f64>();
+                    if let Some((s, _)) = seed.as_mut() {
+                        for r in 0..3 {
+                            // d rel_ij / dA_ri = B_rj, / dB_rj = A_ri; the skew is
+                            // (rel_{i1 j1} - rel_{j1 i1}) / 2.
+                            let g = 0.5 * y * scale;
+                            s.transitions[k][0][3 + 3 * r + i1] += g * rb[(r, j1)];
+                            s.transitions[k][1][3 + 3 * r + j1] += g * ra[(r, i1)];
+                            s.transitions[k][0][3 + 3 * r + j1] -= g * rb[(r, i1)];
+                            s.transitions[k][1][3 + 3 * r + i1] -= g * ra[(r, j1)];
+                        }
+                    }
+                    0.5 * (rel(i1, j1) - rel(j1, i1))
+                }
+                Row::Stride | Row::Speed => {
+                    let target = match row {
+                        Row::Stride => self.constraints.stride.map_or(0.0, |s| s.0),
+                        _ => self.constraints.speed.map_or(0.0, |s| s.0),
+                    };
+                    let per = if row == Row::Stride {
+                        1.0
+                    } else {
+                        1.0 / period
+                    };
+                    let mut stride = 0.0;
+                    for k in 0..2 {
+                        let [old, new] = self.strike_values(k);
+                        stride += old.position.y - new.position.y;
+                        if let Some((s, _)) = seed.as_mut() {
+                            s.transitions[k][0][1] += y * scale * per;
+                            s.transitions[k][1][1] -= y * scale * per;
+                        }
+                    }
+                    stride * per - target
+                }
+                Row::Contact(i) | Row::Clearance(i, _) => {
+                    let ev = &self.evaluator;
+                    let (q, qd, _) = ev.state(i);
+                    self.model.frames(ev.phase[i], q, qd, &mut self.frames);
+                    let other = usize::from(ev.part[i].right_stance());
+                    let foot = self.motion.feet[other];
+                    let rs = self.range_samples[other];
+                    let range = rs.map(|s| self.evaluator.state(s).0[self.motion.rollover]);
+                    let (h, d_frame, d_range) =
+                        foot_height_partials(&self.profiles[foot], &self.frames[1 + foot], range);
+                    if let Some((s, _)) = seed.as_mut() {
+                        let g = y * scale;
+                        let at = i * fv + (1 + foot) * FRAME_VALUES_PER_FRAME;
+                        for (k, d) in d_frame.iter().enumerate() {
+                            s.frames[at + k] += g * d;
+                        }
+                        for (e, d) in d_range.iter().enumerate() {
+                            s.q[rs[e] * n + self.motion.rollover] += g * d;
+                        }
+                    }
+                    match row {
+                        Row::Clearance(_, min) => h - min,
+                        _ => h,
+                    }
+                }
+                Row::Unilateral(i, f) => {
+                    let k = self.grf_index(f, 2);
+                    if let Some((s, _)) = seed.as_mut() {
+                        s.loads[i * m + k] += y * scale;
+                    }
+                    self.evaluator.sample_loads(i)[k]
+                }
+                Row::Friction(i, f, mu) => {
+                    let loads = self.evaluator.sample_loads(i);
+                    let [kx, ky, kz] = [0, 1, 2].map(|a| self.grf_index(f, a));
+                    let h = Vector3::new(loads[kx], loads[ky], 0.0);
+                    let norm = h.norm();
+                    if let Some((s, _)) = seed.as_mut() {
+                        let g = y * scale;
+                        s.loads[i * m + kz] += g * mu;
+                        if norm > 0.0 {
+                            s.loads[i * m + kx] -= g * h.x / norm;
+                            s.loads[i * m + ky] -= g * h.y / norm;
+                        }
+                    }
+                    mu * loads[kz] - norm
+                }
+            };
+            c[j] = value * scale;
+        }
+    }
+
+    /// The objective and the scaled constraints at `x`.
+    pub fn values_at(&mut self, x: &[f64], c: &mut [f64]) -> f64 {
+        Nlp::evaluate(self, x, c)
+    }
+
+    /// The frames of one sample (for reports), in the sample's phase.
+    pub fn sample_frames(&mut self, i: usize) -> &[f64] {
+        let ev = &self.evaluator;
+        let (q, qd, _) = ev.state(i);
+        self.model.frames(ev.phase[i], q, qd, &mut self.frames);
+        frame_values(&self.frames, &mut self.values);
+        &self.values
+    }
+}
+
+impl<M: CycleGradient> Nlp for GaitProblem<M> {
+    fn dim(&self) -> usize {
+        self.parameters.len()
+    }
+
+    fn equalities(&self) -> usize {
+        self.equalities
+    }
+
+    fn inequalities(&self) -> usize {
+        self.rows.len() - self.equalities
+    }
+
+    fn evaluate(&mut self, x: &[f64], c: &mut [f64]) -> f64 {
+        self.run(x);
+        self.objective_value = self.objective_of_run(1.0, None);
+        self.constraints_of_run(c, None);
+        self.objective_value
+    }
+
+    fn gradient(&mut self, x: &[f64], y: &[f64], grad: &mut [f64]) {
+        if self.at != x {
+            self.run(x);
+        }
+        let mut seed = std::mem::replace(&mut self.seed, Seed::new(self.model.model(), 0));
+        seed.clear();
+        self.objective_of_run(1.0, Some(&mut seed));
+        let mut c = vec![0.0; self.rows.len()];
+        self.constraints_of_run(&mut c, Some((&mut seed, y)));
+        self.evaluator
+            .pullback(&self.motion, &mut self.model, &seed, &mut self.grad);
+        self.parameters.gradient(&self.grad, grad);
+        self.seed = seed;
+    }
+}

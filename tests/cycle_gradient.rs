@@ -1,0 +1,185 @@
+//! Reverse-mode gradients of whole cycles (`Evaluator::pullback`) against central finite
+//! differences, through the interpreted tapes and through the generated vector-Jacobian
+//! products; and the two against each other.
+
+mod common;
+
+use common::Rng;
+use gaitgen::cycle::gradient::{frame_value_count, frame_values};
+use gaitgen::cycle::{
+    CycleGradient, CyclePhase, Evaluator, Frame, Interpreted, Motion, MotionGradient, Seed,
+    default_cycle,
+};
+use gaitgen::table::output_count;
+use generated_model::Generated;
+
+const SAMPLES: usize = 20;
+
+/// A random linear functional of every result the seed can weigh: loads, states and frames
+/// of every sample, and the frames at both heel strikes.
+fn random_seed(model: &gaitgen::Model, rng: &mut Rng) -> Seed {
+    let mut seed = Seed::new(model, SAMPLES);
+    let scale = |v: &mut Vec<f64>, rng: &mut Rng, s: f64| {
+        for x in v.iter_mut() {
+            *x = rng.uniform(-s, s);
+        }
+    };
+    scale(&mut seed.loads, rng, 1e-3);
+    scale(&mut seed.q, rng, 1.0);
+    scale(&mut seed.qd, rng, 1.0);
+    scale(&mut seed.qdd, rng, 0.1);
+    scale(&mut seed.frames, rng, 1.0);
+    for t in seed.transitions.iter_mut().flatten() {
+        scale(t, rng, 1.0);
+    }
+    seed
+}
+
+/// The functional's value at the motion.
+fn functional(model: &mut impl CycleGradient, motion: &Motion, seed: &Seed) -> f64 {
+    let mut ev = Evaluator::new(model.model(), SAMPLES, 5);
+    ev.run(motion, model);
+    let m = model.model().clone();
+    let (n, o, f) = (m.dofs.len(), output_count(&m), frame_value_count(&m));
+    let mut frames = vec![Frame::REST; 1 + m.rollover.feet.len()];
+    let mut values = vec![0.0; f];
+    let mut sum = 0.0;
+    for i in 0..SAMPLES {
+        let (q, qd, qdd) = ev.state(i);
+        let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
+        sum += dot(ev.sample_loads(i), &seed.loads[i * o..(i + 1) * o]);
+        sum += dot(q, &seed.q[i * n..(i + 1) * n]);
+        sum += dot(qd, &seed.qd[i * n..(i + 1) * n]);
+        sum += dot(qdd, &seed.qdd[i * n..(i + 1) * n]);
+        model.frames(ev.phase[i], q, qd, &mut frames);
+        frame_values(&frames, &mut values);
+        sum += dot(&values, &seed.frames[i * f..(i + 1) * f]);
+    }
+    let strikes = [
+        (
+            0.0,
+            [CyclePhase::LeftSingleStance, CyclePhase::RightDoubleStance],
+        ),
+        (
+            motion.events.left_heel_strike,
+            [CyclePhase::RightSingleStance, CyclePhase::LeftDoubleStance],
+        ),
+    ];
+    let (mut q, mut qd, mut qdd) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    for (k, (fraction, parts)) in strikes.into_iter().enumerate() {
+        for (side, part) in parts.into_iter().enumerate() {
+            motion.state_in(part, fraction * motion.period, &mut q, &mut qd, &mut qdd);
+            model.frames(motion.phases.phase(part), &q, &qd, &mut frames);
+            frame_values(&frames, &mut values);
+            sum += values
+                .iter()
+                .zip(&seed.transitions[k][side])
+                .map(|(x, y)| x * y)
+                .sum::<f64>();
+        }
+    }
+    sum
+}
+
+fn pullback(model: &mut impl CycleGradient, motion: &Motion, seed: &Seed) -> MotionGradient {
+    let mut ev = Evaluator::new(model.model(), SAMPLES, 5);
+    ev.run(motion, model);
+    let mut grad = MotionGradient::zeros(motion);
+    ev.pullback(motion, model, seed, &mut grad);
+    grad
+}
+
+/// Every coefficient of a few tracks (a hip, the pelvis-side midline, a left DOF of the
+/// symmetric cycle, both ground angles) against central differences.
+fn check_against_differences(model: &mut impl CycleGradient) {
+    let m = model.model().clone();
+    let (_, motion) = default_cycle(&m).unwrap_or_else(|e| panic!("{e}"));
+    let mut rng = Rng::new(7);
+    let seed = random_seed(&m, &mut rng);
+    let grad = pullback(model, &motion, &seed);
+    let mut worst = 0.0f64;
+    let dofs = [
+        "right_hip_x",
+        "left_knee_x",
+        "lumbosacral_y",
+        "right_ankle_z",
+    ];
+    let mut checked = 0;
+    for name in dofs {
+        let d = m.dof_id(name).expect("a DOF of the default model");
+        let order = motion.dofs[d].as_ref().expect("a track").series.order();
+        for c in 0..=2 * order {
+            let exact = {
+                let g = grad.dofs[d].as_ref().expect("a gradient");
+                match c {
+                    0 => g.a0,
+                    c if c <= order => g.a[c - 1],
+                    c => g.b[c - order - 1],
+                }
+            };
+            let mut at = |h: f64| {
+                let mut moved = motion.clone();
+                let t = moved.dofs[d].as_mut().expect("a track");
+                match c {
+                    0 => t.series.a0 += h,
+                    c if c <= order => t.series.a[c - 1] += h,
+                    c => t.series.b[c - order - 1] += h,
+                }
+                functional(model, &moved, &seed)
+            };
+            let h = 1e-6;
+            let fd = (at(h) - at(-h)) / (2.0 * h);
+            let err = (fd - exact).abs() / exact.abs().max(1.0);
+            worst = worst.max(err);
+            checked += 1;
+            assert!(err < 1e-6, "{name} coefficient {c}: {exact} vs {fd}");
+        }
+    }
+    for side in 0..2 {
+        let order = motion.ground[side].series.order();
+        for k in 0..order {
+            let exact = grad.ground[side].b[k];
+            let mut at = |h: f64| {
+                let mut moved = motion.clone();
+                moved.ground[side].series.b[k] += h;
+                functional(model, &moved, &seed)
+            };
+            let fd = (at(1e-6) - at(-1e-6)) / 2e-6;
+            let err = (fd - exact).abs() / exact.abs().max(1.0);
+            worst = worst.max(err);
+            checked += 1;
+            assert!(err < 1e-6, "ground {side} b{}: {exact} vs {fd}", k + 1);
+        }
+    }
+    eprintln!("{checked} coefficients, worst relative error {worst:.1e}");
+}
+
+#[test]
+fn interpreted_gradients_match_finite_differences() {
+    let model = common::model("default");
+    let mut interpreted = Interpreted::new(&model).unwrap_or_else(|e| panic!("{e}"));
+    check_against_differences(&mut interpreted);
+}
+
+#[test]
+fn generated_gradients_match_finite_differences() {
+    check_against_differences(&mut Generated::new().unwrap_or_else(|e| panic!("{e}")));
+}
+
+#[test]
+fn generated_and_interpreted_gradients_agree_to_the_bit() {
+    let model = common::model("default");
+    let (_, motion) = default_cycle(&model).unwrap_or_else(|e| panic!("{e}"));
+    let mut rng = Rng::new(11);
+    let seed = random_seed(&model, &mut rng);
+    let mut interpreted = Interpreted::new(&model).unwrap_or_else(|e| panic!("{e}"));
+    let a = pullback(&mut interpreted, &motion, &seed);
+    let b = pullback(
+        &mut Generated::new()
+            .unwrap_or_else(|e| panic!("{e}"))
+            .with_lanes(1),
+        &motion,
+        &seed,
+    );
+    assert_eq!(a, b);
+}

@@ -1,0 +1,197 @@
+//! Gait optimisation problems: every objective term and every constraint row against central
+//! finite differences of the problem's own values, through the generated model; and the free
+//! coefficients round-trip through cycle files.
+
+mod common;
+
+use common::Rng;
+use gaitgen::cycle::{Cycle, default_cycle};
+use gaitgen::optimise::{
+    Constraints, GaitProblem, Nlp, Objective, Parameters, SampleCost, SamplePartials, SampleView,
+    Term,
+};
+use generated_model::Generated;
+
+const SAMPLES: usize = 24;
+
+fn problem(objective: Objective, constraints: Constraints) -> (GaitProblem<Generated>, Vec<f64>) {
+    let generated = Generated::new().unwrap_or_else(|e| panic!("{e}"));
+    let model = gaitgen::cycle::CycleModel::model(&generated).clone();
+    let (cycle, motion) = default_cycle(&model).unwrap_or_else(|e| panic!("{e}"));
+    let parameters = Parameters::new(&cycle, &model);
+    let x = parameters.values(&motion);
+    let p = GaitProblem::new(
+        generated,
+        motion,
+        parameters,
+        objective,
+        constraints,
+        SAMPLES,
+    );
+    (p, x)
+}
+
+fn every_constraint() -> Constraints {
+    Constraints {
+        stride: Some((1.2, 0.01)),
+        speed: Some((1.1, 0.01)),
+        ..Constraints::default()
+    }
+}
+
+/// `f + y.c` along `v` at `x`, by central differences.
+fn directional(p: &mut GaitProblem<Generated>, x: &[f64], v: &[f64], y: &[f64], w: f64) -> f64 {
+    let mut c = vec![0.0; p.equalities() + p.inequalities()];
+    let mut at = |h: f64| {
+        let xh: Vec<f64> = x.iter().zip(v).map(|(a, b)| a + h * b).collect();
+        let f = p.evaluate(&xh, &mut c);
+        w * f + c.iter().zip(y).map(|(a, b)| a * b).sum::<f64>()
+    };
+    let h = 1e-6;
+    (at(h) - at(-h)) / (2.0 * h)
+}
+
+/// The exact gradient of `w f + y.c` along `v`.
+fn exact(p: &mut GaitProblem<Generated>, x: &[f64], v: &[f64], y: &[f64]) -> f64 {
+    let mut c = vec![0.0; p.equalities() + p.inequalities()];
+    p.evaluate(x, &mut c);
+    let mut g = vec![0.0; x.len()];
+    p.gradient(x, y, &mut g);
+    g.iter().zip(v).map(|(a, b)| a * b).sum()
+}
+
+fn random_direction(rng: &mut Rng, n: usize) -> Vec<f64> {
+    rng.vector(n, -0.02, 0.02)
+}
+
+fn check(what: &str, exact: f64, fd: f64, worst: &mut f64) {
+    let err = (exact - fd).abs() / exact.abs().max(fd.abs()).max(1e-3);
+    *worst = worst.max(err);
+    assert!(err < 1e-6, "{what}: exact {exact} vs differences {fd}");
+}
+
+/// A user-defined cost: the squared knee power (W/kg)^2, with its partials.
+struct KneePower {
+    knee: usize,
+}
+
+impl SampleCost for KneePower {
+    fn cost(&self, s: &SampleView<'_>, partials: Option<&mut SamplePartials<'_>>) -> f64 {
+        let p = s.loads[self.knee] * s.qd[self.knee] / 75.0;
+        if let Some(d) = partials {
+            d.loads[self.knee] += 2.0 * p * s.qd[self.knee] / 75.0;
+            d.qd[self.knee] += 2.0 * p * s.loads[self.knee] / 75.0;
+        }
+        p * p
+    }
+}
+
+#[test]
+fn every_objective_term_matches_finite_differences() {
+    let knee = generated_model::dof::RIGHT_KNEE_X;
+    let terms: Vec<(&str, Term)> = vec![
+        ("squared torques", Term::SquaredTorques(None)),
+        (
+            "weighted squared torques",
+            Term::SquaredTorques(Some((0..generated_model::DOFS).map(|d| d as f64).collect())),
+        ),
+        ("squared joint moments", Term::SquaredJointMoments(None)),
+        ("positive work", Term::PositiveWork),
+        ("absolute work", Term::AbsoluteWork),
+        ("peak ground reaction", Term::PeakGroundReaction),
+        ("user-defined", Term::Custom(Box::new(KneePower { knee }))),
+    ];
+    let mut rng = Rng::new(3);
+    let mut worst = 0.0;
+    for (name, term) in terms {
+        let objective = Objective {
+            terms: vec![(1.0, term)],
+        };
+        let (mut p, x) = problem(
+            objective,
+            Constraints {
+                consistency: None,
+                contact: None,
+                clearance: None,
+                unilateral: None,
+                friction: None,
+                stride: None,
+                speed: None,
+            },
+        );
+        let y = vec![0.0; p.equalities() + p.inequalities()];
+        for _ in 0..3 {
+            let v = random_direction(&mut rng, x.len());
+            let e = exact(&mut p, &x, &v, &y);
+            let fd = directional(&mut p, &x, &v, &y, 1.0);
+            check(name, e, fd, &mut worst);
+        }
+    }
+    eprintln!("objective terms: worst relative error {worst:.1e}");
+}
+
+#[test]
+fn every_constraint_row_matches_finite_differences() {
+    let (mut p, x) = problem(Objective::default(), every_constraint());
+    let rows = p.rows().to_vec();
+    assert!(rows.len() > 100, "{} rows", rows.len());
+    let mut rng = Rng::new(5);
+    let mut worst = 0.0;
+    let kinds = |r: &gaitgen::optimise::Row| format!("{r:?}").split('(').next().map(String::from);
+    let mut seen = std::collections::BTreeSet::new();
+    for (j, (row, _)) in rows.iter().enumerate() {
+        let mut y = vec![0.0; rows.len()];
+        y[j] = 1.0;
+        let v = random_direction(&mut rng, x.len());
+        let e = exact(&mut p, &x, &v, &y);
+        let fd = directional(&mut p, &x, &v, &y, 0.0);
+        check(&row.describe(), e, fd, &mut worst);
+        seen.insert(kinds(row));
+    }
+    // Every kind of row was checked.
+    assert_eq!(seen.len(), 10, "{seen:?}");
+    eprintln!(
+        "{} constraint rows: worst relative error {worst:.1e}",
+        rows.len()
+    );
+}
+
+#[test]
+fn a_combination_of_objective_and_constraints_is_one_reverse_pass() {
+    let (mut p, x) = problem(Objective::effort(), every_constraint());
+    let m = p.equalities() + p.inequalities();
+    let mut rng = Rng::new(9);
+    let y = rng.vector(m, -1.0, 1.0);
+    let mut worst = 0.0;
+    for _ in 0..4 {
+        let v = random_direction(&mut rng, x.len());
+        let e = exact(&mut p, &x, &v, &y);
+        let fd = directional(&mut p, &x, &v, &y, 1.0);
+        check("f + y.c", e, fd, &mut worst);
+    }
+}
+
+#[test]
+fn parameters_round_trip_through_a_cycle_file() {
+    let model = generated_model::model().unwrap_or_else(|e| panic!("{e}"));
+    let (cycle, motion) = default_cycle(&model).unwrap_or_else(|e| panic!("{e}"));
+    let parameters = Parameters::new(&cycle, &model);
+    // The symmetric default cycle: 16 series of 11 coefficients (176), less what the six
+    // midline DOFs cannot have: 6 each for lumbosacral_x and neck_x (even harmonics), 5 each for
+    // the four about Y or Z (odd harmonics): 144 free coefficients.
+    assert_eq!(cycle.dofs.len() + cycle.ground_angles.len(), 16);
+    assert_eq!(parameters.len(), 176 - 2 * 6 - 4 * 5);
+    assert_eq!(parameters.names().len(), 144);
+    assert!(parameters.names().contains(&"lumbosacral_x.a2".to_string()));
+    assert!(!parameters.names().contains(&"lumbosacral_x.a1".to_string()));
+    let mut x = parameters.values(&motion);
+    x[3] += 0.01;
+    let moved = parameters.cycle(&x, &cycle);
+    let text = moved.to_toml("moved");
+    let (back, _) = Cycle::from_toml("moved", &text).unwrap_or_else(|e| panic!("{e}"));
+    let bound = gaitgen::cycle::Motion::bind(&back, &model).unwrap_or_else(|e| panic!("{e:?}"));
+    assert_eq!(parameters.values(&bound), x);
+    let mut applied = motion.clone();
+    parameters.apply(&x, &mut applied);
+    assert_eq!(applied, bound);
+}
