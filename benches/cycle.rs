@@ -10,7 +10,7 @@ use std::hint::black_box;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use gaitgen::cycle::parallel::evaluate_all;
-use gaitgen::cycle::{CycleModel, Evaluator, Frame, Motion, default_cycle};
+use gaitgen::cycle::{CycleModel, Evaluator, Frame, Motion, MotionGradient, Seed, default_cycle};
 use gaitgen::dynamics::Reference;
 use generated_model::Generated;
 
@@ -125,5 +125,56 @@ fn cycles(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, cycles);
+/// The gradient of the effort `J = sum of tau^2` over the default cycle with respect to every
+/// Fourier coefficient, against the evaluation of the cycle (the target: at most ten
+/// times as long): the run with `2 tau` seeded and pulled back, and the pullback alone.
+fn gradient(c: &mut Criterion) {
+    let model = generated_model::model().unwrap_or_else(|e| panic!("{e}"));
+    let (_, motion) = default_cycle(&model).unwrap_or_else(|e| panic!("{e}"));
+    let mut batched = Generated::new()
+        .unwrap_or_else(|e| panic!("{e}"))
+        .with_lanes(4);
+    let mut ev = Evaluator::new(&model, SAMPLES, 5).with_residuals(false);
+    let (n, outputs) = (model.dofs.len(), gaitgen::table::output_count(&model));
+    let mut seed = Seed::new(&model, SAMPLES);
+    let mut grad = MotionGradient::zeros(&motion);
+    let seed_effort = |ev: &Evaluator, seed: &mut Seed| {
+        for i in 0..SAMPLES {
+            let (tau, bar) = (
+                &ev.sample_loads(i)[..n],
+                &mut seed.loads[i * outputs..i * outputs + n],
+            );
+            for (b, t) in bar.iter_mut().zip(tau) {
+                *b = 2.0 * t;
+            }
+        }
+    };
+
+    let mut group = c.benchmark_group("gradient");
+    group.bench_function("evaluate_f64x4", |b| {
+        b.iter(|| {
+            ev.run(black_box(&motion), &mut batched);
+            black_box(ev.loads[0])
+        })
+    });
+    group.bench_function("effort_gradient", |b| {
+        b.iter(|| {
+            ev.run(black_box(&motion), &mut batched);
+            seed_effort(&ev, &mut seed);
+            ev.pullback(&motion, &mut batched, &seed, &mut grad);
+            black_box(grad.ground[0].a0)
+        })
+    });
+    ev.run(&motion, &mut batched);
+    seed_effort(&ev, &mut seed);
+    group.bench_function("pullback_only", |b| {
+        b.iter(|| {
+            ev.pullback(black_box(&motion), &mut batched, &seed, &mut grad);
+            black_box(grad.ground[0].a0)
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, cycles, gradient);
 criterion_main!(benches);

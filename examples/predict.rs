@@ -1,72 +1,77 @@
-//! Gait prediction from a standing start: `cargo run --release --example predict [SECONDS]`.
-use std::time::Duration;
+//! Gait prediction from a standing start through the generated model:
+//!
+//! ```text
+//! cargo run --release --example predict -- [SECONDS] [DIR]
+//! ```
+//!
+//! Walks at 1.1 m/s with 1.2 m strides, with the least effort (squared joint torques per
+//! kilogram) under every default constraint; prints the solver's progress and figures and the
+//! effort of the default cycle at the same speed, and writes `predicted_cycle.toml`, its CSV
+//! and plots into DIR (default `gaitgen-prediction`). SECONDS (default 600) limits the run.
 
-use gaitgen::cycle::{CycleModel, Evaluator, default_cycle};
-use gaitgen::optimise::{self, GaitProblem, Nlp, Parameters, PredictOptions, predict};
+use std::time::{Duration, Instant};
+
+use gaitgen::cycle::report::{Summary, write_all};
+use gaitgen::cycle::{CycleModel, Evaluator, Motion, default_cycle};
+use gaitgen::optimise::predict::effort_of;
+use gaitgen::optimise::{PredictOptions, Progress, predict};
 use generated_model::Generated;
 
 fn main() {
-    let seconds: f64 = std::env::args()
-        .nth(1)
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(60.0);
+    let mut args = std::env::args().skip(1);
+    let seconds: f64 = args.next().and_then(|s| s.parse().ok()).unwrap_or(600.0);
+    let dir = std::path::PathBuf::from(args.next().unwrap_or("gaitgen-prediction".into()));
     let (speed, stride) = (1.1, 1.2);
     let mut options = PredictOptions::new(speed, stride);
     options.solver.time_limit = Some(Duration::from_secs_f64(seconds));
-    let model = Generated::new().expect("the shipped model");
-    let m = model.model().clone();
-    let mut last = std::time::Instant::now();
-    let result = predict(model, options, &mut |p: &optimise::Progress| {
-        if last.elapsed().as_secs_f64() > 1.0 {
-            last = std::time::Instant::now();
+    let generated = Generated::new().expect("the shipped model is valid");
+    let model = generated.model().clone();
+    let mut shown = Instant::now();
+    let result = predict(generated, options, &mut |p: &Progress| {
+        if shown.elapsed() > Duration::from_secs(2) {
+            shown = Instant::now();
             eprintln!(
-                "outer {:3} inner {:6} evals {:7} f {:10.4} viol {:10.3e} rho {:8.1e} {:6.1}s",
+                "{:6.1} s  outer {:3}  evaluations {:7}  effort {:.4}  largest violation {:.3e}",
+                p.elapsed.as_secs_f64(),
                 p.outer_iteration,
-                p.inner_iterations,
                 p.evaluations,
                 p.objective,
-                p.max_violation,
-                p.penalty,
-                p.elapsed.as_secs_f64()
+                p.max_violation
             );
         }
         true
     })
     .expect("a prediction");
-    let s = &result.solution;
+    print!("{}", result.report());
+
+    // The default cycle with its period set for the same speed.
+    let (mut default, motion) = default_cycle(&model).expect("the default cycle binds");
+    let mut ev = Evaluator::new(&model, 100, 5);
+    let mut generated = Generated::new().expect("the shipped model is valid");
+    ev.run(&motion, &mut generated);
+    let default_stride = ev.transitions[0].step[1] + ev.transitions[1].step[1];
+    default.period = default_stride / speed;
+    let effort = effort_of(generated, &default, 100).expect("the default cycle binds");
     println!(
-        "{}: f {:.4}, violation {:.3} ({:?}), {} outer, {} inner, {} evaluations, {:.1} s",
-        s.status,
-        s.objective,
-        s.max_violation,
-        result.worst,
-        s.outer_iterations,
-        s.inner_iterations,
-        s.evaluations,
-        s.elapsed.as_secs_f64()
+        "effort of the default cycle at {speed} m/s (stride {default_stride:.3} m): {effort:.4}; predicted {:.4}",
+        result.solution.objective
     );
-    // The default cycle at the same speed.
-    let (mut cycle, _) = default_cycle(&m).expect("default");
-    let mut ev = Evaluator::new(&m, 100, 5);
-    let (_, motion) = default_cycle(&m).expect("default");
-    let mut g = Generated::new().expect("model");
-    ev.run(&motion, &mut g);
-    let summary = gaitgen::cycle::report::Summary::of(&m, &ev);
-    let default_stride = summary.speed * summary.period;
-    println!("default stride {default_stride:.3}");
-    cycle.period = default_stride / speed;
-    let motion = gaitgen::cycle::Motion::bind(&cycle, &m).expect("bind");
-    let params = Parameters::new(&cycle, &m);
-    let x = params.values(&motion);
-    let mut p = GaitProblem::new(
-        g,
-        motion,
-        params,
-        optimise::Objective::effort(),
-        optimise::Constraints::default(),
-        100,
+
+    std::fs::create_dir_all(&dir).expect("the output folder");
+    let path = dir.join("predicted_cycle.toml");
+    let header =
+        format!("Predicted by examples/predict.rs: {speed} m/s, stride {stride} m, from standing.");
+    std::fs::write(&path, result.cycle.to_toml(&header)).expect("the cycle file");
+    let motion = Motion::bind(&result.cycle, &model).expect("the prediction binds");
+    let mut ev = Evaluator::new(&model, 100, motion.max_order());
+    ev.run(
+        &motion,
+        &mut Generated::new().expect("the shipped model is valid"),
     );
-    let mut c = vec![0.0; p.equalities() + p.inequalities()];
-    println!("default scaled objective {:.4}", p.evaluate(&x, &mut c));
-    std::fs::write("/tmp/predicted.toml", result.cycle.to_toml("predicted")).expect("write");
+    println!();
+    print!("{}", Summary::of(&model, &ev).table(&model, None));
+    println!("\nwrote {}", path.display());
+    for p in write_all(&dir, &model, &motion, &ev).expect("the plots") {
+        println!("wrote {}", p.display());
+    }
 }

@@ -39,7 +39,9 @@ fn every_constraint() -> Constraints {
     }
 }
 
-/// `f + y.c` along `v` at `x`, by central differences.
+/// `w f + y.c` along `v` at `x`, by fourth-order central differences with a step of 1e-5:
+/// rows of order 10 to 100 lose too much to rounding at smaller steps, and the smoothed work
+/// terms and the friction cone curve too much for second order at this one.
 fn directional(p: &mut GaitProblem<Generated>, x: &[f64], v: &[f64], y: &[f64], w: f64) -> f64 {
     let mut c = vec![0.0; p.equalities() + p.inequalities()];
     let mut at = |h: f64| {
@@ -47,8 +49,8 @@ fn directional(p: &mut GaitProblem<Generated>, x: &[f64], v: &[f64], y: &[f64], 
         let f = p.evaluate(&xh, &mut c);
         w * f + c.iter().zip(y).map(|(a, b)| a * b).sum::<f64>()
     };
-    let h = 1e-6;
-    (at(h) - at(-h)) / (2.0 * h)
+    let h = 1e-5;
+    (8.0 * (at(h) - at(-h)) - (at(2.0 * h) - at(-2.0 * h))) / (12.0 * h)
 }
 
 /// The exact gradient of `w f + y.c` along `v`.
@@ -61,11 +63,13 @@ fn exact(p: &mut GaitProblem<Generated>, x: &[f64], v: &[f64], y: &[f64]) -> f64
 }
 
 fn random_direction(rng: &mut Rng, n: usize) -> Vec<f64> {
-    rng.vector(n, -0.02, 0.02)
+    rng.vector(n, -0.1, 0.1)
 }
 
+/// Relative error, against a floor of 1e-2 (the rows are scaled to their tolerances, so their
+/// values and slopes are of order one; the differences' rounding is about 1e-9).
 fn check(what: &str, exact: f64, fd: f64, worst: &mut f64) {
-    let err = (exact - fd).abs() / exact.abs().max(fd.abs()).max(1e-3);
+    let err = (exact - fd).abs() / exact.abs().max(fd.abs()).max(1e-2);
     *worst = worst.max(err);
     assert!(err < 1e-6, "{what}: exact {exact} vs differences {fd}");
 }
@@ -107,18 +111,7 @@ fn every_objective_term_matches_finite_differences() {
         let objective = Objective {
             terms: vec![(1.0, term)],
         };
-        let (mut p, x) = problem(
-            objective,
-            Constraints {
-                consistency: None,
-                contact: None,
-                clearance: None,
-                unilateral: None,
-                friction: None,
-                stride: None,
-                speed: None,
-            },
-        );
+        let (mut p, x) = problem(objective, Constraints::none());
         let y = vec![0.0; p.equalities() + p.inequalities()];
         for _ in 0..3 {
             let v = random_direction(&mut rng, x.len());
@@ -149,7 +142,7 @@ fn every_constraint_row_matches_finite_differences() {
         seen.insert(kinds(row));
     }
     // Every kind of row was checked.
-    assert_eq!(seen.len(), 10, "{seen:?}");
+    assert_eq!(seen.len(), 12, "{seen:?}");
     eprintln!(
         "{} constraint rows: worst relative error {worst:.1e}",
         rows.len()

@@ -161,7 +161,7 @@ impl fmt::Display for BindError {
 }
 
 /// The axis a DOF rotates about, if it is a joint DOF.
-fn dof_axis(model: &Model, d: DofId) -> Option<Axis> {
+pub fn dof_axis(model: &Model, d: DofId) -> Option<Axis> {
     match model.dofs[d].owner {
         DofOwner::Rollover => None,
         DofOwner::Joint { segment, axis } => {

@@ -228,15 +228,7 @@ pub fn effort_of<M: CycleGradient>(
     })?;
     let parameters = Parameters::new(cycle, &m);
     let x = parameters.values(&motion);
-    let none = Constraints {
-        consistency: None,
-        contact: None,
-        clearance: None,
-        unilateral: None,
-        friction: None,
-        stride: None,
-        speed: None,
-    };
+    let none = Constraints::none();
     let mut p = GaitProblem::new(
         model,
         motion,

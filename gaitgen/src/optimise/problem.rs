@@ -19,6 +19,7 @@ use crate::cycle::evaluate::foot_height_partials;
 use crate::cycle::gradient::{
     FRAME_VALUES_PER_FRAME, MotionGradient, Seed, frame_value_count, frame_values,
 };
+use crate::cycle::motion::dof_axis;
 use crate::cycle::{CycleGradient, CyclePhase, Evaluator, Frame, Motion};
 use crate::dynamics::Numbers;
 use crate::dynamics::rollover::Profile;
@@ -153,6 +154,68 @@ pub struct Constraints {
     pub stride: Option<(f64, f64)>,
     /// Walking speed, stride over period (`(m/s, tolerance m/s)`).
     pub speed: Option<(f64, f64)>,
+    /// Step width at both heel strikes (the new stance foot lies this far to its side of the
+    /// old one, or more): `(m, tolerance m)`.
+    pub step_width: Option<(f64, f64)>,
+    /// Every joint DOF stays within its range of motion at every sample.
+    pub range_of_motion: Option<RangeOfMotion>,
+}
+
+/// Joint ranges of motion, as limits on each joint DOF's angle from the zero (standing) pose:
+/// by the axis a DOF turns about, and per DOF by name where given.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RangeOfMotion {
+    /// `(lowest, highest)` angle (rad) about X, Y and Z.
+    pub by_axis: [(f64, f64); 3],
+    /// Per DOF name: `(lowest, highest)` (rad), instead of its axis's.
+    pub dofs: Vec<(String, f64, f64)>,
+    /// rad.
+    pub tolerance: f64,
+}
+
+impl RangeOfMotion {
+    /// For walking: by axis, +-90 degrees about X (flexion and extension), +-25 degrees about Y
+    /// and Z (ab/adduction, axial rotation; normal walking uses about half of that); and, for
+    /// DOFs named `*hip_x`, `*knee_x` and `*ankle_x` (the convention of the default model:
+    /// positive X turns a segment's forward axis up), the anatomical ranges: hip flexion to 120
+    /// and extension to 30 degrees, knee flexion to 140 and extension to 5, ankle dorsiflexion
+    /// to 20 and plantarflexion to 50. Without limits an effort-minimal gait walks by twisting
+    /// its hips and trunk, or by hyperextending its knees, far beyond what joints allow.
+    pub fn walking() -> RangeOfMotion {
+        let deg = f64::to_radians;
+        let (x, yz) = (deg(90.0), deg(25.0));
+        RangeOfMotion {
+            by_axis: [(-x, x), (-yz, yz), (-yz, yz)],
+            dofs: vec![
+                ("*hip_x".into(), deg(-30.0), deg(120.0)),
+                ("*knee_x".into(), deg(-140.0), deg(5.0)),
+                ("*ankle_x".into(), deg(-50.0), deg(20.0)),
+            ],
+            tolerance: 0.01,
+        }
+    }
+
+    /// Per model DOF, its limits (`None` for the rollover DOF). A name in `dofs` starting with
+    /// `*` matches every DOF whose name ends with the rest.
+    pub fn limits(&self, model: &Model) -> Vec<Option<(f64, f64)>> {
+        (0..model.dofs.len())
+            .map(|d| {
+                let axis = dof_axis(model, d)?;
+                let name = &model.dofs[d].name;
+                let named = self
+                    .dofs
+                    .iter()
+                    .find(|(n, _, _)| match n.strip_prefix('*') {
+                        Some(suffix) => name.ends_with(suffix),
+                        None => n == name,
+                    });
+                Some(match named {
+                    Some(&(_, lo, hi)) => (lo, hi),
+                    None => self.by_axis[axis as usize],
+                })
+            })
+            .collect()
+    }
 }
 
 impl Default for Constraints {
@@ -165,6 +228,25 @@ impl Default for Constraints {
             friction: Some((0.8, 1.0)),
             stride: None,
             speed: None,
+            step_width: Some((0.1, 5e-3)),
+            range_of_motion: Some(RangeOfMotion::walking()),
+        }
+    }
+}
+
+impl Constraints {
+    /// No constraints at all.
+    pub fn none() -> Constraints {
+        Constraints {
+            consistency: None,
+            contact: None,
+            clearance: None,
+            unilateral: None,
+            friction: None,
+            stride: None,
+            speed: None,
+            step_width: None,
+            range_of_motion: None,
         }
     }
 }
@@ -188,6 +270,10 @@ pub enum Row {
     Unilateral(usize, usize),
     /// Sample `i`, foot `f`: friction cone.
     Friction(usize, usize, f64),
+    /// Heel strike `k`: step width above the minimum (m).
+    StepWidth(usize, f64),
+    /// Sample `i`, DOF `d`: distance to its lower (`false`) or upper (`true`) limit (rad).
+    Range(usize, usize, bool, f64),
 }
 
 impl Row {
@@ -223,6 +309,11 @@ impl Row {
             Row::Clearance(i, _) => format!("swing clearance at sample {i}"),
             Row::Unilateral(i, f) => format!("vertical reaction of foot {f} at sample {i}"),
             Row::Friction(i, f, _) => format!("friction cone of foot {f} at sample {i}"),
+            Row::StepWidth(k, _) => format!("step width at {} heel strike", strike(k)),
+            Row::Range(i, d, upper, _) => format!(
+                "{} limit of DOF {d} at sample {i}",
+                if upper { "upper" } else { "lower" }
+            ),
         }
     }
 }
@@ -336,6 +427,22 @@ impl<M: CycleGradient> GaitProblem<M> {
         }
         if let Some((_, tol)) = c.speed {
             rows.push((Row::Speed, tol));
+        }
+        if let Some((min, tol)) = c.step_width {
+            rows.extend([0, 1].map(|k| (Row::StepWidth(k, min), tol)));
+        }
+        if let Some(rom) = &c.range_of_motion {
+            let limits = rom.limits(self.model.model());
+            for i in 0..ev.samples() {
+                for (d, limits) in limits.iter().enumerate() {
+                    if let Some((lo, hi)) = *limits
+                        && d != self.motion.rollover
+                    {
+                        rows.push((Row::Range(i, d, false, lo), rom.tolerance));
+                        rows.push((Row::Range(i, d, true, hi), rom.tolerance));
+                    }
+                }
+            }
         }
         let samples = ev.samples();
         let double = |i: usize| {
@@ -683,6 +790,24 @@ impl<M: CycleGradient> GaitProblem<M> {
                         Row::Clearance(_, min) => h - min,
                         _ => h,
                     }
+                }
+                Row::StepWidth(k, min) => {
+                    // Right heel strike: the right foot lies to the right (+x) of the left.
+                    let side = if k == 0 { 1.0 } else { -1.0 };
+                    let [old, new] = self.strike_values(k);
+                    if let Some((s, _)) = seed.as_mut() {
+                        s.transitions[k][0][0] += y * scale * side;
+                        s.transitions[k][1][0] -= y * scale * side;
+                    }
+                    side * (old.position.x - new.position.x) - min
+                }
+                Row::Range(i, d, upper, bound) => {
+                    let q = self.evaluator.state(i).0[d];
+                    let sign = if upper { -1.0 } else { 1.0 };
+                    if let Some((s, _)) = seed.as_mut() {
+                        s.q[i * n + d] += y * scale * sign;
+                    }
+                    sign * (q - bound)
                 }
                 Row::Unilateral(i, f) => {
                     let k = self.grf_index(f, 2);
