@@ -1,6 +1,6 @@
 //! Whole gait cycles of the default model: one 100-sample cycle of the default walking cycle,
 //! trajectories (Fourier series and their derivatives) included, through the generated code
-//! eight or four samples at a time (`wide::f64x8`, `f64x4`), one sample at a time, and through the interpreted
+//! four samples at a time (`wide::f64x4`), one sample at a time, and through the interpreted
 //! reference; half the cycle evaluated and mirrored (a symmetric cycle on a mirror-symmetric
 //! model); the trajectories alone; the cycle with its consistency residuals (root and feet
 //! frames at every sample and at the heel strikes); and a population of 64 cycles on all cores
@@ -50,7 +50,6 @@ fn cycles(c: &mut Criterion) {
     let model = generated_model::model().unwrap_or_else(|e| panic!("{e}"));
     let (_, motion) = default_cycle(&model).unwrap_or_else(|e| panic!("{e}"));
     let generated = Generated::new().unwrap_or_else(|e| panic!("{e}"));
-    let mut eight = generated.clone().with_lanes(8);
     let mut batched = generated.clone().with_lanes(4);
     let mut scalar = generated.clone().with_lanes(1);
     let mut reference = Reference::new(&model);
@@ -70,12 +69,6 @@ fn cycles(c: &mut Criterion) {
         b.iter(|| {
             mirrored.run(black_box(&motion), &mut batched);
             black_box(mirrored.loads[0])
-        })
-    });
-    group.bench_function("generated_f64x8", |b| {
-        b.iter(|| {
-            ev.run(black_box(&motion), &mut eight);
-            black_box(ev.loads[0])
         })
     });
     group.bench_function("generated_scalar", |b| {

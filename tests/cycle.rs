@@ -382,7 +382,7 @@ fn compare_models(cycle_motion: &Motion, samples: usize) {
     let mut reference = Reference::new(&model);
     let mut a = Evaluator::new(&model, samples, 5);
     a.run(cycle_motion, &mut reference);
-    for lanes in [4, 8, 1] {
+    for lanes in [4, 1] {
         let mut generated = Generated::new()
             .unwrap_or_else(|e| panic!("{e}"))
             .with_lanes(lanes);

@@ -357,15 +357,20 @@ fn generate_writes_the_code_and_prints_operation_counts() {
     assert!(out.status.success(), "{}", text(&out.stderr));
     let stats = text(&out.stdout);
     let rows: Vec<&str> = stats.lines().collect();
-    assert_eq!(rows.len(), 5, "{stats}");
+    // Each phase function, then each vector-Jacobian product.
+    assert_eq!(rows.len(), 9, "{stats}");
     assert!(rows[0].split_whitespace().eq([
-        "phase", "add", "sub", "mul", "div", "neg", "sin_cos", "total"
+        "function", "add", "sub", "mul", "div", "neg", "sin_cos", "total"
     ]));
     for (row, phase) in rows[1..].iter().zip([
         "right_double_stance",
         "right_single_stance",
         "left_double_stance",
         "left_single_stance",
+        "right_double_stance_vjp",
+        "right_single_stance_vjp",
+        "left_double_stance_vjp",
+        "left_single_stance_vjp",
     ]) {
         let cells: Vec<&str> = row.split_whitespace().collect();
         assert_eq!(cells[0], phase);
@@ -705,4 +710,71 @@ fn cycle_reports_a_bad_cycle_file_with_its_place() {
     );
     let out = gaitgen(&["cycle", "--samples", "1"]);
     assert_eq!(out.status.code(), Some(1));
+}
+
+#[test]
+fn predict_writes_the_predicted_cycle_and_its_plots() {
+    let dir = scratch("predict_out");
+    let out = gaitgen(&[
+        "predict",
+        "--speed",
+        "1.0",
+        "--stride",
+        "1.1",
+        "--time-limit",
+        "3",
+        "--samples",
+        "20",
+        "-o",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let stdout = text(&out.stdout);
+    assert!(
+        stdout.starts_with(
+            "predicting a cycle of model `salehi2017` (the default model) at 1 m/s, stride 1.1 m, from standing\n"
+        ),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains("largest constraint violation: "),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains("effort of the default cycle at 1 m/s"),
+        "{stdout}"
+    );
+    let model = gaitgen::load_spec_file(&default_spec()).unwrap();
+    let path = dir.join("predicted_cycle.toml");
+    let text_of = std::fs::read_to_string(&path).unwrap();
+    let (cycle, _) = gaitgen::cycle::load("predicted", &text_of, &model).unwrap();
+    assert!((cycle.period - 1.1).abs() < 1e-12);
+    assert!(cycle.symmetric);
+    for name in ["cycle.csv", "joint_angles.svg", "ground_reactions.svg"] {
+        assert!(
+            stdout.contains(&format!("wrote {}\n", dir.join(name).display())),
+            "{stdout}"
+        );
+    }
+}
+
+#[test]
+fn predict_reports_bad_targets_and_starts() {
+    let out = gaitgen(&["predict", "--speed=-1", "--time-limit", "1"]);
+    assert_eq!(out.status.code(), Some(1));
+    let stderr = text(&out.stderr);
+    assert!(
+        stderr.contains("the speed must be a positive finite number, not -1"),
+        "{stderr}"
+    );
+    let out = gaitgen(&["predict", "--from", "/no/such/cycle.toml"]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(
+        text(&out.stderr).contains("cannot read /no/such/cycle.toml"),
+        "{}",
+        text(&out.stderr)
+    );
+    let out = gaitgen(&["predict", "--time-limit", "0"]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(text(&out.stderr).contains("--time-limit must be a positive number of seconds"));
 }

@@ -26,8 +26,9 @@ impl Generated {
     }
 
     /// How many samples of one phase go through one call of a phase function: 4 (`f64x4`, the
-    /// default), 8 (`wide::f64x8`, then `f64x4` for a remainder of four or more; as fast as 4
-    /// within the noise here) or 1. Without the `simd` feature, always 1.
+    /// default; any number from 4 up) or 1. Without the `simd` feature, always 1. (Eight lanes,
+    /// `wide::f64x8`, ran no faster here and doubled the build time of this crate; the
+    /// generated functions take `f64x8` directly for who wants them.)
     pub fn with_lanes(mut self, lanes: usize) -> Generated {
         self.lanes = lanes;
         self
@@ -95,7 +96,7 @@ impl CycleModel for Generated {
         sta: &[f64],
         out: &mut [f64],
     ) {
-        use wide::{f64x4, f64x8};
+        use wide::f64x4;
         let Some(p) = phase(phase_index) else {
             out.fill(f64::NAN);
             return;
@@ -120,9 +121,6 @@ impl CycleModel for Generated {
                     s += $n;
                 }
             };
-        }
-        if self.lanes >= 8 {
-            batches!(f64x8, 8);
         }
         if self.lanes >= 4 {
             batches!(f64x4, 4);

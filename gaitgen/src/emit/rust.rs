@@ -674,6 +674,29 @@ pub fn file_tokens(
             quote!(#a #b)
         })
         .collect();
+    // Each phase's functions in a module of their own: the compiler's code-generation units
+    // follow modules, so the phases compile in parallel.
+    let phase_mods: Vec<TokenStream> = (0..np)
+        .map(|p| {
+            let module = format_ident!("phase_{}", phase_names[p]);
+            let names = [
+                names::function(phase_names[p]),
+                names::frames_function(phase_names[p]),
+                names::vjp_function(phase_names[p]),
+                names::frames_vjp_function(phase_names[p]),
+            ];
+            let (f, ff, v) = (&fns[p], &frame_fns[p], &vjp_fns[p]);
+            quote! {
+                pub use #module::{#(#names),*};
+                mod #module {
+                    use super::*;
+                    #f
+                    #ff
+                    #v
+                }
+            }
+        })
+        .collect();
     let vjp_calls = phases.iter().zip(&phase_names).map(|(pg, p)| {
         let f = names::vjp_function(p);
         if pg.double_stance {
@@ -942,11 +965,7 @@ pub fn file_tokens(
             }
         }
 
-        #(#fns)*
-
-        #(#frame_fns)*
-
-        #(#vjp_fns)*
+        #(#phase_mods)*
     };
     (tokens, labels)
 }
