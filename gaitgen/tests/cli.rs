@@ -744,7 +744,7 @@ fn predict_writes_the_predicted_cycle_and_its_plots() {
         stdout.contains("effort of the default cycle at 1 m/s"),
         "{stdout}"
     );
-    let model = gaitgen::load_spec_file(&default_spec()).unwrap();
+    let model = gaitgen::load_spec_file(default_spec()).unwrap();
     let path = dir.join("predicted_cycle.toml");
     let text_of = std::fs::read_to_string(&path).unwrap();
     let (cycle, _) = gaitgen::cycle::load("predicted", &text_of, &model).unwrap();
