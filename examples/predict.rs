@@ -1,7 +1,7 @@
 //! Gait prediction from a standing start through the generated model:
 //!
 //! ```text
-//! cargo run --release --example predict -- [SECONDS] [DIR]
+//! cargo run --release --example predict -- [SECONDS] [DIR] [OUTER_ITERATIONS]
 //! ```
 //!
 //! Walks at 1.1 m/s with 1.2 m strides, with the least effort (squared joint torques per
@@ -21,9 +21,13 @@ fn main() {
     let mut args = std::env::args().skip(1);
     let seconds: f64 = args.next().and_then(|s| s.parse().ok()).unwrap_or(600.0);
     let dir = std::path::PathBuf::from(args.next().unwrap_or("gaitgen-prediction".into()));
+    let outer: Option<usize> = args.next().and_then(|s| s.parse().ok());
     let (speed, stride) = (1.1, 1.2);
     let mut options = PredictOptions::new(speed, stride);
     options.solver.time_limit = Some(Duration::from_secs_f64(seconds));
+    if let Some(outer) = outer {
+        options.solver.max_outer_iterations = outer;
+    }
     let generated = Generated::new().expect("the shipped model is valid");
     let model = generated.model().clone();
     let mut shown = Instant::now();

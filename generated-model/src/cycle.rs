@@ -102,28 +102,22 @@ impl CycleModel for Generated {
             return;
         };
         let mut s = 0;
-        // Samples s.. through a lane type of $n lanes while $n remain.
-        macro_rules! batches {
-            ($t:ident, $n:literal) => {
-                while s + $n <= count {
-                    let lanes = |x: &[f64]| -> [$t; DOFS] {
-                        core::array::from_fn(|d| {
-                            $t::new(core::array::from_fn(|l| x[(s + l) * stride + d]))
-                        })
-                    };
-                    let sta = $t::new(core::array::from_fn(|l| sta[s + l]));
-                    let v = inverse_dynamics(p, &lanes(q), &lanes(qd), &lanes(qdd), sta).values();
-                    for (k, x) in v.iter().enumerate() {
-                        for (l, lane) in x.to_array().into_iter().enumerate() {
-                            out[(s + l) * OUTPUT_VALUES + k] = lane;
-                        }
-                    }
-                    s += $n;
-                }
+        // Four samples per call while four remain.
+        while self.lanes >= 4 && s + 4 <= count {
+            let lanes = |x: &[f64]| -> [f64x4; DOFS] {
+                core::array::from_fn(|d| {
+                    f64x4::new(core::array::from_fn(|l| x[(s + l) * stride + d]))
+                })
             };
-        }
-        if self.lanes >= 4 {
-            batches!(f64x4, 4);
+            let sta = f64x4::new(core::array::from_fn(|l| sta[s + l]));
+            let o = inverse_dynamics(p, &lanes(q), &lanes(qd), &lanes(qdd), sta);
+            let rows = &mut out[s * OUTPUT_VALUES..(s + 4) * OUTPUT_VALUES];
+            o.for_each_value(|k, x| {
+                for (l, lane) in x.to_array().into_iter().enumerate() {
+                    rows[l * OUTPUT_VALUES + k] = lane;
+                }
+            });
+            s += 4;
         }
         for s in s..count {
             let r = s * stride..s * stride + DOFS;

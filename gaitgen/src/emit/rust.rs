@@ -827,9 +827,17 @@ pub fn file_tokens(
             /// moments.
             pub fn values(&self) -> [S; OUTPUT_VALUES] {
                 let mut v = [self.tau[0]; OUTPUT_VALUES];
+                self.for_each_value(|k, x| v[k] = x);
+                v
+            }
+
+            /// Calls `f(k, value)` for every output in the order of [`Output::values`],
+            /// without building the array.
+            #[inline]
+            pub fn for_each_value(&self, mut f: impl FnMut(usize, S)) {
                 let mut k = 0;
                 let mut put = |x: S| {
-                    v[k] = x;
+                    f(k, x);
                     k += 1;
                 };
                 self.tau.iter().for_each(|&x| put(x));
@@ -839,7 +847,6 @@ pub fn file_tokens(
                 for a in &self.ground_moment { a.iter().for_each(|&x| put(x)); }
                 for a in &self.cop { a.iter().for_each(|&x| put(x)); }
                 self.free_moment.iter().for_each(|&x| put(x));
-                v
             }
         }
 
