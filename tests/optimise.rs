@@ -104,6 +104,18 @@ fn every_objective_term_matches_finite_differences() {
         ("absolute work", Term::AbsoluteWork),
         ("peak ground reaction", Term::PeakGroundReaction),
         ("user-defined", Term::Custom(Box::new(KneePower { knee }))),
+        (
+            "a closure",
+            Term::Custom(Box::new(
+                move |s: &SampleView<'_>, d: Option<&mut SamplePartials<'_>>| {
+                    // The squared angular acceleration of the knee, with its partial.
+                    if let Some(d) = d {
+                        d.qdd[knee] += 2.0 * s.qdd[knee];
+                    }
+                    s.qdd[knee] * s.qdd[knee]
+                },
+            )),
+        ),
     ];
     let mut rng = Rng::new(3);
     let mut worst = 0.0;

@@ -79,6 +79,16 @@ pub trait SampleCost {
     fn cost(&self, sample: &SampleView<'_>, partials: Option<&mut SamplePartials<'_>>) -> f64;
 }
 
+/// A closure `|sample, partials| -> cost` is a [`SampleCost`].
+impl<F> SampleCost for F
+where
+    F: Fn(&SampleView<'_>, Option<&mut SamplePartials<'_>>) -> f64,
+{
+    fn cost(&self, sample: &SampleView<'_>, partials: Option<&mut SamplePartials<'_>>) -> f64 {
+        self(sample, partials)
+    }
+}
+
 /// One term of an objective. Integrals over the cycle are sums over samples times the sample
 /// interval; loads enter per kilogram of body mass (Nm/kg, W/kg), so the figures compare across
 /// bodies.
