@@ -148,7 +148,7 @@ fn check_against_differences(model: &mut impl CycleGradient) {
             let err = (fd - exact).abs() / exact.abs().max(1.0);
             worst = worst.max(err);
             checked += 1;
-            assert!(err < 1e-6, "ground {side} b{}: {exact} vs {fd}", k + 1);
+            assert!(err < 1e-6, "ground {side} coefficient {k}: {exact} vs {fd}");
         }
     }
     eprintln!("{checked} coefficients, worst relative error {worst:.1e}");
@@ -182,4 +182,132 @@ fn generated_and_interpreted_gradients_agree_to_the_bit() {
         &seed,
     );
     assert_eq!(a, b);
+}
+
+/// Pulling back a mirrored run (half the cycle evaluated, the rest its mirror image) gives the
+/// gradient of the full run: the mirrored states equal the direct ones.
+#[test]
+fn a_mirrored_run_pulls_back_like_a_full_one() {
+    let model = common::model("default");
+    let (_, motion) = default_cycle(&model).unwrap_or_else(|e| panic!("{e}"));
+    let mut generated = Generated::new().unwrap_or_else(|e| panic!("{e}"));
+    let mirror =
+        gaitgen::cycle::mirror::Mirror::of(&mut generated).unwrap_or_else(|e| panic!("{e}"));
+    let seed = random_seed(&model, &mut Rng::new(13));
+    let mut full = Evaluator::new(&model, SAMPLES, 5);
+    let mut half = Evaluator::new(&model, SAMPLES, 5).with_mirror(mirror);
+    let (mut a, mut b) = (
+        MotionGradient::zeros(&motion),
+        MotionGradient::zeros(&motion),
+    );
+    full.run(&motion, &mut generated);
+    full.pullback(&motion, &mut generated, &seed, &mut a);
+    half.run(&motion, &mut generated);
+    half.pullback(&motion, &mut generated, &seed, &mut b);
+    let flat = |g: &MotionGradient| -> Vec<f64> {
+        g.dofs
+            .iter()
+            .flatten()
+            .chain(&g.ground)
+            .flat_map(|s| std::iter::once(s.a0).chain(s.a.clone()).chain(s.b.clone()))
+            .collect()
+    };
+    let (a, b) = (flat(&a), flat(&b));
+    let scale = a.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let worst = a
+        .iter()
+        .zip(&b)
+        .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+    assert!(worst <= 1e-12 * scale, "worst {worst:e} of {scale:e}");
+}
+
+/// A seed of another size gives NaN, not a panic.
+#[test]
+fn a_seed_of_another_size_gives_nan() {
+    let model = common::model("default");
+    let (_, motion) = default_cycle(&model).unwrap_or_else(|e| panic!("{e}"));
+    let mut generated = Generated::new().unwrap_or_else(|e| panic!("{e}"));
+    let mut ev = Evaluator::new(&model, SAMPLES, 5);
+    ev.run(&motion, &mut generated);
+    let mut grad = MotionGradient::zeros(&motion);
+    ev.pullback(
+        &motion,
+        &mut generated,
+        &Seed::new(&model, SAMPLES + 1),
+        &mut grad,
+    );
+    assert!(grad.ground[0].a0.is_nan());
+}
+
+/// The clearance's partial derivatives against central differences: rocker and polynomial
+/// soles, the pitch free and clamped to either end of the range, and a range never rolled on.
+#[test]
+fn foot_height_partials_match_finite_differences() {
+    use gaitgen::cycle::evaluate::{foot_height, foot_height_partials};
+    use gaitgen::dynamics::rollover::Profile;
+    use nalgebra::{Matrix3, Rotation3, Vector3};
+    let rocker = Profile::Rocker {
+        radius: 0.28,
+        centre: Vector3::new(0.0, 0.067, 0.21),
+    };
+    let polynomial = Profile::Polynomial {
+        coeffs: [vec![0.0], vec![-0.067, -0.28], vec![0.07, 0.0, 0.1]],
+    };
+    let frame = |pitch: f64| Frame {
+        position: Vector3::new(0.1, 0.3, 0.05),
+        rotation: (Rotation3::from_euler_angles(pitch, 0.05, 0.1)).into_inner(),
+        ..Frame::REST
+    };
+    let mut checked = 0;
+    for profile in [&rocker, &polynomial] {
+        for (pitch, range) in [
+            (0.1, [-0.3, 0.4]),  // free
+            (-0.5, [-0.3, 0.4]), // clamped at the lower end
+            (0.6, [-0.3, 0.4]),  // clamped at the upper end
+            (0.1, [f64::INFINITY, f64::NEG_INFINITY]),
+        ] {
+            let f = frame(pitch);
+            let (h, d_frame, d_range) = foot_height_partials(profile, &f, range);
+            assert_eq!(h, foot_height(profile, &f, range));
+            let mut values = [0.0; 18];
+            gaitgen::cycle::gradient::frame_values(&[f], &mut values);
+            let of = |v: &[f64; 18], range: [f64; 2]| {
+                let g = Frame {
+                    position: Vector3::new(v[0], v[1], v[2]),
+                    rotation: Matrix3::new(v[3], v[4], v[5], v[6], v[7], v[8], v[9], v[10], v[11]),
+                    ..Frame::REST
+                };
+                foot_height(profile, &g, range)
+            };
+            let e = 1e-7;
+            for k in 0..12 {
+                let (mut up, mut down) = (values, values);
+                up[k] += e;
+                down[k] -= e;
+                let fd = (of(&up, range) - of(&down, range)) / (2.0 * e);
+                assert!(
+                    (fd - d_frame[k]).abs() < 1e-6,
+                    "value {k}: {} vs {fd}",
+                    d_frame[k]
+                );
+                checked += 1;
+            }
+            if range[0] <= range[1] {
+                for end in 0..2 {
+                    let (mut up, mut down) = (range, range);
+                    up[end] += e;
+                    down[end] -= e;
+                    let fd = (of(&values, up) - of(&values, down)) / (2.0 * e);
+                    assert!(
+                        (fd - d_range[end]).abs() < 1e-6,
+                        "end {end}: {} vs {fd}",
+                        d_range[end]
+                    );
+                }
+            } else {
+                assert_eq!(d_range, [0.0, 0.0]);
+            }
+        }
+    }
+    assert_eq!(checked, 96);
 }

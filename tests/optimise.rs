@@ -27,7 +27,8 @@ fn problem(objective: Objective, constraints: Constraints) -> (GaitProblem<Gener
         objective,
         constraints,
         SAMPLES,
-    );
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
     (p, x)
 }
 
@@ -199,4 +200,50 @@ fn parameters_round_trip_through_a_cycle_file() {
     let mut applied = motion.clone();
     parameters.apply(&x, &mut applied);
     assert_eq!(applied, bound);
+}
+
+#[test]
+fn problems_that_cannot_be_posed_are_errors() {
+    let generated = Generated::new().unwrap_or_else(|e| panic!("{e}"));
+    let model = gaitgen::cycle::CycleModel::model(&generated).clone();
+    let (cycle, motion) = default_cycle(&model).unwrap_or_else(|e| panic!("{e}"));
+    let parameters = Parameters::new(&cycle, &model);
+    let few = GaitProblem::new(
+        generated.clone(),
+        motion.clone(),
+        parameters.clone(),
+        Objective::effort(),
+        Constraints::default(),
+        3,
+    );
+    assert_eq!(
+        few.err(),
+        Some(gaitgen::optimise::ProblemError::TooFewSamples(3))
+    );
+    let mut short = motion.clone();
+    short.dofs.pop();
+    let other = GaitProblem::new(
+        generated.clone(),
+        short,
+        parameters,
+        Objective::effort(),
+        Constraints::default(),
+        20,
+    );
+    assert_eq!(
+        other.err(),
+        Some(gaitgen::optimise::ProblemError::MotionDoesNotFit)
+    );
+    // Parameters of a cycle with other series.
+    let mut fewer = cycle.clone();
+    fewer.dofs.truncate(3);
+    let wrong = GaitProblem::new(
+        generated,
+        motion,
+        Parameters::new(&fewer, &model),
+        Objective::effort(),
+        Constraints::default(),
+        20,
+    );
+    assert!(wrong.is_ok(), "a subset of the series is a smaller problem");
 }

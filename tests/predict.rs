@@ -3,7 +3,10 @@
 
 use gaitgen::cycle::{Cycle, Motion};
 use gaitgen::optimise::predict::worst_row;
-use gaitgen::optimise::{PredictError, PredictOptions, Progress, predict, standing_cycle};
+use gaitgen::optimise::{
+    Constraints, GaitProblem, Objective, Parameters, PredictError, PredictOptions, Progress,
+    predict, standing_cycle,
+};
 use generated_model::Generated;
 
 #[test]
@@ -12,25 +15,41 @@ fn a_short_prediction_reduces_the_violation_and_saves_a_cycle() {
     let mut options = PredictOptions::new(1.1, 1.2);
     options.samples = 24;
     options.solver.max_evaluations = 1500;
-    let mut first = None;
+    // The violation at the standing start, from the same problem posed directly.
+    let standing = standing_cycle(&model, 1.2 / 1.1, 5).expect("left and right feet");
+    let motion = Motion::bind(&standing, &model).unwrap_or_else(|e| panic!("{e:?}"));
+    let parameters = Parameters::new(&standing, &model);
+    let x0 = parameters.values(&motion);
+    let mut start_problem = GaitProblem::new(
+        Generated::new().unwrap_or_else(|e| panic!("{e}")),
+        motion,
+        parameters,
+        Objective::effort(),
+        Constraints {
+            stride: Some((1.2, 0.01)),
+            ..Constraints::default()
+        },
+        24,
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    let (_, start) = worst_row(&mut start_problem, &x0).expect("constraints");
+    assert!(start_problem.evaluations() > 0);
     let mut calls = 0;
     let result = predict(
         Generated::new().unwrap_or_else(|e| panic!("{e}")),
         options,
-        &mut |p: &Progress| {
-            first.get_or_insert(p.max_violation);
+        &mut |_: &Progress| {
             calls += 1;
             true
         },
     )
     .unwrap_or_else(|e| panic!("{e}"));
-    let start = first.expect("progress was reported");
     let end = result.solution.max_violation;
     eprintln!("{}", result.report());
     assert!(calls > 10);
-    // The standing start misses the stride by 1.2 m (120 tolerances); 1500
-    // evaluations cut the worst violation at least tenfold.
-    assert!(start > 50.0, "start violation {start}");
+    // The standing start misses the stride by 1.2 m (120 tolerances); 1500 evaluations cut
+    // the worst violation at least tenfold.
+    assert!((start - 120.0).abs() < 1.0, "start violation {start}");
     assert!(end < start / 10.0, "{start} -> {end}");
     let text = result.cycle.to_toml("predicted");
     let (back, _) = Cycle::from_toml("predicted", &text).unwrap_or_else(|e| panic!("{e}"));
@@ -38,8 +57,12 @@ fn a_short_prediction_reduces_the_violation_and_saves_a_cycle() {
     Motion::bind(&back, &model).unwrap_or_else(|e| panic!("{e:?}"));
     assert!((back.period - 1.2 / 1.1).abs() < 1e-15);
     assert_eq!(result.variables, 144);
-    assert!(result.worst.is_some());
-    let _ = worst_row::<Generated>;
+    // The worst row reported is the solution's largest violation.
+    let (_, worst) = result.worst.expect("constraints");
+    assert!(
+        (worst - end).abs() <= 1e-12 * end.max(1.0),
+        "{worst} vs {end}"
+    );
 }
 
 #[test]

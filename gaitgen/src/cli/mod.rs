@@ -180,7 +180,7 @@ pub struct PredictArgs {
     /// Where to start: `standing`, `default` (the default cycle) or a cycle file.
     #[arg(long, value_name = "START", default_value = "standing")]
     pub from: String,
-    /// Give up after this many seconds (the best point so far is written).
+    /// Stop after this many seconds (the point reached is written).
     #[arg(long, value_name = "SECONDS", default_value_t = 600.0)]
     pub time_limit: f64,
     /// At most this many outer (multiplier) iterations.

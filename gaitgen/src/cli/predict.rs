@@ -40,7 +40,13 @@ pub(super) fn run(args: &PredictArgs, out: &mut dyn Write) -> Result<(), CliErro
     let mut options = PredictOptions::new(args.speed, args.stride);
     options.start = start;
     options.samples = args.samples;
-    options.solver.time_limit = Some(Duration::from_secs_f64(args.time_limit));
+    options.solver.time_limit =
+        Some(Duration::try_from_secs_f64(args.time_limit).map_err(|_| {
+            message(format!(
+                "--time-limit {} s is more than this machine can count",
+                args.time_limit
+            ))
+        })?);
     options.solver.max_outer_iterations = args.iterations;
     writeln!(
         out,
@@ -95,10 +101,9 @@ pub(super) fn run(args: &PredictArgs, out: &mut dyn Write) -> Result<(), CliErro
     writeln!(out).map_err(write_err)?;
     out.write_all(summary.table(&model, None).as_bytes())
         .map_err(write_err)?;
-    if let Ok((mut default, _)) = default_cycle(&model) {
+    if let Ok((mut default, m)) = default_cycle(&model) {
         // The default cycle with its period set for the same speed.
         let mut ev = Evaluator::new(&model, args.samples, 5);
-        let (_, m) = default_cycle(&model)?;
         ev.run(&m, &mut reference);
         let stride = ev.transitions[0].step[1] + ev.transitions[1].step[1];
         default.period = stride / args.speed;

@@ -219,6 +219,14 @@ pub struct Evaluator {
     pub root: Vec<Frame>,
     /// Right heel strike (at 0 = the period) and left heel strike.
     pub transitions: [Transition; 2],
+    /// Per heel strike: the frames (root, then every foot) before (`[0]`) and after (`[1]`)
+    /// it, each in its own phase, as the transitions compare them.
+    pub strike_frames: [[Vec<Frame>; 2]; 2],
+    /// Per side (right, left): the lowest and highest ground angle of its foot while it roots
+    /// the kinematics (the part of the sole the clearance is measured on; `[inf, -inf]` for a
+    /// side that never roots), and the samples where they are.
+    pub rolling_range: [[f64; 2]; 2],
+    pub rolling_samples: [[Option<usize>; 2]; 2],
     profiles: Vec<Profile<f64>>,
     frames: Vec<Frame>,
     frames_new: Vec<Frame>,
@@ -259,6 +267,10 @@ impl Evaluator {
             clearance: vec![0.0; samples],
             root: vec![Frame::REST; samples],
             transitions: [Transition::default(); 2],
+            strike_frames: [0, 1]
+                .map(|_| [0, 1].map(|_| vec![Frame::REST; 1 + model.rollover.feet.len()])),
+            rolling_range: [[f64::INFINITY, f64::NEG_INFINITY]; 2],
+            rolling_samples: [[None; 2]; 2],
             profiles: numbers.profiles,
             frames: vec![Frame::REST; 1 + model.rollover.feet.len()],
             frames_new: vec![Frame::REST; 1 + model.rollover.feet.len()],
@@ -469,11 +481,7 @@ impl Evaluator {
             let s = track.sign;
             self.coef[0][col] = s * f.a0;
             for k in 1..=f.order() {
-                let shift = if track.shift != 0.0 && k % 2 == 1 {
-                    -1.0
-                } else {
-                    1.0
-                };
+                let shift = track.shift_sign(k);
                 let (a, b) = (s * shift * f.a[k - 1], s * shift * f.b[k - 1]);
                 let kw = k as f64 * w;
                 let (rc, rs) = ((2 * k - 1) * self.width + col, 2 * k * self.width + col);
@@ -548,12 +556,24 @@ impl Evaluator {
     /// point of the part of its sole the cycle rolls on (its ground angles while it roots).
     fn clearances(&mut self, motion: &Motion, model: &mut impl CycleModel, count: usize) {
         let w = self.width;
-        let mut range = [[f64::INFINITY, f64::NEG_INFINITY]; 2];
+        let mut best: [[Option<(f64, usize)>; 2]; 2] = [[None; 2]; 2];
         for i in 0..self.samples {
             let side = usize::from(!self.part[i].right_stance());
             let angle = self.q[i * w + motion.rollover];
-            range[side] = [range[side][0].min(angle), range[side][1].max(angle)];
+            let [lo, hi] = &mut best[side];
+            if lo.is_none_or(|(a, _)| angle < a) {
+                *lo = Some((angle, i));
+            }
+            if hi.is_none_or(|(a, _)| angle > a) {
+                *hi = Some((angle, i));
+            }
         }
+        self.rolling_samples = best.map(|b| b.map(|x| x.map(|(_, i)| i)));
+        self.rolling_range = best.map(|[lo, hi]| match (lo, hi) {
+            (Some(lo), Some(hi)) => [lo.0, hi.0],
+            _ => [f64::INFINITY, f64::NEG_INFINITY],
+        });
+        let range = self.rolling_range;
         for i in 0..count {
             let r = i * w..i * w + self.n;
             model.frames(
@@ -572,20 +592,7 @@ impl Evaluator {
 
     /// The residuals at right and left heel strike.
     fn transitions(&mut self, motion: &Motion, model: &mut impl CycleModel) {
-        let e = &motion.events;
-        let strikes = [
-            (
-                0.0,
-                CyclePhase::LeftSingleStance,
-                CyclePhase::RightDoubleStance,
-            ),
-            (
-                e.left_heel_strike,
-                CyclePhase::RightSingleStance,
-                CyclePhase::LeftDoubleStance,
-            ),
-        ];
-        for (k, (fraction, old, new)) in strikes.into_iter().enumerate() {
+        for (k, (fraction, old, new)) in motion.heel_strikes().into_iter().enumerate() {
             let t = fraction * motion.period;
             let [q, qd, qdd] = &mut self.scratch;
             motion.state_in(old, t, q, qd, qdd);
@@ -593,6 +600,8 @@ impl Evaluator {
             model.frames(from, q, qd, &mut self.frames);
             motion.state_in(new, t, q, qd, qdd);
             model.frames(to, q, qd, &mut self.frames_new);
+            self.strike_frames[k][0].copy_from_slice(&self.frames);
+            self.strike_frames[k][1].copy_from_slice(&self.frames_new);
             let (a, b) = (&self.frames[0], &self.frames_new[0]);
             let rel = a.rotation.transpose() * b.rotation;
             let skew = Vector3::new(

@@ -12,7 +12,6 @@
 //! (`generated_model::Generated`) or interpreted ([`Interpreted`], for any spec at runtime).
 
 use super::evaluate::{CycleModel, Evaluator, Frame};
-use super::events::CyclePhase;
 use super::motion::{Motion, Track};
 use crate::dynamics::Reference;
 use crate::emit::GenerateError;
@@ -324,11 +323,11 @@ impl MotionGradient {
         }
     }
 
-    fn clear(&mut self) {
+    fn fill(&mut self, value: f64) {
         for g in self.dofs.iter_mut().flatten().chain(self.ground.iter_mut()) {
-            g.a0 = 0.0;
-            g.a.fill(0.0);
-            g.b.fill(0.0);
+            g.a0 = value;
+            g.a.fill(value);
+            g.b.fill(value);
         }
     }
 
@@ -368,7 +367,10 @@ fn pull_track(track: &Track, t: f64, bar: [f64; 3], g: &mut SeriesGradient) {
 impl Evaluator {
     /// The gradient, with respect to every track of `motion`, of the scalar function of the
     /// last [`Evaluator::run`] of `motion` whose cotangents are `seed`: written into `grad`
-    /// (shaped by [`MotionGradient::zeros`]; reshaped if it does not fit).
+    /// (shaped by [`MotionGradient::zeros`]; reshaped if it does not fit). A seed of another
+    /// size than this evaluator's ([`Seed::new`] with its model and sample count), or a motion
+    /// or model other than the run's, gives NaN everywhere; `motion` must be the motion last
+    /// run (beyond its shape, that is not checked).
     ///
     /// Every sample is pulled back through its own state (a mirrored run's second half too),
     /// so the result is the exact gradient of the full evaluation.
@@ -382,10 +384,26 @@ impl Evaluator {
         if !grad.fits(motion) {
             *grad = MotionGradient::zeros(motion);
         }
-        grad.clear();
         let (n, w, m) = (self.n, self.width, self.outputs);
         let f = frame_value_count(model.model());
         let samples = self.samples;
+        let fits = motion.dofs.len() == n
+            && motion.rollover < n
+            && motion.max_order() <= self.order
+            && model.model().dofs.len() == n
+            && output_count(model.model()) == m
+            && seed.loads.len() == samples * m
+            && [&seed.q, &seed.qd, &seed.qdd]
+                .iter()
+                .all(|v| v.len() == samples * n)
+            && seed.frames.len() == samples * f
+            && seed.transitions.iter().flatten().all(|t| t.len() == f);
+        if !fits {
+            // A seed, motion or model the last run was not made for.
+            grad.fill(f64::NAN);
+            return;
+        }
+        grad.fill(0.0);
         // Per sample, the state cotangents in the evaluator's layout (DOFs, two ground angles).
         for x in self.scratch_bar.iter_mut() {
             x.fill(0.0);
@@ -469,11 +487,7 @@ impl Evaluator {
             let s = track.sign;
             g.a0 += s * gq[col];
             for k in 1..=track.series.order() {
-                let shift = if track.shift != 0.0 && k % 2 == 1 {
-                    -1.0
-                } else {
-                    1.0
-                };
+                let shift = track.shift_sign(k);
                 let kw = k as f64 * omega;
                 let (rc, rs) = ((2 * k - 1) * w + col, 2 * k * w + col);
                 let ss = s * shift;
@@ -482,19 +496,7 @@ impl Evaluator {
             }
         }
         // The heel strikes: frames before and after, each from its own rooting.
-        let strikes = [
-            (
-                0.0,
-                CyclePhase::LeftSingleStance,
-                CyclePhase::RightDoubleStance,
-            ),
-            (
-                motion.events.left_heel_strike,
-                CyclePhase::RightSingleStance,
-                CyclePhase::LeftDoubleStance,
-            ),
-        ];
-        for (k, (fraction, old, new)) in strikes.into_iter().enumerate() {
+        for (k, (fraction, old, new)) in motion.heel_strikes().into_iter().enumerate() {
             let t = fraction * motion.period;
             for (side, part) in [old, new].into_iter().enumerate() {
                 let bar = &seed.transitions[k][side];

@@ -21,13 +21,23 @@ use crate::model::{Axis, DofId, DofOwner, JointKind, Model};
 #[derive(Clone, Debug, PartialEq)]
 pub struct Track {
     pub series: Fourier,
-    /// Fraction of the cycle (0 or 0.5).
+    /// Fraction of the cycle: 0 or 0.5 (the evaluator's basis assumes one of these).
     pub shift: f64,
     /// 1 or -1.
     pub sign: f64,
 }
 
 impl Track {
+    /// The factor the half-cycle shift gives harmonic `k` (`k >= 1`): `(-1)^k` for a shift of
+    /// 0.5, else 1 (a track's shift is 0 or 0.5).
+    pub fn shift_sign(&self, k: usize) -> f64 {
+        if self.shift != 0.0 && k % 2 == 1 {
+            -1.0
+        } else {
+            1.0
+        }
+    }
+
     pub fn at(&self, t: f64) -> Sample {
         let s = self.series.at(t + self.shift * self.series.period);
         Sample {
@@ -366,6 +376,23 @@ impl Motion {
             }),
             _ => Err(errors),
         }
+    }
+
+    /// The two heel strikes, where the stance foot changes: the right one at 0 and the left
+    /// one, each as (fraction of the cycle, the part before, the part after).
+    pub fn heel_strikes(&self) -> [(f64, CyclePhase, CyclePhase); 2] {
+        [
+            (
+                0.0,
+                CyclePhase::LeftSingleStance,
+                CyclePhase::RightDoubleStance,
+            ),
+            (
+                self.events.left_heel_strike,
+                CyclePhase::RightSingleStance,
+                CyclePhase::LeftDoubleStance,
+            ),
+        ]
     }
 
     /// The part of the cycle, the model's phase and the STA at time `t` (s, modulo the period).

@@ -60,7 +60,7 @@ struct Binding {
 /// reads; keeping the nesting of `let` scopes shallow keeps debug builds (debug info) cheap.
 ///
 /// `bar_names` names the cotangent inputs of a vector-Jacobian product (`bar[j]`, bound as
-/// `bar_<name>`); empty for a forward function.
+/// `bar_<name>`, names unique); empty for a forward function.
 fn phase_body(
     model: &Model,
     g: &Graph,
@@ -437,6 +437,23 @@ fn array_of(ids: &[Id], operand: &[Operand]) -> TokenStream {
     quote!([#(#items),*])
 }
 
+/// Rust stems of the cotangent inputs: the value names with `.` as `_`, and the index added to
+/// any that would come out the same (`a.angular_velocity.x` and `a_angular.velocity.x`).
+fn cotangent_stems(names: &[String]) -> Vec<String> {
+    let plain: Vec<String> = names.iter().map(|n| n.replace('.', "_")).collect();
+    plain
+        .iter()
+        .enumerate()
+        .map(|(j, p)| {
+            if plain.iter().filter(|q| *q == p).count() > 1 {
+                format!("{p}_{j}")
+            } else {
+                p.clone()
+            }
+        })
+        .collect()
+}
+
 /// The vector-Jacobian product of a phase function (`with_qdd`) or of a frames function.
 #[allow(clippy::too_many_arguments)]
 fn vjp_fn(
@@ -450,7 +467,8 @@ fn vjp_fn(
     frames: bool,
 ) -> TokenStream {
     let ph = &model.phases[phase];
-    let (stmts, operand) = phase_body(model, &vg.graph, &vg.outputs(), bar_names, labels);
+    let stems = cotangent_stems(bar_names);
+    let (stmts, operand) = phase_body(model, &vg.graph, &vg.outputs(), &stems, labels);
     let (q, qd) = (array_of(&vg.q, &operand), array_of(&vg.qd, &operand));
     let live = live_nodes(&vg.graph, vg.outputs());
     let counts = OpCounts::of(&vg.graph, &live);
@@ -1003,4 +1021,22 @@ pub fn format(tokens: TokenStream, labels: &[String]) -> Result<String, syn::Err
         out.push('\n');
     }
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::cotangent_stems;
+
+    #[test]
+    fn cotangent_names_that_would_clash_get_their_index() {
+        let names = ["a.angular_velocity.x", "a_angular.velocity.x", "tau.knee"].map(String::from);
+        assert_eq!(
+            cotangent_stems(&names),
+            [
+                "a_angular_velocity_x_0",
+                "a_angular_velocity_x_1",
+                "tau_knee"
+            ]
+        );
+    }
 }

@@ -20,13 +20,13 @@
 use super::analysis::live_nodes;
 use super::graph::{BinOp, Graph, Id, Node, UnOp};
 
-/// The adjoints of the nodes `wrt` for outputs `outputs` seeded with `seeds` (one per output):
-/// new nodes of `g` (the constant 0 where a node does not influence the outputs).
+/// The adjoints of the nodes `wrt` for outputs `outputs` seeded with `seeds` (one per output;
+/// outputs without a seed are not differentiated): new nodes of `g` (the constant 0 where a
+/// node does not influence the outputs).
 ///
 /// Sections: the adjoints of each section of the forward graph are labelled `"reverse: "` and
 /// its label, in the order they are computed (last section first).
 pub fn adjoints(g: &mut Graph, outputs: &[Id], seeds: &[Id], wrt: &[Id]) -> Vec<Id> {
-    assert_eq!(outputs.len(), seeds.len(), "one seed per output");
     let forward = g.len();
     let live = live_nodes(g, outputs.iter().copied());
     // Nodes that depend on some `wrt` node: only they pass adjoints on.

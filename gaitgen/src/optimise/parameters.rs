@@ -67,7 +67,8 @@ fn gradient_of(g: &SeriesGradient, c: usize) -> f64 {
 }
 
 impl Parameters {
-    /// The parameters of `cycle` as bound into `motion` on `model` (by [`Motion::bind`]).
+    /// The free coefficients of `cycle` on `model`, for the motion [`Motion::bind`] makes of
+    /// them (series of DOFs the model lacks are left out).
     pub fn new(cycle: &Cycle, model: &Model) -> Parameters {
         let mut entries = Vec::new();
         for (index, (name, series)) in cycle.dofs.iter().enumerate() {

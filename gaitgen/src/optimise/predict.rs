@@ -1,14 +1,16 @@
-//! Gait prediction: from a standing posture (or any cycle), the symmetric cycle that walks at a
-//! given speed and stride length with the least effort while staying physically consistent.
+//! Gait prediction: from a standing posture (or any cycle), the cycle that walks at a given
+//! speed and stride length with the least effort while staying physically consistent.
 //!
-//! The decision variables are the free Fourier coefficients of a symmetric cycle (period =
-//! stride / speed, the normal-walking events); the objective and constraints are those of
-//! [`super::problem`], solved by the augmented-Lagrangian method of [`super::solver`].
+//! The decision variables are the free Fourier coefficients of the start cycle, whose period
+//! becomes stride / speed (a standing start is a symmetric cycle with the normal-walking
+//! events; a given cycle keeps its events and symmetry); the objective and constraints are
+//! those of [`super::problem`], solved by the augmented-Lagrangian method of
+//! [`super::solver`].
 
 use std::fmt;
 
 use super::parameters::Parameters;
-use super::problem::{Constraints, GaitProblem, Objective, Row};
+use super::problem::{Constraints, GaitProblem, Objective, ProblemError, Row};
 use super::solver::{self, Nlp, Progress, Solution, SolveError};
 use crate::cycle::motion::other_side;
 use crate::cycle::{Cycle, CycleGradient, Events, Motion, Series};
@@ -87,6 +89,7 @@ pub enum PredictError {
     Target(&'static str, f64),
     /// The start cycle does not fit the model.
     Bind(String),
+    Problem(ProblemError),
     Solve(SolveError),
 }
 
@@ -97,12 +100,39 @@ impl fmt::Display for PredictError {
                 write!(f, "the {what} must be a positive finite number, not {v}")
             }
             PredictError::Bind(e) => write!(f, "the start cycle does not fit the model: {e}"),
+            PredictError::Problem(e) => e.fmt(f),
             PredictError::Solve(e) => e.fmt(f),
         }
     }
 }
 
 impl std::error::Error for PredictError {}
+
+/// `cycle` bound to `model`, every problem in one message.
+fn bind(cycle: &Cycle, model: &Model) -> Result<Motion, PredictError> {
+    // A hand-built cycle may not have gone through `Cycle::from_toml`'s checks.
+    let uneven = cycle
+        .dofs
+        .iter()
+        .chain(&cycle.ground_angles)
+        .find(|(_, series)| series.a.len() != series.b.len());
+    if let Some((name, series)) = uneven {
+        return Err(PredictError::Bind(format!(
+            "the series of `{name}` has {} cosine and {} sine coefficients",
+            series.a.len(),
+            series.b.len()
+        )));
+    }
+    Motion::bind(cycle, model).map_err(|errors| {
+        PredictError::Bind(
+            errors
+                .iter()
+                .map(ToString::to_string)
+                .collect::<Vec<_>>()
+                .join("; "),
+        )
+    })
+}
 
 /// A symmetric cycle of the model standing still in its zero pose: the right side's and the
 /// midline DOFs and the right foot's ground angle, all constant zero, with `order` harmonics.
@@ -155,15 +185,7 @@ pub fn predict<M: CycleGradient>(
         Start::Cycle(c) => (**c).clone(),
     };
     cycle.period = period;
-    let motion = Motion::bind(&cycle, &m).map_err(|errors| {
-        PredictError::Bind(
-            errors
-                .iter()
-                .map(ToString::to_string)
-                .collect::<Vec<_>>()
-                .join("; "),
-        )
-    })?;
+    let motion = bind(&cycle, &m)?;
     let parameters = Parameters::new(&cycle, &m);
     let x0 = parameters.values(&motion);
     let mut constraints = options.constraints;
@@ -176,7 +198,8 @@ pub fn predict<M: CycleGradient>(
         options.objective,
         constraints,
         options.samples,
-    );
+    )
+    .map_err(PredictError::Problem)?;
     let solution =
         solver::solve(&mut problem, &x0, &options.solver, progress).map_err(PredictError::Solve)?;
     let worst = worst_row(&mut problem, &solution.x);
@@ -217,15 +240,7 @@ pub fn effort_of<M: CycleGradient>(
     samples: usize,
 ) -> Result<f64, PredictError> {
     let m = model.model().clone();
-    let motion = Motion::bind(cycle, &m).map_err(|errors| {
-        PredictError::Bind(
-            errors
-                .iter()
-                .map(ToString::to_string)
-                .collect::<Vec<_>>()
-                .join("; "),
-        )
-    })?;
+    let motion = bind(cycle, &m)?;
     let parameters = Parameters::new(cycle, &m);
     let x = parameters.values(&motion);
     let none = Constraints::none();
@@ -236,7 +251,8 @@ pub fn effort_of<M: CycleGradient>(
         Objective::effort(),
         none,
         samples,
-    );
+    )
+    .map_err(PredictError::Problem)?;
     Ok(p.evaluate(&x, &mut []))
 }
 

@@ -16,9 +16,7 @@ use nalgebra::Vector3;
 use super::parameters::Parameters;
 use super::solver::Nlp;
 use crate::cycle::evaluate::foot_height_partials;
-use crate::cycle::gradient::{
-    FRAME_VALUES_PER_FRAME, MotionGradient, Seed, frame_value_count, frame_values,
-};
+use crate::cycle::gradient::{FRAME_VALUES_PER_FRAME, MotionGradient, Seed, frame_value_count};
 use crate::cycle::motion::dof_axis;
 use crate::cycle::{CycleGradient, CyclePhase, Evaluator, Frame, Motion};
 use crate::dynamics::Numbers;
@@ -328,30 +326,15 @@ impl Row {
     }
 }
 
-/// The heel strikes: (fraction of the cycle, part before, part after).
-fn strikes(motion: &Motion) -> [(f64, CyclePhase, CyclePhase); 2] {
-    [
-        (
-            0.0,
-            CyclePhase::LeftSingleStance,
-            CyclePhase::RightDoubleStance,
-        ),
-        (
-            motion.events.left_heel_strike,
-            CyclePhase::RightSingleStance,
-            CyclePhase::LeftDoubleStance,
-        ),
-    ]
-}
-
 /// A gait optimisation over the free coefficients of a cycle.
 pub struct GaitProblem<M: CycleGradient> {
-    pub model: M,
-    pub motion: Motion,
-    pub parameters: Parameters,
-    pub objective: Objective,
-    pub constraints: Constraints,
-    pub evaluator: Evaluator,
+    model: M,
+    motion: Motion,
+    parameters: Parameters,
+    objective: Objective,
+    constraints: Constraints,
+    /// Runs with residuals: its heel-strike frames and rolling ranges feed the constraints.
+    evaluator: Evaluator,
     rows: Vec<(Row, f64)>,
     equalities: usize,
     profiles: Vec<Profile<f64>>,
@@ -359,22 +342,49 @@ pub struct GaitProblem<M: CycleGradient> {
     seed: Seed,
     grad: MotionGradient,
     frames: Vec<Frame>,
-    values: Vec<f64>,
-    /// The frames at the heel strikes of the last evaluation: [strike][before, after].
-    strike_frames: [[Vec<Frame>; 2]; 2],
-    /// Per side: the samples where the side's foot roots with the lowest and the highest
-    /// ground angle (the range its sole rolls over).
-    range_samples: [[usize; 2]; 2],
-    scratch: [Vec<f64>; 3],
+    /// A user-defined cost's partials of one sample: q, qd, qdd, loads.
+    partials: [Vec<f64>; 4],
     /// Where the last evaluation was, and its objective.
     at: Vec<f64>,
     objective_value: f64,
-    pub evaluations: usize,
+    evaluations: usize,
 }
 
+/// A gait problem that cannot be posed.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ProblemError {
+    /// The motion was bound to another model (its DOFs, feet or phases do not fit).
+    MotionDoesNotFit,
+    /// Fewer samples than the four a cycle needs (two per half, for each stance).
+    TooFewSamples(usize),
+    /// The parameters are of another cycle (their count differs from the motion's tracks).
+    ParametersDoNotFit,
+}
+
+impl std::fmt::Display for ProblemError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ProblemError::MotionDoesNotFit => {
+                write!(
+                    f,
+                    "the motion was bound to another model than the problem's"
+                )
+            }
+            ProblemError::TooFewSamples(n) => {
+                write!(f, "a cycle needs at least 4 samples, not {n}")
+            }
+            ProblemError::ParametersDoNotFit => {
+                write!(f, "the parameters belong to another cycle than the motion")
+            }
+        }
+    }
+}
+
+impl std::error::Error for ProblemError {}
+
 impl<M: CycleGradient> GaitProblem<M> {
-    /// A problem over the free coefficients of `parameters` of `motion` with `samples` samples
-    /// per cycle.
+    /// A problem over the free coefficients of `parameters` of `motion` (bound to `model`'s
+    /// model) with `samples` samples per cycle.
     pub fn new(
         model: M,
         motion: Motion,
@@ -382,12 +392,24 @@ impl<M: CycleGradient> GaitProblem<M> {
         objective: Objective,
         constraints: Constraints,
         samples: usize,
-    ) -> GaitProblem<M> {
+    ) -> Result<GaitProblem<M>, ProblemError> {
         let m: Model = model.model().clone();
+        if samples < 4 {
+            return Err(ProblemError::TooFewSamples(samples));
+        }
+        let fits = motion.dofs.len() == m.dofs.len()
+            && motion.rollover < m.dofs.len()
+            && motion.feet.iter().all(|&f| f < m.rollover.feet.len())
+            && motion.phases.phases.iter().all(|&p| p < m.phases.len());
+        if !fits {
+            return Err(ProblemError::MotionDoesNotFit);
+        }
+        if parameters.values(&motion).iter().any(|v| v.is_nan()) {
+            return Err(ProblemError::ParametersDoNotFit);
+        }
         let evaluator = Evaluator::new(&m, samples, motion.max_order());
         let frames = vec![Frame::REST; 1 + m.rollover.feet.len()];
         let numbers = Numbers::new(&m, |v| v.nominal(&m));
-        let n = m.dofs.len();
         let mut p = GaitProblem {
             rows: Vec::new(),
             equalities: 0,
@@ -395,11 +417,13 @@ impl<M: CycleGradient> GaitProblem<M> {
             mass: m.total_mass(),
             seed: Seed::new(&m, samples),
             grad: MotionGradient::zeros(&motion),
-            values: vec![0.0; frame_value_count(&m)],
-            strike_frames: [0, 1].map(|_| [frames.clone(), frames.clone()]),
             frames,
-            range_samples: [[0; 2]; 2],
-            scratch: [vec![0.0; n], vec![0.0; n], vec![0.0; n]],
+            partials: [
+                vec![0.0; m.dofs.len()],
+                vec![0.0; m.dofs.len()],
+                vec![0.0; m.dofs.len()],
+                vec![0.0; output_count(&m)],
+            ],
             at: Vec::new(),
             objective_value: f64::NAN,
             evaluations: 0,
@@ -413,7 +437,26 @@ impl<M: CycleGradient> GaitProblem<M> {
         p.evaluator.run(&p.motion, &mut p.model);
         p.rows = p.make_rows();
         p.equalities = p.rows.iter().filter(|(r, _)| r.is_equality()).count();
-        p
+        Ok(p)
+    }
+
+    /// The evaluated cycle of the last evaluation.
+    pub fn evaluator(&self) -> &Evaluator {
+        &self.evaluator
+    }
+
+    /// The motion at the last evaluation.
+    pub fn motion(&self) -> &Motion {
+        &self.motion
+    }
+
+    pub fn parameters(&self) -> &Parameters {
+        &self.parameters
+    }
+
+    /// How many times the cycle was run.
+    pub fn evaluations(&self) -> usize {
+        self.evaluations
     }
 
     /// The constraint rows with their tolerances, equalities first. Which samples are in
@@ -523,34 +566,11 @@ impl<M: CycleGradient> GaitProblem<M> {
         m.dofs.len() + 6 * m.joints().count() + 3 * foot + axis
     }
 
-    /// Runs the cycle at `x` and keeps the frames the constraints need.
+    /// Runs the cycle at `x` (with its residuals: the frames at the heel strikes and the
+    /// rolling ranges the constraints read).
     fn run(&mut self, x: &[f64]) {
         self.parameters.apply(x, &mut self.motion);
         self.evaluator.run(&self.motion, &mut self.model);
-        let [q, qd, qdd] = &mut self.scratch;
-        for (k, (fraction, old, new)) in strikes(&self.motion).into_iter().enumerate() {
-            let t = fraction * self.motion.period;
-            for (side, part) in [old, new].into_iter().enumerate() {
-                self.motion.state_in(part, t, q, qd, qdd);
-                let phase = self.motion.phases.phase(part);
-                self.model
-                    .frames(phase, q, qd, &mut self.strike_frames[k][side]);
-            }
-        }
-        // The sample with the lowest and the highest ground angle while each side roots.
-        let ev = &self.evaluator;
-        let mut best = [[(f64::INFINITY, 0usize), (f64::NEG_INFINITY, 0usize)]; 2];
-        for i in 0..ev.samples() {
-            let side = usize::from(!ev.part[i].right_stance());
-            let angle = ev.state(i).0[self.motion.rollover];
-            if angle < best[side][0].0 {
-                best[side][0] = (angle, i);
-            }
-            if angle > best[side][1].0 {
-                best[side][1] = (angle, i);
-            }
-        }
-        self.range_samples = best.map(|b| [b[0].1, b[1].1]);
         self.at = x.to_vec();
         self.evaluations += 1;
     }
@@ -650,37 +670,30 @@ impl<M: CycleGradient> GaitProblem<M> {
                         };
                         let c = match seed.as_deref_mut() {
                             Some(s) => {
-                                let (sq, sqd, sqdd, sl) = (
-                                    &mut s.q[i * n..(i + 1) * n],
-                                    &mut s.qd[i * n..(i + 1) * n],
-                                    &mut s.qdd[i * n..(i + 1) * n],
-                                    &mut s.loads[i * m..(i + 1) * m],
-                                );
-                                // The cost's partials scaled by w dt: collect, then scale.
-                                let mut part = [sq.to_vec(), sqd.to_vec(), sqdd.to_vec()];
-                                let mut loads_part = sl.to_vec();
-                                for v in part.iter_mut().chain([&mut loads_part]) {
+                                // The cost's partials into scratch, then scaled by w dt.
+                                let [pq, pqd, pqdd, pl] = &mut self.partials;
+                                for v in [&mut *pq, &mut *pqd, &mut *pqdd, &mut *pl] {
                                     v.fill(0.0);
                                 }
-                                let [pq, pqd, pqdd] = &mut part;
                                 let c = cost.cost(
                                     &view,
                                     Some(&mut SamplePartials {
                                         q: pq,
                                         qd: pqd,
                                         qdd: pqdd,
-                                        loads: &mut loads_part,
+                                        loads: pl,
                                     }),
                                 );
-                                for (dst, src) in
-                                    [(sq, &part[0]), (sqd, &part[1]), (sqdd, &part[2])]
-                                {
+                                let pairs = [
+                                    (&mut s.q[i * n..(i + 1) * n], &*pq),
+                                    (&mut s.qd[i * n..(i + 1) * n], &*pqd),
+                                    (&mut s.qdd[i * n..(i + 1) * n], &*pqdd),
+                                    (&mut s.loads[i * m..(i + 1) * m], &*pl),
+                                ];
+                                for (dst, src) in pairs {
                                     for (a, b) in dst.iter_mut().zip(src) {
                                         *a += w * dt * b;
                                     }
-                                }
-                                for (a, b) in sl.iter_mut().zip(&loads_part) {
-                                    *a += w * dt * b;
                                 }
                                 c
                             }
@@ -695,19 +708,20 @@ impl<M: CycleGradient> GaitProblem<M> {
         total
     }
 
-    /// The root frames' values before and after heel strike `k`.
-    fn strike_values(&self, k: usize) -> [&Frame; 2] {
-        [&self.strike_frames[k][0][0], &self.strike_frames[k][1][0]]
+    /// The root's frames before and after heel strike `k`.
+    fn strike_roots(&self, k: usize) -> [&Frame; 2] {
+        let f = &self.evaluator.strike_frames[k];
+        [&f[0][0], &f[1][0]]
     }
 
     /// The scaled value of every row of the last run; with `seed` and multipliers `y`, adds
     /// `sum_j y_j dc_j` into the seed.
     fn constraints_of_run(&mut self, c: &mut [f64], mut seed: Option<(&mut Seed, &[f64])>) {
-        let model = self.model.model().clone();
+        let model = self.model.model();
         let (n, m, fv) = (
             model.dofs.len(),
-            output_count(&model),
-            frame_value_count(&model),
+            output_count(model),
+            frame_value_count(model),
         );
         let period = self.motion.period;
         for (j, &(row, tol)) in self.rows.iter().enumerate() {
@@ -723,7 +737,7 @@ impl<M: CycleGradient> GaitProblem<M> {
                         Row::AngularVelocity(_, a) => (15, a),
                         _ => unreachable!("matched above"),
                     };
-                    let [old, new] = self.strike_values(k);
+                    let [old, new] = self.strike_roots(k);
                     let pick = |f: &Frame| match base {
                         0 => f.position[a],
                         12 => f.velocity[a],
@@ -737,7 +751,7 @@ impl<M: CycleGradient> GaitProblem<M> {
                 }
                 Row::Orientation(k, a) => {
                     // skew(A^T B) / 2, rel_ij = sum_r A_ri B_rj.
-                    let [old, new] = self.strike_values(k);
+                    let [old, new] = self.strike_roots(k);
                     let (ra, rb) = (old.rotation, new.rotation);
                     let (i1, j1) = [(2, 1), (0, 2), (1, 0)][a];
                     let rel =
@@ -767,7 +781,7 @@ impl<M: CycleGradient> GaitProblem<M> {
                     };
                     let mut stride = 0.0;
                     for k in 0..2 {
-                        let [old, new] = self.strike_values(k);
+                        let [old, new] = self.strike_roots(k);
                         stride += old.position.y - new.position.y;
                         if let Some((s, _)) = seed.as_mut() {
                             s.transitions[k][0][1] += y * scale * per;
@@ -782,8 +796,8 @@ impl<M: CycleGradient> GaitProblem<M> {
                     self.model.frames(ev.phase[i], q, qd, &mut self.frames);
                     let other = usize::from(ev.part[i].right_stance());
                     let foot = self.motion.feet[other];
-                    let rs = self.range_samples[other];
-                    let range = rs.map(|s| self.evaluator.state(s).0[self.motion.rollover]);
+                    let rs = ev.rolling_samples[other];
+                    let range = ev.rolling_range[other];
                     let (h, d_frame, d_range) =
                         foot_height_partials(&self.profiles[foot], &self.frames[1 + foot], range);
                     if let Some((s, _)) = seed.as_mut() {
@@ -792,8 +806,10 @@ impl<M: CycleGradient> GaitProblem<M> {
                         for (k, d) in d_frame.iter().enumerate() {
                             s.frames[at + k] += g * d;
                         }
-                        for (e, d) in d_range.iter().enumerate() {
-                            s.q[rs[e] * n + self.motion.rollover] += g * d;
+                        for (sample, d) in rs.iter().zip(d_range) {
+                            if let Some(sample) = sample {
+                                s.q[sample * n + self.motion.rollover] += g * d;
+                            }
                         }
                     }
                     match row {
@@ -804,7 +820,7 @@ impl<M: CycleGradient> GaitProblem<M> {
                 Row::StepWidth(k, min) => {
                     // Right heel strike: the right foot lies to the right (+x) of the left.
                     let side = if k == 0 { 1.0 } else { -1.0 };
-                    let [old, new] = self.strike_values(k);
+                    let [old, new] = self.strike_roots(k);
                     if let Some((s, _)) = seed.as_mut() {
                         s.transitions[k][0][0] += y * scale * side;
                         s.transitions[k][1][0] -= y * scale * side;
@@ -844,20 +860,6 @@ impl<M: CycleGradient> GaitProblem<M> {
             };
             c[j] = value * scale;
         }
-    }
-
-    /// The objective and the scaled constraints at `x`.
-    pub fn values_at(&mut self, x: &[f64], c: &mut [f64]) -> f64 {
-        Nlp::evaluate(self, x, c)
-    }
-
-    /// The frames of one sample (for reports), in the sample's phase.
-    pub fn sample_frames(&mut self, i: usize) -> &[f64] {
-        let ev = &self.evaluator;
-        let (q, qd, _) = ev.state(i);
-        self.model.frames(ev.phase[i], q, qd, &mut self.frames);
-        frame_values(&self.frames, &mut self.values);
-        &self.values
     }
 }
 
