@@ -12,8 +12,8 @@
 use std::time::{Duration, Instant};
 
 use gaitgen::cycle::report::{Summary, write_all};
-use gaitgen::cycle::{CycleModel, Evaluator, Motion, default_cycle};
-use gaitgen::optimise::predict::effort_of;
+use gaitgen::cycle::{CycleModel, Evaluator, Motion};
+use gaitgen::optimise::predict::default_effort_at;
 use gaitgen::optimise::{PredictOptions, Progress, predict};
 use generated_model::Generated;
 
@@ -48,14 +48,9 @@ fn main() {
     .expect("a prediction");
     print!("{}", result.report());
 
-    // The default cycle with its period set for the same speed.
-    let (mut default, motion) = default_cycle(&model).expect("the default cycle binds");
-    let mut ev = Evaluator::new(&model, 100, 5);
-    let mut generated = Generated::new().expect("the shipped model is valid");
-    ev.run(&motion, &mut generated);
-    let default_stride = ev.transitions[0].step[1] + ev.transitions[1].step[1];
-    default.period = default_stride / speed;
-    let effort = effort_of(generated, &default, 100).expect("the default cycle binds");
+    let generated = Generated::new().expect("the shipped model is valid");
+    let (default_stride, effort) =
+        default_effort_at(generated, speed, 100).expect("the default cycle binds");
     println!(
         "effort of the default cycle at {speed} m/s (stride {default_stride:.3} m): {effort:.4}; predicted {:.4}",
         result.solution.objective

@@ -361,3 +361,98 @@ fn dual_numbers_give_the_derivatives() {
         }
     }
 }
+
+/// `Scalar` for the dual number in a generated module of a test model.
+macro_rules! dual_scalar {
+    ($m:ident) => {
+        impl $m::Scalar for Dual {
+            fn from_f64(x: f64) -> Dual {
+                Dual(x, 0.0)
+            }
+            fn sin_cos(self) -> (Dual, Dual) {
+                let (s, c) = gaitgen::trig::sin_cos(self.0);
+                (Dual(s, c * self.1), Dual(c, -s * self.1))
+            }
+            fn div_if_loaded(num: Dual, den: Dual) -> Dual {
+                if den.0.abs() > $m::MIN_LOAD_FOR_COP {
+                    num / den
+                } else {
+                    Dual(0.0, 0.0)
+                }
+            }
+        }
+    };
+}
+dual_scalar!(pendulum);
+dual_scalar!(double_pendulum);
+dual_scalar!(every_axis);
+
+/// The generated vector-Jacobian products of a module (phases and frames) against forward
+/// mode: `(J^T bar)_k = bar . (J e_k)` for every input `k`, at random states and cotangents.
+/// Returns the worst relative error.
+macro_rules! vjp_against_forward_mode {
+    ($m:ident, $name:expr) => {{
+        use $m::{DOFS, FRAME_VALUES, OUTPUT_VALUES, Phase};
+        let model = model($name);
+        let mut rng = Rng::new(21);
+        let mut worst = 0.0f64;
+        for phase in Phase::ALL {
+            for _ in 0..5 {
+                let (q, qd, qdd) = random_state(&model, &mut rng);
+                let arr = |v: &[f64]| -> [f64; DOFS] { std::array::from_fn(|k| v[k]) };
+                let (q, qd, qdd) = (arr(&q), arr(&qd), arr(&qdd));
+                let bar: [f64; OUTPUT_VALUES] = std::array::from_fn(|_| rng.uniform(-1.0, 1.0));
+                let fbar: [f64; FRAME_VALUES] = std::array::from_fn(|_| rng.uniform(-1.0, 1.0));
+                let sta = 0.3;
+                let c = $m::inverse_dynamics_vjp(phase, &q, &qd, &qdd, sta, &bar);
+                let fc = $m::frames_vjp(phase, &q, &qd, &fbar);
+                for k in 0..3 * DOFS {
+                    let seeded = |v: &[f64; DOFS], which: usize| -> [Dual; DOFS] {
+                        std::array::from_fn(|d| {
+                            Dual(v[d], if k == which * DOFS + d { 1.0 } else { 0.0 })
+                        })
+                    };
+                    let (dq, dqd, dqdd) = (seeded(&q, 0), seeded(&qd, 1), seeded(&qdd, 2));
+                    let out = $m::inverse_dynamics(phase, &dq, &dqd, &dqdd, Dual(sta, 0.0));
+                    let forward: f64 = out.values().iter().zip(&bar).map(|(o, b)| o.1 * b).sum();
+                    let reverse = [c.q, c.qd, c.qdd][k / DOFS][k % DOFS];
+                    let scale = forward.abs().max(reverse.abs()).max(1.0);
+                    worst = worst.max((forward - reverse).abs() / scale);
+                    if k < 2 * DOFS {
+                        let frames = $m::frames(phase, &dq, &dqd).values();
+                        let forward: f64 = frames.iter().zip(&fbar).map(|(o, b)| o.1 * b).sum();
+                        let reverse = [fc.q, fc.qd][k / DOFS][k % DOFS];
+                        let scale = forward.abs().max(reverse.abs()).max(1.0);
+                        worst = worst.max((forward - reverse).abs() / scale);
+                    }
+                }
+            }
+        }
+        worst
+    }};
+}
+
+/// Every model's vector-Jacobian products agree with forward mode: the pendulum (whose root is
+/// its foot, so frame values repeat names), the double pendulum, the tree using every axis
+/// sequence and the default model.
+#[test]
+#[allow(clippy::modulo_one)] // the pendulum has one DOF
+fn vector_jacobian_products_match_forward_mode() {
+    for (name, worst) in [
+        ("pendulum", vjp_against_forward_mode!(pendulum, "pendulum")),
+        (
+            "double_pendulum",
+            vjp_against_forward_mode!(double_pendulum, "double_pendulum"),
+        ),
+        (
+            "every_axis",
+            vjp_against_forward_mode!(every_axis, "every_axis"),
+        ),
+        (
+            "default",
+            vjp_against_forward_mode!(generated_model, "default"),
+        ),
+    ] {
+        assert!(worst < 1e-12, "{name}: worst relative error {worst:e}");
+    }
+}

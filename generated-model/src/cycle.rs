@@ -35,8 +35,9 @@ impl Generated {
     }
 }
 
-fn array(x: &[f64]) -> [f64; DOFS] {
-    let mut a = [0.0; DOFS];
+/// The first `N` values of `x` (zeros past its end).
+fn array<const N: usize>(x: &[f64]) -> [f64; N] {
+    let mut a = [0.0; N];
     for (slot, v) in a.iter_mut().zip(x) {
         *slot = *v;
     }
@@ -150,14 +151,6 @@ impl CycleModel for Generated {
     }
 }
 
-fn values<const N: usize>(x: &[f64]) -> [f64; N] {
-    let mut a = [0.0; N];
-    for (slot, v) in a.iter_mut().zip(x) {
-        *slot = *v;
-    }
-    a
-}
-
 fn write(out: &mut [f64], values: Option<&[f64; DOFS]>) {
     match values {
         Some(v) => {
@@ -183,7 +176,7 @@ impl CycleGradient for Generated {
         qdd_bar: &mut [f64],
     ) {
         let c = phase(phase_index).map(|p| {
-            let bar: [f64; OUTPUT_VALUES] = values(bar);
+            let bar: [f64; OUTPUT_VALUES] = array(bar);
             inverse_dynamics_vjp(p, &array(q), &array(qd), &array(qdd), sta, &bar)
         });
         write(q_bar, c.as_ref().map(|c| &c.q));
@@ -201,7 +194,7 @@ impl CycleGradient for Generated {
         qd_bar: &mut [f64],
     ) {
         let c = phase(phase_index).map(|p| {
-            let bar: [f64; FRAME_VALUES] = values(bar);
+            let bar: [f64; FRAME_VALUES] = array(bar);
             frames_vjp(p, &array(q), &array(qd), &bar)
         });
         write(q_bar, c.as_ref().map(|c| &c.q));

@@ -9,7 +9,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use super::{CliError, DEFAULT_MODEL, PredictArgs, load_or_default, message, write_err};
 use crate::cycle::report::{Summary, write_all};
 use crate::cycle::{Evaluator, Interpreted, Motion, default_cycle};
-use crate::optimise::predict::effort_of;
+use crate::optimise::predict::default_effort_at;
 use crate::optimise::{PredictOptions, Progress, Start, predict};
 
 pub(super) fn run(args: &PredictArgs, out: &mut dyn Write) -> Result<(), CliError> {
@@ -101,20 +101,13 @@ pub(super) fn run(args: &PredictArgs, out: &mut dyn Write) -> Result<(), CliErro
     writeln!(out).map_err(write_err)?;
     out.write_all(summary.table(&model, None).as_bytes())
         .map_err(write_err)?;
-    if let Ok((mut default, m)) = default_cycle(&model) {
-        // The default cycle with its period set for the same speed.
-        let mut ev = Evaluator::new(&model, args.samples, 5);
-        ev.run(&m, &mut reference);
-        let stride = ev.transitions[0].step[1] + ev.transitions[1].step[1];
-        default.period = stride / args.speed;
-        if let Ok(e) = effort_of(interpreted()?, &default, args.samples) {
-            writeln!(
-                out,
-                "effort of the default cycle at {} m/s (stride {stride:.3} m): {e:.4}",
-                args.speed
-            )
-            .map_err(write_err)?;
-        }
+    if let Ok((stride, effort)) = default_effort_at(interpreted()?, args.speed, args.samples) {
+        writeln!(
+            out,
+            "effort of the default cycle at {} m/s (stride {stride:.3} m): {effort:.4}",
+            args.speed
+        )
+        .map_err(write_err)?;
     }
     let written = write_all(&args.output, &model, &motion, &ev).map_err(message)?;
     writeln!(out, "\nwrote {}", path.display()).map_err(write_err)?;

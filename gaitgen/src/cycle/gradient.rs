@@ -16,7 +16,7 @@ use super::motion::{Motion, Track};
 use crate::dynamics::Reference;
 use crate::emit::GenerateError;
 use crate::emit::record::{
-    self, InputRef, record_frames, record_frames_vjp, record_phase, record_phase_vjp,
+    InputRef, record_frames, record_frames_vjp, record_phase, record_phase_vjp,
 };
 use crate::expr::Tape;
 use crate::model::Model;
@@ -113,14 +113,11 @@ impl Interpreted {
     /// Records every phase's graphs (as the generator does; a model with runtime parameters
     /// cannot be recorded yet).
     pub fn new(model: &Model) -> Result<Interpreted, GenerateError> {
-        let err = |e: record::RecordError| match e {
-            record::RecordError::RuntimeParameter(p) => GenerateError::RuntimeParameter(p),
-        };
         let (mut loads, mut frames) = (Vec::new(), Vec::new());
         for p in 0..model.phases.len() {
-            let v = record_phase_vjp(&record_phase(model, p).map_err(err)?, model);
+            let v = record_phase_vjp(&record_phase(model, p)?, model);
             loads.push(Tape::new(&v.graph, &v.outputs()));
-            let v = record_frames_vjp(&record_frames(model, p).map_err(err)?, model);
+            let v = record_frames_vjp(&record_frames(model, p)?, model);
             frames.push(Tape::new(&v.graph, &v.outputs()));
         }
         let n = model.dofs.len();

@@ -128,6 +128,14 @@ impl fmt::Display for GenerateError {
 
 impl std::error::Error for GenerateError {}
 
+impl From<record::RecordError> for GenerateError {
+    fn from(e: record::RecordError) -> GenerateError {
+        match e {
+            record::RecordError::RuntimeParameter(name) => GenerateError::RuntimeParameter(name),
+        }
+    }
+}
+
 /// Generates the Rust code of every phase of a model.
 pub fn generate(model: &Model, options: &Options) -> Result<Generated, GenerateError> {
     names::check(model)?;
@@ -141,19 +149,14 @@ pub fn generate(model: &Model, options: &Options) -> Result<Generated, GenerateE
     let mut phases = Vec::with_capacity(model.phases.len());
     let mut counts = Vec::with_capacity(model.phases.len());
     for p in 0..model.phases.len() {
-        let pg = record::record_phase(model, p).map_err(|e| match e {
-            record::RecordError::RuntimeParameter(name) => GenerateError::RuntimeParameter(name),
-        })?;
+        let pg = record::record_phase(model, p)?;
         let live = live_nodes(&pg.graph, pg.outputs.all());
         counts.push(OpCounts::of(&pg.graph, &live));
         phases.push(pg);
     }
     let frames = (0..model.phases.len())
         .map(|p| record::record_frames(model, p))
-        .collect::<Result<Vec<_>, _>>()
-        .map_err(|e| match e {
-            record::RecordError::RuntimeParameter(name) => GenerateError::RuntimeParameter(name),
-        })?;
+        .collect::<Result<Vec<_>, _>>()?;
     let vjps: Vec<(record::VjpGraph, record::VjpGraph)> = phases
         .iter()
         .zip(&frames)

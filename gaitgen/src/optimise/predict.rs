@@ -256,6 +256,24 @@ pub fn effort_of<M: CycleGradient>(
     Ok(p.evaluate(&x, &mut []))
 }
 
+/// The effort of the default cycle ([`crate::cycle::default_cycle`]) with its period set for
+/// `speed` (its stride unchanged): what a prediction at that speed is compared with. Returns
+/// the default cycle's stride and that effort.
+pub fn default_effort_at<M: CycleGradient>(
+    mut model: M,
+    speed: f64,
+    samples: usize,
+) -> Result<(f64, f64), PredictError> {
+    let m = model.model().clone();
+    let (mut cycle, motion) =
+        crate::cycle::default_cycle(&m).map_err(|e| PredictError::Bind(e.to_string()))?;
+    let mut ev = crate::cycle::Evaluator::new(&m, samples.max(4), motion.max_order());
+    ev.run(&motion, &mut model);
+    let stride = ev.transitions[0].step[1] + ev.transitions[1].step[1];
+    cycle.period = stride / speed;
+    Ok((stride, effort_of(model, &cycle, samples)?))
+}
+
 impl Prediction {
     /// The prediction's figures, a few lines of text.
     pub fn report(&self) -> String {
