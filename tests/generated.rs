@@ -289,23 +289,33 @@ impl std::ops::Neg for Dual {
         Dual(-self.0, -self.1)
     }
 }
-impl generated_model::Scalar for Dual {
-    fn from_f64(x: f64) -> Dual {
-        Dual(x, 0.0)
-    }
-    fn sin_cos(self) -> (Dual, Dual) {
-        // The kernel the generated f64 code uses, so that the values agree to the bit.
-        let (s, c) = gaitgen::trig::sin_cos(self.0);
-        (Dual(s, c * self.1), Dual(c, -s * self.1))
-    }
-    fn div_if_loaded(num: Dual, den: Dual) -> Dual {
-        if den.0.abs() > generated_model::MIN_LOAD_FOR_COP {
-            num / den
-        } else {
-            Dual(0.0, 0.0)
+/// `Scalar` for the dual number in a generated module (the default model's and the test
+/// models'). Sine and cosine from the kernel the generated f64 code uses, so that the values
+/// agree to the bit.
+macro_rules! dual_scalar {
+    ($m:ident) => {
+        impl $m::Scalar for Dual {
+            fn from_f64(x: f64) -> Dual {
+                Dual(x, 0.0)
+            }
+            fn sin_cos(self) -> (Dual, Dual) {
+                let (s, c) = gaitgen::trig::sin_cos(self.0);
+                (Dual(s, c * self.1), Dual(c, -s * self.1))
+            }
+            fn div_if_loaded(num: Dual, den: Dual) -> Dual {
+                if den.0.abs() > $m::MIN_LOAD_FOR_COP {
+                    num / den
+                } else {
+                    Dual(0.0, 0.0)
+                }
+            }
         }
-    }
+    };
 }
+dual_scalar!(generated_model);
+dual_scalar!(pendulum);
+dual_scalar!(double_pendulum);
+dual_scalar!(every_axis);
 
 /// Dual numbers through the generated code give the derivatives of every output with respect to
 /// a coordinate; central finite differences agree.
@@ -361,31 +371,6 @@ fn dual_numbers_give_the_derivatives() {
         }
     }
 }
-
-/// `Scalar` for the dual number in a generated module of a test model.
-macro_rules! dual_scalar {
-    ($m:ident) => {
-        impl $m::Scalar for Dual {
-            fn from_f64(x: f64) -> Dual {
-                Dual(x, 0.0)
-            }
-            fn sin_cos(self) -> (Dual, Dual) {
-                let (s, c) = gaitgen::trig::sin_cos(self.0);
-                (Dual(s, c * self.1), Dual(c, -s * self.1))
-            }
-            fn div_if_loaded(num: Dual, den: Dual) -> Dual {
-                if den.0.abs() > $m::MIN_LOAD_FOR_COP {
-                    num / den
-                } else {
-                    Dual(0.0, 0.0)
-                }
-            }
-        }
-    };
-}
-dual_scalar!(pendulum);
-dual_scalar!(double_pendulum);
-dual_scalar!(every_axis);
 
 /// The generated vector-Jacobian products of a module (phases and frames) against forward
 /// mode: `(J^T bar)_k = bar . (J e_k)` for every input `k`, at random states and cotangents.
