@@ -5,9 +5,10 @@
 
 use std::hint::black_box;
 
-use criterion::{Criterion, criterion_group, criterion_main};
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use gaitgen::dynamics::{Input, Reference};
 use generated_model::{DOFS, Phase, inverse_dynamics};
+use wide::{f64x4, f64x8};
 
 #[allow(dead_code)]
 mod only_f64 {
@@ -85,6 +86,34 @@ fn phases(c: &mut Criterion) {
                     black_box(&qd),
                     black_box(&qdd),
                     black_box(sta),
+                ))
+            })
+        });
+        let lanes4 = |x: &[f64; DOFS]| x.map(f64x4::splat);
+        let (q4, qd4, qdd4) = (lanes4(&q), lanes4(&qd), lanes4(&qdd));
+        group.throughput(Throughput::Elements(4));
+        group.bench_function("generated_f64x4", |b| {
+            b.iter(|| {
+                black_box(inverse_dynamics(
+                    phase,
+                    black_box(&q4),
+                    black_box(&qd4),
+                    black_box(&qdd4),
+                    black_box(f64x4::splat(sta)),
+                ))
+            })
+        });
+        let lanes8 = |x: &[f64; DOFS]| x.map(f64x8::splat);
+        let (q8, qd8, qdd8) = (lanes8(&q), lanes8(&qd), lanes8(&qdd));
+        group.throughput(Throughput::Elements(8));
+        group.bench_function("generated_f64x8", |b| {
+            b.iter(|| {
+                black_box(inverse_dynamics(
+                    phase,
+                    black_box(&q8),
+                    black_box(&qd8),
+                    black_box(&qdd8),
+                    black_box(f64x8::splat(sta)),
                 ))
             })
         });

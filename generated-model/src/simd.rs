@@ -30,13 +30,10 @@ macro_rules! lanes {
                 let s = $t::splat;
                 // High words of the scalar kernel's range tests, as bounds on |x|.
                 let tiny = a.simd_lt(s(f64::from_bits(0x3e50_0000_0000_0000)));
-                let small = a.simd_lt(s(f64::from_bits(0x3fe9_21fc_0000_0000)));
                 let covered = a.simd_lt(s(f64::from_bits(0x4139_21fb_0000_0000)));
                 if !covered.all() {
                     return scalar(x);
                 }
-                // |x| <= pi/4: the kernels without reduction.
-                let (s1, c1) = (sin_kernel_head(x), cos_kernel(x, s(0.0)));
                 // n = round(x / (pi/2)), corrected by one as the scalar kernel does.
                 const INV_PIO2: f64 = core::f64::consts::FRAC_2_PI;
                 const PIO2_1: f64 = 1.570_796_326_734_125_6;
@@ -53,19 +50,14 @@ macro_rules! lanes {
                 let w = f * s(PIO2_1T);
                 let y0 = r - w;
                 // The scalar kernel's second reduction step, for reduced angles that lost more
-                // than 16 bits: rare; left to the scalar kernel.
-                let exponent = |v: f64| ((v.to_bits() >> 52) & 0x7ff) as i32;
-                let needs_more = x
-                    .to_array()
-                    .into_iter()
-                    .zip(y0.to_array())
-                    .zip(small.to_array())
-                    .any(|((x, y0), small)| small == 0.0 && exponent(x) - exponent(y0) > 16);
-                if needs_more {
+                // than 16 bits (exponent of y0 below that of x less 16, i.e. |y0| under 2^-16
+                // times the power of two of x): rare; left to the scalar kernel.
+                let power_of_two = a & s(f64::from_bits(0x7ff0_0000_0000_0000));
+                if y0.abs().simd_lt(power_of_two * s(1.0 / 65536.0)).any() {
                     return scalar(x);
                 }
                 let y1 = (r - y0) - w;
-                let (sr, cr) = (sin_kernel_tail(y0, y1), cos_kernel(y0, y1));
+                let (sr, cr) = (sin_kernel(y0, y1), cos_kernel(y0, y1));
                 // Quadrant n & 3 from the integer-valued f (also for negative n).
                 let quadrant = f - s(4.0) * (f * s(0.25)).floor();
                 let q1 = quadrant.simd_eq(s(1.0));
@@ -73,9 +65,7 @@ macro_rules! lanes {
                 let q3 = quadrant.simd_eq(s(3.0));
                 let sm = q1.select(cr, q2.select(-sr, q3.select(-cr, sr)));
                 let cm = q1.select(-sr, q2.select(-cr, q3.select(sr, cr)));
-                let sin = tiny.select(x, small.select(s1, sm));
-                let cos = tiny.select(s(1.0), small.select(c1, cm));
-                (sin, cos)
+                (tiny.select(x, sm), tiny.select(s(1.0), cm))
             }
 
             #[inline(always)]
@@ -106,27 +96,14 @@ const S4: f64 = 2.755_731_370_707_006_8e-6;
 const S5: f64 = -2.505_076_025_340_686_3e-8;
 const S6: f64 = 1.589_690_995_211_55e-10;
 
+/// `sin_kernel(x, y)`.
 #[inline(always)]
-fn sin_poly<T: Kernels>(x: T) -> (T, T, T) {
+fn sin_kernel<T: Kernels>(x: T, y: T) -> T {
     let c = T::from_f64;
     let z = x * x;
     let w = z * z;
     let r = c(S2) + z * (c(S3) + z * c(S4)) + z * w * (c(S5) + z * c(S6));
-    (z, r, z * x)
-}
-
-/// `sin_kernel(x, 0.0, false)`.
-#[inline(always)]
-fn sin_kernel_head<T: Kernels>(x: T) -> T {
-    let (z, r, v) = sin_poly(x);
-    x + v * (T::from_f64(S1) + z * r)
-}
-
-/// `sin_kernel(x, y, true)`.
-#[inline(always)]
-fn sin_kernel_tail<T: Kernels>(x: T, y: T) -> T {
-    let c = T::from_f64;
-    let (z, r, v) = sin_poly(x);
+    let v = z * x;
     x - ((z * (c(0.5) * y - v * r) - y) - v * c(S1))
 }
 

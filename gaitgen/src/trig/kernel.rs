@@ -24,13 +24,14 @@ fn sin_cos_f64(x: f64) -> (f64, f64) {
         // |x| < 2^-26: sin x = x and cos x = 1 to the last bit (and the sign of zero kept).
         return (x, 1.0);
     }
-    if ix <= 0x3fe9_21fb {
-        // |x| <= pi/4: no reduction.
-        return (sin_kernel(x, 0.0, false), cos_kernel(x, 0.0));
-    }
     if ix >= 0x4139_21fb {
         // |x| >= 2^20 pi/2, infinities and NaN.
         return large_sin_cos(x);
+    }
+    if ix <= 0x3fe9_21fb {
+        // |x| <= pi/4: the reduction below would give n = 0, y0 = x and y1 = 0 exactly, so
+        // skipping it changes no bit (lanes of angles on both sides of pi/4 run it, one path).
+        return (sin_kernel(x, 0.0), cos_kernel(x, 0.0));
     }
     // n = round(x / (pi/2)); y0 + y1 = x - n pi/2 to about 118 or 151 bits.
     let mut f = x * INV_PIO2 + TO_INT - TO_INT;
@@ -66,7 +67,7 @@ fn sin_cos_f64(x: f64) -> (f64, f64) {
         }
     }
     let y1 = (r - y0) - w;
-    let (s, c) = (sin_kernel(y0, y1, true), cos_kernel(y0, y1));
+    let (s, c) = (sin_kernel(y0, y1), cos_kernel(y0, y1));
     match n & 3 {
         0 => (s, c),
         1 => (c, -s),
@@ -75,9 +76,9 @@ fn sin_cos_f64(x: f64) -> (f64, f64) {
     }
 }
 
-/// sin(x + y) for |x + y| <= pi/4, `y` the tail of a reduced angle (used when `tail`).
+/// sin(x + y) for |x + y| <= pi/4, `y` the tail of a reduced angle.
 #[inline(always)]
-fn sin_kernel(x: f64, y: f64, tail: bool) -> f64 {
+fn sin_kernel(x: f64, y: f64) -> f64 {
     const S1: f64 = -1.666_666_666_666_663_2e-1;
     const S2: f64 = 8.333_333_333_322_49e-3;
     const S3: f64 = -1.984_126_982_985_795e-4;
@@ -88,11 +89,7 @@ fn sin_kernel(x: f64, y: f64, tail: bool) -> f64 {
     let w = z * z;
     let r = S2 + z * (S3 + z * S4) + z * w * (S5 + z * S6);
     let v = z * x;
-    if tail {
-        x - ((z * (0.5 * y - v * r) - y) - v * S1)
-    } else {
-        x + v * (S1 + z * r)
-    }
+    x - ((z * (0.5 * y - v * r) - y) - v * S1)
 }
 
 /// cos(x + y) for |x + y| <= pi/4.
