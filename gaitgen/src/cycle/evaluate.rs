@@ -23,8 +23,30 @@ use crate::dynamics::{Numbers, Reference};
 use crate::model::Model;
 use crate::table::{output_count, output_values_into};
 
-/// Columns of trajectories evaluated together (kept in registers).
-const BLOCK: usize = 8;
+/// Columns of trajectories evaluated together (one 4-lane register each)...
+const BLOCK: usize = 4;
+/// ...for this many samples at once: 12 independent sums in registers, each coefficient load
+/// serving four samples.
+const SAMPLES_TOGETHER: usize = 4;
+
+/// Columns `cols..cols + BLOCK` of each row of a `width`-wide matrix.
+fn block_rows(m: &[f64], width: usize, cols: usize) -> impl Iterator<Item = &[f64]> {
+    m.chunks_exact(width).map(move |r| &r[cols..cols + BLOCK])
+}
+
+/// `a * b + c`: fused (one rounding) where the target has FMA instructions, a product and a
+/// sum where it has not (a library `fma` call per term would cost more than it saves).
+#[inline(always)]
+fn multiply_add(a: f64, b: f64, c: f64) -> f64 {
+    #[cfg(target_feature = "fma")]
+    {
+        a.mul_add(b, c)
+    }
+    #[cfg(not(target_feature = "fma"))]
+    {
+        a * b + c
+    }
+}
 
 /// A segment frame in the ground frame of a phase.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -310,7 +332,8 @@ impl Evaluator {
         }
         self.order = order.max(self.order);
         let rows = 1 + 2 * self.order;
-        self.basis = vec![0.0; self.samples * rows];
+        // Rows past the last sample stay zero (trajectories run whole groups of samples).
+        self.basis = vec![0.0; self.samples.div_ceil(SAMPLES_TOGETHER) * SAMPLES_TOGETHER * rows];
         for i in 0..self.samples {
             let theta = std::f64::consts::TAU * i as f64 / self.samples as f64;
             let row = &mut self.basis[i * rows..(i + 1) * rows];
@@ -511,44 +534,45 @@ impl Evaluator {
 
     /// The state of samples `0..count` (the basis times the coefficients).
     fn trajectories(&mut self, motion: &Motion, count: usize) {
+        const G: usize = SAMPLES_TOGETHER;
         let rows = 1 + 2 * self.order;
         let w = self.width;
-        for i in 0..count {
-            let part = self.part[i];
-            let basis = &self.basis[i * rows..(i + 1) * rows];
-            let r = i * w..(i + 1) * w;
-            let (q, qd, qdd) = (
-                &mut self.q[r.clone()],
-                &mut self.qd[r.clone()],
-                &mut self.qdd[r],
-            );
-            let [cq, cqd, cqdd] = &self.coef;
-            // Per block of BLOCK columns, the three sums are independent chains accumulated in
-            // registers over the basis.
-            for b in 0..w / BLOCK {
-                let cols = b * BLOCK..(b + 1) * BLOCK;
-                let (mut aq, mut ad, mut add) = ([0.0; BLOCK], [0.0; BLOCK], [0.0; BLOCK]);
-                let coefs = cq
-                    .chunks_exact(w)
-                    .zip(cqd.chunks_exact(w))
-                    .zip(cqdd.chunks_exact(w));
-                for (&bj, ((rq, rd), rdd)) in basis.iter().zip(coefs) {
-                    let (xq, xd, xdd) = (&rq[cols.clone()], &rd[cols.clone()], &rdd[cols.clone()]);
-                    for k in 0..BLOCK {
-                        aq[k] += bj * xq[k];
-                        ad[k] += bj * xd[k];
-                        add[k] += bj * xdd[k];
+        let [cq, cqd, cqdd] = &self.coef;
+        for first in (0..count).step_by(G) {
+            let taken = (count - first).min(G);
+            let basis = &self.basis[first * rows..(first + G) * rows];
+            // Per block of BLOCK columns, G samples times three sums: independent chains
+            // accumulated in registers over the basis.
+            for cols in (0..w).step_by(BLOCK) {
+                let mut acc = [[[0.0; BLOCK]; 3]; G];
+                let coefs = block_rows(cq, w, cols)
+                    .zip(block_rows(cqd, w, cols))
+                    .zip(block_rows(cqdd, w, cols));
+                for (j, ((xq, xd), xdd)) in coefs.enumerate() {
+                    for (g, sums) in acc.iter_mut().enumerate() {
+                        let bj = basis[g * rows + j];
+                        for (sum, xs) in sums.iter_mut().zip([xq, xd, xdd]) {
+                            for (a, &x) in sum.iter_mut().zip(xs) {
+                                *a = multiply_add(bj, x, *a);
+                            }
+                        }
                     }
                 }
-                q[cols.clone()].copy_from_slice(&aq);
-                qd[cols.clone()].copy_from_slice(&ad);
-                qdd[cols].copy_from_slice(&add);
+                for (g, [aq, ad, add]) in acc.iter().enumerate().take(taken) {
+                    let at = (first + g) * w + cols;
+                    self.q[at..at + BLOCK].copy_from_slice(aq);
+                    self.qd[at..at + BLOCK].copy_from_slice(ad);
+                    self.qdd[at..at + BLOCK].copy_from_slice(add);
+                }
             }
-            // The rollover DOF is the stance foot's ground angle.
-            let ground = self.n + usize::from(!part.right_stance());
-            for out in [q, qd, qdd] {
-                out[motion.rollover] = out[ground];
-            }
+        }
+        // The rollover DOF is the stance foot's ground angle.
+        for i in 0..count {
+            let ground = i * w + self.n + usize::from(!self.part[i].right_stance());
+            let rollover = i * w + motion.rollover;
+            self.q[rollover] = self.q[ground];
+            self.qd[rollover] = self.qd[ground];
+            self.qdd[rollover] = self.qdd[ground];
         }
     }
 
