@@ -150,6 +150,21 @@ mod tests {
             x = (x * 7.77 + 0.3).rem_euclid(60.0) - 30.0;
             v.push(x);
         }
+        // Around pi/4, where the scalar kernel's small-angle branch ends: every double of the
+        // high word of pi/4 rounds one way or the other.
+        let pio4 = core::f64::consts::FRAC_PI_4.to_bits();
+        for bits in [
+            pio4 - 2,
+            pio4 - 1,
+            pio4 + 1,
+            pio4 + 2,
+            pio4 + 1000,
+            0x3fe9_21fb_0000_0000,
+            0x3fe9_21fb_ffff_ffff,
+            0x3fe9_21fc_0000_0000,
+        ] {
+            v.extend([f64::from_bits(bits), -f64::from_bits(bits)]);
+        }
         for k in -40..40 {
             let m = k as f64 * core::f64::consts::FRAC_PI_2;
             v.extend([m, m + 1e-12, m - 3e-9, m + 1e-6]);

@@ -28,9 +28,11 @@ fn sin_cos_f64(x: f64) -> (f64, f64) {
         // |x| >= 2^20 pi/2, infinities and NaN.
         return large_sin_cos(x);
     }
-    if ix <= 0x3fe9_21fb {
-        // |x| <= pi/4: the reduction below would give n = 0, y0 = x and y1 = 0 exactly, so
-        // skipping it changes no bit (lanes of angles on both sides of pi/4 run it, one path).
+    if x.abs() <= PIO4 {
+        // |x| <= pi/4 (the double nearest it): the reduction below would give n = 0, y0 = x
+        // and y1 = 0 exactly, so skipping it changes no bit (lanes of angles on both sides of
+        // pi/4 run it, one path). fdlibm's test of the high word alone would also take angles
+        // up to 2.4e-7 above pi/4 here, which the reduction maps to n = 1.
         return (sin_kernel(x, 0.0), cos_kernel(x, 0.0));
     }
     // n = round(x / (pi/2)); y0 + y1 = x - n pi/2 to about 118 or 151 bits.
