@@ -182,6 +182,20 @@ fn generated_and_interpreted_gradients_agree_to_the_bit() {
         &seed,
     );
     assert_eq!(a, b);
+    // Four samples per call of the phase functions and of their products (runs of any length,
+    // the last call of a run with spare lanes), and samples without load cotangents skipped.
+    let mut sparse = seed.clone();
+    let m = sparse.loads.len() / SAMPLES;
+    for i in [0, 1, 7, 8, 9, 15, 19] {
+        sparse.loads[i * m..(i + 1) * m].fill(0.0);
+    }
+    let generated = &mut Generated::new().unwrap_or_else(|e| panic!("{e}"));
+    for seed in [&seed, &sparse] {
+        assert_eq!(
+            pullback(&mut interpreted, &motion, seed),
+            pullback(generated, &motion, seed)
+        );
+    }
 }
 
 /// Pulling back a mirrored run (half the cycle evaluated, the rest its mirror image) gives the

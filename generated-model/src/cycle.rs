@@ -26,7 +26,9 @@ impl Generated {
     }
 
     /// How many samples of one phase go through one call of a phase function: 4 (`f64x4`, the
-    /// default; any number from 4 up) or 1. Without the `simd` feature, always 1. (Eight lanes,
+    /// default; any number from 4 up) or 1. Without the `simd` feature, always 1. The
+    /// vector-Jacobian products of the loads go four samples per call with `simd` whatever
+    /// this says (a lone sample in a call of its own). (Eight lanes,
     /// `wide::f64x8`, ran no faster here and doubled the build time of this crate; the
     /// generated functions take `f64x8` directly for who wants them.)
     pub fn with_lanes(mut self, lanes: usize) -> Generated {
@@ -151,6 +153,41 @@ impl CycleModel for Generated {
     }
 }
 
+/// The loads' vector-Jacobian products of `count` samples (1 to 4) of phase `p` in one call of
+/// four lanes: sample `s` reads `state[k][s * stride..][..DOFS]`, `sta[s]` and
+/// `bar[s * OUTPUT_VALUES..][..OUTPUT_VALUES]`, and its cotangents go to
+/// `out[k][s * stride..][..DOFS]`. Spare lanes repeat the last sample and are not written
+/// (lanes equal the f64 code to the bit, so grouping changes no result).
+#[cfg(feature = "simd")]
+fn loads_vjp_x4(
+    p: Phase,
+    count: usize,
+    stride: usize,
+    state: [&[f64]; 3],
+    sta: &[f64],
+    bar: &[f64],
+    out: [&mut [f64]; 3],
+) {
+    use wide::f64x4;
+    let at = |l: usize| l.min(count - 1);
+    let lanes = |x: &[f64]| -> [f64x4; DOFS] {
+        core::array::from_fn(|d| f64x4::new(core::array::from_fn(|l| x[at(l) * stride + d])))
+    };
+    let bar: [f64x4; OUTPUT_VALUES] = core::array::from_fn(|k| {
+        f64x4::new(core::array::from_fn(|l| bar[at(l) * OUTPUT_VALUES + k]))
+    });
+    let sta = f64x4::new(core::array::from_fn(|l| sta[at(l)]));
+    let [q, qd, qdd] = state;
+    let c = inverse_dynamics_vjp(p, &lanes(q), &lanes(qd), &lanes(qdd), sta, &bar);
+    for (out, values) in out.into_iter().zip([&c.q, &c.qd, &c.qdd]) {
+        for (d, v) in values.iter().enumerate() {
+            for (l, lane) in v.to_array().into_iter().take(count).enumerate() {
+                out[l * stride + d] = lane;
+            }
+        }
+    }
+}
+
 fn write(out: &mut [f64], values: Option<&[f64; DOFS]>) {
     match values {
         Some(v) => {
@@ -175,6 +212,30 @@ impl CycleGradient for Generated {
         qd_bar: &mut [f64],
         qdd_bar: &mut [f64],
     ) {
+        // With lanes, one sample in a four-lane call: the f64 instantiation of the (large)
+        // products is then not compiled at all, which keeps this crate's build short.
+        #[cfg(feature = "simd")]
+        let c = phase(phase_index).map(|p| {
+            let (q, qd, qdd): ([f64; DOFS], [f64; DOFS], [f64; DOFS]) =
+                (array(q), array(qd), array(qdd));
+            let bar: [f64; OUTPUT_VALUES] = array(bar);
+            let mut c = crate::Cotangents {
+                q: [0.0; DOFS],
+                qd: [0.0; DOFS],
+                qdd: [0.0; DOFS],
+            };
+            loads_vjp_x4(
+                p,
+                1,
+                DOFS,
+                [&q, &qd, &qdd],
+                &[sta],
+                &bar,
+                [&mut c.q, &mut c.qd, &mut c.qdd],
+            );
+            c
+        });
+        #[cfg(not(feature = "simd"))]
         let c = phase(phase_index).map(|p| {
             let bar: [f64; OUTPUT_VALUES] = array(bar);
             inverse_dynamics_vjp(p, &array(q), &array(qd), &array(qdd), sta, &bar)
@@ -182,6 +243,48 @@ impl CycleGradient for Generated {
         write(q_bar, c.as_ref().map(|c| &c.q));
         write(qd_bar, c.as_ref().map(|c| &c.qd));
         write(qdd_bar, c.as_ref().map(|c| &c.qdd));
+    }
+
+    #[cfg(feature = "simd")]
+    fn loads_vjp_many(
+        &mut self,
+        phase_index: usize,
+        count: usize,
+        stride: usize,
+        q: &[f64],
+        qd: &[f64],
+        qdd: &[f64],
+        sta: &[f64],
+        bar: &[f64],
+        q_bar: &mut [f64],
+        qd_bar: &mut [f64],
+        qdd_bar: &mut [f64],
+    ) {
+        let Some(p) = phase(phase_index) else {
+            for x in [q_bar, qd_bar, qdd_bar] {
+                x.fill(f64::NAN);
+            }
+            return;
+        };
+        let n = DOFS;
+        for first in (0..count).step_by(4) {
+            let taken = (count - first).min(4);
+            let r = first * stride..(first + taken - 1) * stride + n;
+            let b = first * OUTPUT_VALUES..(first + taken) * OUTPUT_VALUES;
+            loads_vjp_x4(
+                p,
+                taken,
+                stride,
+                [&q[r.clone()], &qd[r.clone()], &qdd[r.clone()]],
+                &sta[first..first + taken],
+                &bar[b],
+                [
+                    &mut q_bar[r.clone()],
+                    &mut qd_bar[r.clone()],
+                    &mut qdd_bar[r],
+                ],
+            );
+        }
     }
 
     fn frames_vjp(

@@ -82,6 +82,43 @@ pub trait CycleGradient: CycleModel {
         qdd_bar: &mut [f64],
     );
 
+    /// [`CycleGradient::loads_vjp`] for `count` samples of one phase: sample `s` reads
+    /// `q[s * stride..][..dofs]` (likewise `qd`, `qdd`), `sta[s]` and
+    /// `bar[s * outputs..][..outputs]`, and writes `q_bar[s * stride..][..dofs]` (likewise
+    /// `qd_bar`, `qdd_bar`). Batched implementations do several samples at once.
+    #[allow(clippy::too_many_arguments)]
+    fn loads_vjp_many(
+        &mut self,
+        phase: usize,
+        count: usize,
+        stride: usize,
+        q: &[f64],
+        qd: &[f64],
+        qdd: &[f64],
+        sta: &[f64],
+        bar: &[f64],
+        q_bar: &mut [f64],
+        qd_bar: &mut [f64],
+        qdd_bar: &mut [f64],
+    ) {
+        let n = self.model().dofs.len();
+        let m = output_count(self.model());
+        for s in 0..count {
+            let r = s * stride..s * stride + n;
+            self.loads_vjp(
+                phase,
+                &q[r.clone()],
+                &qd[r.clone()],
+                &qdd[r.clone()],
+                sta[s],
+                &bar[s * m..(s + 1) * m],
+                &mut q_bar[r.clone()],
+                &mut qd_bar[r.clone()],
+                &mut qdd_bar[r],
+            );
+        }
+    }
+
     /// The cotangents of `q` and `qd` for cotangents `bar` of the frames of `phase` (in the
     /// order of [`frame_values`], [`frame_value_count`] long).
     #[allow(clippy::too_many_arguments)]
@@ -407,18 +444,39 @@ impl Evaluator {
         }
         let [bq, bqd, bqdd] = &mut self.scratch_bar;
         let [tq, tqd, tqdd] = &mut self.scratch;
+        // The loads first, straight into the (zeroed) state cotangents: one call per run of
+        // samples in one phase with cotangents that are not all zero.
+        let seeded = |i: usize| seed.loads[i * m..(i + 1) * m].iter().any(|&x| x != 0.0);
+        let mut start = 0;
+        while start < samples {
+            if !seeded(start) {
+                start += 1;
+                continue;
+            }
+            let phase = self.phase[start];
+            let mut end = start + 1;
+            while end < samples && self.phase[end] == phase && seeded(end) {
+                end += 1;
+            }
+            let r = start * w..end * w;
+            model.loads_vjp_many(
+                phase,
+                end - start,
+                w,
+                &self.q[r.clone()],
+                &self.qd[r.clone()],
+                &self.qdd[r.clone()],
+                &self.sta[start..end],
+                &seed.loads[start * m..end * m],
+                &mut bq[r.clone()],
+                &mut bqd[r.clone()],
+                &mut bqdd[r],
+            );
+            start = end;
+        }
         for i in 0..samples {
             let r = i * w..i * w + n;
-            let (q, qd, qdd) = (&self.q[r.clone()], &self.qd[r.clone()], &self.qdd[r]);
-            let loads = &seed.loads[i * m..(i + 1) * m];
-            if loads.iter().any(|&x| x != 0.0) {
-                model.loads_vjp(self.phase[i], q, qd, qdd, self.sta[i], loads, tq, tqd, tqdd);
-                for d in 0..n {
-                    bq[i * w + d] += tq[d];
-                    bqd[i * w + d] += tqd[d];
-                    bqdd[i * w + d] += tqdd[d];
-                }
-            }
+            let (q, qd) = (&self.q[r.clone()], &self.qd[r]);
             let frames = &seed.frames[i * f..(i + 1) * f];
             if frames.iter().any(|&x| x != 0.0) {
                 model.frames_vjp(self.phase[i], q, qd, frames, tq, tqd);
