@@ -99,7 +99,6 @@ impl CycleModel for Generated {
         sta: &[f64],
         out: &mut [f64],
     ) {
-        use wide::f64x4;
         let Some(p) = phase(phase_index) else {
             out.fill(f64::NAN);
             return;
@@ -107,12 +106,8 @@ impl CycleModel for Generated {
         let mut s = 0;
         // Four samples per call while four remain.
         while self.lanes >= 4 && s + 4 <= count {
-            let lanes = |x: &[f64]| -> [f64x4; DOFS] {
-                core::array::from_fn(|d| {
-                    f64x4::new(core::array::from_fn(|l| x[(s + l) * stride + d]))
-                })
-            };
-            let sta = f64x4::new(core::array::from_fn(|l| sta[s + l]));
+            let lanes = |x: &[f64]| gather(x, stride, |l| s + l);
+            let [sta] = gather(sta, 1, |l| s + l);
             let o = inverse_dynamics(p, &lanes(q), &lanes(qd), &lanes(qdd), sta);
             let rows = &mut out[s * OUTPUT_VALUES..(s + 4) * OUTPUT_VALUES];
             o.for_each_value(|k, x| {
@@ -153,6 +148,16 @@ impl CycleModel for Generated {
     }
 }
 
+/// Four lanes of `N` values each: value `k` of lane `l` is `x[sample(l) * stride + k]`.
+#[cfg(feature = "simd")]
+fn gather<const N: usize>(
+    x: &[f64],
+    stride: usize,
+    sample: impl Fn(usize) -> usize,
+) -> [wide::f64x4; N] {
+    core::array::from_fn(|k| wide::f64x4::new(core::array::from_fn(|l| x[sample(l) * stride + k])))
+}
+
 /// The loads' vector-Jacobian products of `count` samples (1 to 4) of phase `p` in one call of
 /// four lanes: sample `s` reads `state[k][s * stride..][..DOFS]`, `sta[s]` and
 /// `bar[s * OUTPUT_VALUES..][..OUTPUT_VALUES]`, and its cotangents go to
@@ -168,15 +173,10 @@ fn loads_vjp_x4(
     bar: &[f64],
     out: [&mut [f64]; 3],
 ) {
-    use wide::f64x4;
     let at = |l: usize| l.min(count - 1);
-    let lanes = |x: &[f64]| -> [f64x4; DOFS] {
-        core::array::from_fn(|d| f64x4::new(core::array::from_fn(|l| x[at(l) * stride + d])))
-    };
-    let bar: [f64x4; OUTPUT_VALUES] = core::array::from_fn(|k| {
-        f64x4::new(core::array::from_fn(|l| bar[at(l) * OUTPUT_VALUES + k]))
-    });
-    let sta = f64x4::new(core::array::from_fn(|l| sta[at(l)]));
+    let lanes = |x: &[f64]| gather(x, stride, at);
+    let bar = gather(bar, OUTPUT_VALUES, at);
+    let [sta] = gather(sta, 1, at);
     let [q, qd, qdd] = state;
     let c = inverse_dynamics_vjp(p, &lanes(q), &lanes(qd), &lanes(qdd), sta, &bar);
     for (out, values) in out.into_iter().zip([&c.q, &c.qd, &c.qdd]) {
