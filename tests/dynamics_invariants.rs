@@ -291,12 +291,14 @@ fn double_stance_at_sta_0_and_1_is_single_stance_of_the_loaded_foot() {
     }
 }
 
-/// In double stance the legs are computed upwards from both feet; the anatomical root's Newton
-/// and Euler equations must then close.
+/// In double stance the legs carry their feet's shares upwards; the anatomical root's Newton
+/// and Euler equations must then close with the loads of its joints, recomputed here from the
+/// outputs: its demand less what its children's joints put on it.
 #[test]
 fn double_stance_closes_the_balance_of_the_anatomical_root() {
     for name in MODELS {
         let model = model(name);
+        let nums = Numbers::new(&model, |v| v.nominal(&model));
         let mut r = Reference::new(&model);
         let mut rng = Rng::new(6);
         for (p, phase) in model.phases.iter().enumerate() {
@@ -312,6 +314,20 @@ fn double_stance_closes_the_balance_of_the_anatomical_root() {
                     .iter()
                     .chain(&out.joint_moment)
                     .fold(1.0f64, |m, x| m.max(x.norm()));
+                let ws = r.workspace();
+                let (mut f, mut n) = ws.demand[0];
+                for &c in &model.segments[0].children {
+                    let rot = ws.joints[c].rotation;
+                    let fc = rot * out.joint_force[c];
+                    f += fc;
+                    n += rot * out.joint_moment[c] + nums.origin[c].cross(&fc);
+                }
+                let balance = f.norm().max(n.norm()) / scale;
+                assert!(
+                    balance < 1e-12,
+                    "{name}/{}: root balance {balance:e}",
+                    phase.name
+                );
                 let res = out.residual.force.norm().max(out.residual.moment.norm()) / scale;
                 assert!(res < 1e-12, "{name}/{}: residual {res:e}", phase.name);
                 // The shares: the heel-strike foot carries STA of the total.

@@ -85,8 +85,47 @@ pub struct PhasePlan {
     /// inward pass ends with. `None` in double stance, where the root's equations leave a
     /// residual instead.
     pub kinetic_root_foot: Option<usize>,
-    /// Double stance: the feet sharing the ground reaction, (segment, foot index, takes STA).
-    pub shared: Vec<(SegmentId, usize, bool)>,
+    /// Double stance: the feet sharing the ground reaction.
+    pub shared: Vec<Share>,
+}
+
+/// A foot that takes a share of the ground reaction in double stance.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Share {
+    pub foot: SegmentId,
+    /// Its index among the rollover feet.
+    pub index: usize,
+    /// Whether it takes STA (the heel-strike foot) or 1 - STA.
+    pub takes_sta: bool,
+    /// The segments from the kinetic root (excluded) out to the foot (included): the joints
+    /// whose loads its share passes through.
+    pub path: Vec<SegmentId>,
+}
+
+impl Share {
+    fn new(
+        model: &Model,
+        root: SegmentId,
+        foot: SegmentId,
+        index: usize,
+        takes_sta: bool,
+    ) -> Share {
+        let mut path = Vec::new();
+        let mut b = foot;
+        while b != root {
+            path.push(b);
+            b = model.segments[b]
+                .parent
+                .expect("validated: the anatomical root is an ancestor of every segment");
+        }
+        path.reverse();
+        Share {
+            foot,
+            index,
+            takes_sta,
+            path,
+        }
+    }
 }
 
 impl PhasePlan {
@@ -105,7 +144,7 @@ impl PhasePlan {
                 Traversal::rooted_at(model, 0),
                 ph.supports
                     .iter()
-                    .map(|&s| (s, foot(s), Some(s) == ph.heel_strike))
+                    .map(|&s| Share::new(model, 0, s, foot(s), Some(s) == ph.heel_strike))
                     .collect(),
             ),
         };

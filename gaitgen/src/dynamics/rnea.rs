@@ -387,6 +387,15 @@ fn to_ground<S: Real>(m: &BodyMotion<S>, f: Vector3<S>, n: Vector3<S>) -> Wrench
 }
 
 /// Loads inwards to the kinetic root, ground reactions, generalised forces.
+///
+/// Single stance: the inward pass ends at the stance foot, whose ground reaction is what its
+/// balance leaves. Double stance: the inward pass ends at the anatomical root with no ground
+/// reaction yet, so what the root's balance leaves is the whole body's demand (the total
+/// ground reaction, in the root's frame about its origin); in the ground frame it is shared
+/// between the feet by STA, and each foot's share is carried back out along its leg, taken off
+/// the loads of the joints between the root and that foot. That is the same as computing each
+/// leg upwards from its own foot (the loads are linear in the foot's ground reaction) and
+/// needs the world pose of the root alone, not of every segment.
 pub fn kinetics<S: Real>(
     model: &Model,
     nums: &Numbers<S>,
@@ -395,45 +404,14 @@ pub fn kinetics<S: Real>(
     ws: &mut Workspace<S>,
     out: &mut Output<S>,
 ) {
-    // What each segment's equations of motion demand of the loads on it: all first in double
-    // stance (the total ground reaction needs them), else where the inward pass reaches it.
-    let double = !plan.shared.is_empty();
-    if double {
-        for b in 0..model.segments.len() {
-            demand(model, nums, b, st, ws);
-        }
-    }
     for g in out.ground.iter_mut() {
         *g = GroundReaction::zero();
-    }
-    // Double stance: the whole body's demand, shared between the feet by STA.
-    if double {
-        S::section(|| "double stance: total ground reaction, shared by STA".to_string());
-        let mut total = Wrench::zero();
-        for b in 0..model.segments.len() {
-            let w = to_ground(&ws.motion[b], ws.demand[b].0, ws.demand[b].1);
-            total.force += w.force;
-            total.moment += w.moment;
-        }
-        for &(foot, index, takes_sta) in &plan.shared {
-            let share = if takes_sta { st.sta } else { S::one() - st.sta };
-            let g = Wrench {
-                force: total.force * share,
-                moment: total.moment * share,
-            };
-            let (f, n) = to_segment(&ws.motion[foot], &g);
-            ws.demand[foot].0 -= f;
-            ws.demand[foot].1 -= n;
-            out.ground[index] = GroundReaction::from_wrench(g);
-        }
     }
     // Inwards: each segment's unknown load is its demand less the loads already known on it.
     for step in plan.kinetics.steps.iter().rev() {
         let b = step.segment;
         let seg = &model.segments[b];
-        if !double {
-            demand(model, nums, b, st, ws);
-        }
+        demand(model, nums, b, st, ws);
         S::section(|| format!("kinetics: balance of `{}`", seg.name));
         let (mut f, mut n) = ws.demand[b];
         if !matches!(step.link, Link::FromParent) && seg.parent.is_some() {
@@ -473,6 +451,9 @@ pub fn kinetics<S: Real>(
             },
         }
     }
+    if !plan.shared.is_empty() {
+        share_ground_reaction(model, nums, plan, st, ws, out);
+    }
     S::section(|| "generalised forces".to_string());
     // Generalised forces: joint moments on the joint axes; the rollover's from the stance
     // foot's ground reaction, through the ankle's path.
@@ -485,6 +466,53 @@ pub fn kinetics<S: Real>(
     let g = out.ground[plan.stance_foot];
     let ankle_moment = g.moment - ws.motion[plan.stance].position.cross(&g.force);
     out.tau[model.rollover.dof] = g.force.dot(&ws.ankle.d1) + ankle_moment.x;
+}
+
+/// Double stance, after the inward pass: the root's residual (the whole body's demand) to the
+/// ground frame, shared by STA, each share carried out along its leg to its foot. The root's
+/// residual keeps what the shares leave of the demand (zero but for rounding).
+fn share_ground_reaction<S: Real>(
+    model: &Model,
+    nums: &Numbers<S>,
+    plan: &PhasePlan,
+    st: &State<'_, S>,
+    ws: &Workspace<S>,
+    out: &mut Output<S>,
+) {
+    let root = plan.kinetics.root();
+    S::section(|| "double stance: total ground reaction, shared by STA".to_string());
+    let m = &ws.motion[root];
+    let total = to_ground(m, out.residual.force, out.residual.moment);
+    for foot in &plan.shared {
+        let share = if foot.takes_sta {
+            st.sta
+        } else {
+            S::one() - st.sta
+        };
+        let g = Wrench {
+            force: total.force * share,
+            moment: total.moment * share,
+        };
+        out.ground[foot.index] = GroundReaction::from_wrench(g);
+        S::section(|| {
+            format!(
+                "double stance: the share of `{}` out along its leg",
+                model.segments[foot.foot].name
+            )
+        });
+        // The share on the root, then at each joint out to the foot (force, and moment about
+        // the segment's origin, in its frame): the part of the joint's load the foot carries.
+        let (mut f, mut n) = to_segment(m, &g);
+        out.residual.force -= f;
+        out.residual.moment -= n;
+        for &b in &foot.path {
+            let rt = ws.joints[b].rotation.transpose();
+            n = rt * (n - nums.origin[b].cross(&f));
+            f = rt * f;
+            out.joint_force[b] -= f;
+            out.joint_moment[b] -= n;
+        }
+    }
 }
 
 /// Kinematics then kinetics.
