@@ -2,9 +2,10 @@
 //!
 //! The anatomical tree never changes; a phase picks the root the kinematics start from (the
 //! stance foot) and the root the kinetics end at (the stance foot in single stance, the
-//! anatomical root in double stance, where both feet's ground reactions are known from the STA
-//! split). A [`Traversal`] lists every segment once, root first, each reached from a neighbour
-//! nearer the root through one anatomical joint, crossed either proximal-to-distal or back.
+//! anatomical root in double stance, whose balance gives the total ground reaction that STA
+//! splits between the feet). A [`Traversal`] lists every segment once, root first, each reached
+//! from a neighbour nearer the root through one anatomical joint, crossed either
+//! proximal-to-distal or back.
 
 use crate::model::{Model, SegmentId};
 use crate::spec::PhaseKind;

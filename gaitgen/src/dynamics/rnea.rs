@@ -20,6 +20,11 @@
 //! Kinetics, inwards to the root: each segment's Newton and Euler equations (about its origin,
 //! `m a_C` and `I dw + w x I w + c x m a_C`) minus the known loads on it give the one unknown
 //! load, at the joint towards the root.
+//!
+//! Double stance: the inward pass runs to the anatomical root with no ground reaction; what the
+//! root's balance leaves is the total ground reaction, which STA shares between the feet in the
+//! ground frame. Each share goes back out along its leg (`f_d = R^T f_p`,
+//! `n_d = R^T (n_p - P x f_p)`) and is taken off the loads of the joints it passes.
 
 use nalgebra::{Matrix3, Vector3};
 

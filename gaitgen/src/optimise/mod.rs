@@ -3,7 +3,7 @@
 //! * [`parameters`]: a cycle's free Fourier coefficients as one vector;
 //! * [`problem`]: objectives and constraints over an evaluated cycle, with exact gradients;
 //! * [`solver`]: an augmented-Lagrangian solver (L-BFGS from `argmin` inside);
-//! * [`predict`]: gait prediction from a standing start or any cycle.
+//! * [`predict`](mod@predict): gait prediction from a standing start or any cycle.
 
 pub mod parameters;
 pub mod predict;
