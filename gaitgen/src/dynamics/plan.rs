@@ -141,13 +141,23 @@ impl PhasePlan {
         let kinematics = Traversal::rooted_at(model, ph.stance);
         let (kinetics, shared) = match ph.kind {
             PhaseKind::SingleStance => (kinematics.clone(), Vec::new()),
-            PhaseKind::DoubleStance => (
-                Traversal::rooted_at(model, 0),
-                ph.supports
+            PhaseKind::DoubleStance => {
+                let kinetics = Traversal::rooted_at(model, model.root());
+                let shared = ph
+                    .supports
                     .iter()
-                    .map(|&s| Share::new(model, 0, s, foot(s), Some(s) == ph.heel_strike))
-                    .collect(),
-            ),
+                    .map(|&s| {
+                        Share::new(
+                            model,
+                            kinetics.root(),
+                            s,
+                            foot(s),
+                            Some(s) == ph.heel_strike,
+                        )
+                    })
+                    .collect();
+                (kinetics, shared)
+            }
         };
         let kinetic_root_foot = shared.is_empty().then(|| foot(ph.stance));
         PhasePlan {
