@@ -6,12 +6,12 @@
 
 fn main() {
     let models = ["pendulum", "double_pendulum", "every_axis"].map(|name| {
-        gaitgen::Builder::new(format!("tests/models/{name}.toml")).out_file(format!("{name}.rs"))
+        gaitgen_core::Builder::new(format!("tests/models/{name}.toml")).out_file(format!("{name}.rs"))
     });
-    let library_trig = gaitgen::Builder::new("generated-model/skeleton.toml")
+    let library_trig = gaitgen_core::Builder::new("generated-model/skeleton.toml")
         .out_file("salehi2017_library_trig.rs")
         .fast_trig(false);
-    let only_f64 = gaitgen::Builder::new("generated-model/skeleton.toml")
+    let only_f64 = gaitgen_core::Builder::new("generated-model/skeleton.toml")
         .out_file("salehi2017_f64.rs")
         .concrete_scalar("f64");
     for builder in models.into_iter().chain([library_trig, only_f64]) {

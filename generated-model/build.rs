@@ -1,9 +1,9 @@
 //! Generates the phase functions from `skeleton.toml` into `OUT_DIR/salehi2017.rs`.
 
-use gaitgen::emit::TrigSource;
+use gaitgen_core::emit::TrigSource;
 
 fn main() {
-    let built = gaitgen::Builder::new("skeleton.toml")
+    let built = gaitgen_core::Builder::new("skeleton.toml")
         .trig(TrigSource::StdIfFeature("std".into()))
         .generate();
     if let Err(e) = built {

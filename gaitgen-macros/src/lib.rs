@@ -67,5 +67,5 @@ use proc_macro::TokenStream;
 /// Generates a gait model's phase functions; see the crate documentation.
 #[proc_macro]
 pub fn gait_model(input: TokenStream) -> TokenStream {
-    gaitgen::macro_input::expand(input.into()).into()
+    gaitgen_core::macro_input::expand(input.into()).into()
 }

@@ -9,7 +9,9 @@
 use std::fmt;
 use std::io::{Read, Write};
 
-use crate::dynamics::Output;
+pub use crate::dynamics::columns::{
+    output_columns, output_count, output_values, output_values_into,
+};
 use crate::model::Model;
 use crate::spec::PhaseKind;
 
@@ -251,70 +253,6 @@ pub fn read_input(
             .collect(),
         rows,
     })
-}
-
-/// The output column names, in order.
-pub fn output_columns(model: &Model) -> Vec<String> {
-    let mut cols: Vec<String> = model
-        .dofs
-        .iter()
-        .map(|d| format!("tau.{}", d.name))
-        .collect();
-    for kind in ["force", "moment"] {
-        for (_, j) in model.joints() {
-            cols.extend(["x", "y", "z"].map(|a| format!("{kind}.{}.{a}", j.name)));
-        }
-    }
-    let feet: Vec<&str> = model.foot_names();
-    for kind in ["grf", "grm"] {
-        for foot in &feet {
-            cols.extend(["x", "y", "z"].map(|a| format!("{kind}.{foot}.{a}")));
-        }
-    }
-    for foot in &feet {
-        cols.extend(["x", "y"].map(|a| format!("cop.{foot}.{a}")));
-    }
-    cols.extend(feet.iter().map(|foot| format!("free_moment.{foot}")));
-    cols
-}
-
-/// The output values in the order of [`output_columns`].
-pub fn output_values(model: &Model, out: &Output<f64>, values: &mut Vec<f64>) {
-    values.clear();
-    values.resize(output_count(model), 0.0);
-    output_values_into(model, out, values);
-}
-
-/// The number of output values (and columns) of a model.
-pub fn output_count(model: &Model) -> usize {
-    let (joints, feet) = (model.joints().count(), model.rollover.feet.len());
-    model.dofs.len() + 6 * joints + 9 * feet
-}
-
-/// The output values written into `values` (of length [`output_count`]; extra slots are left
-/// alone, missing ones dropped), allocating nothing.
-pub fn output_values_into(model: &Model, out: &Output<f64>, values: &mut [f64]) {
-    let all = out
-        .tau
-        .iter()
-        .copied()
-        .chain(
-            model
-                .joints()
-                .flat_map(|(b, _)| out.joint_force[b].iter().copied()),
-        )
-        .chain(
-            model
-                .joints()
-                .flat_map(|(b, _)| out.joint_moment[b].iter().copied()),
-        )
-        .chain(out.ground.iter().flat_map(|g| g.force.iter().copied()))
-        .chain(out.ground.iter().flat_map(|g| g.moment.iter().copied()))
-        .chain(out.ground.iter().flat_map(|g| g.cop))
-        .chain(out.ground.iter().map(|g| g.free_moment));
-    for (slot, x) in values.iter_mut().zip(all) {
-        *slot = x;
-    }
 }
 
 /// Writes CSV rows: pass-through cells, then numbers in round-trip form.

@@ -1302,7 +1302,7 @@ phase left_single_stance: single_stance on left_foot, support [left_foot];
     #[test]
     fn the_default_model_reads_as_from_its_toml_file() {
         let (inline, spans) = parse_ok(DEFAULT_MODEL);
-        let toml = toml_spec(include_str!("../../../generated-model/skeleton.toml"));
+        let toml = toml_spec(include_str!("../../../../generated-model/skeleton.toml"));
         assert_eq!(inline.segments.len(), 13);
         assert_eq!(inline.phases.len(), 4);
         assert!(!inline.incomplete);
@@ -1364,8 +1364,8 @@ phase left_single_stance: single_stance on left_foot, support [left_foot];
         // Principal and full inertias, a rocker and a polynomial foot, out-of-order segments,
         // entries in another order than the TOML's.
         for text in [
-            include_str!("../../../tests/models/every_axis.toml"),
-            include_str!("../../../generated-model/skeleton.toml"),
+            include_str!("../../../../tests/models/every_axis.toml"),
+            include_str!("../../../../generated-model/skeleton.toml"),
         ] {
             let toml = toml_spec(text);
             let inline = to_inline(&toml);

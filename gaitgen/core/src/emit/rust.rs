@@ -663,7 +663,7 @@ pub fn file_tokens(
     let frame_fns: Vec<TokenStream> = (0..np)
         .map(|p| frames_fn(model, p, &frames[p], &mut labels, &generic))
         .collect();
-    let output_names = crate::table::output_columns(model);
+    let output_names = crate::dynamics::columns::output_columns(model);
     let frame_names = super::record::frame_value_names(model);
     let vjp_fns: Vec<TokenStream> = (0..np)
         .map(|p| {

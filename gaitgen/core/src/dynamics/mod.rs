@@ -11,6 +11,7 @@
 //! anatomical parent exerts on the child at the child's origin, in the child's frame; ground
 //! reactions are in the ground frame about its origin.
 
+pub mod columns;
 pub mod joint;
 pub mod plan;
 pub mod reference;

@@ -1,0 +1,227 @@
+//! Output files, planned before the work and written atomically.
+//!
+//! Every command that writes checks its output paths before it starts ([`check_file`],
+//! [`check_dir`]): not one of its inputs, not a folder where a file is wanted (or the other way
+//! round), in a folder that exists and takes a new file. It then writes each file in full to a
+//! temporary file beside it and renames that into place ([`write_atomic`]), so an error or an
+//! interruption never leaves a half-written file, and an existing file is either replaced whole
+//! or left as it was.
+
+use std::fmt;
+use std::fs::{self, File};
+use std::io::{self, BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+/// Why an output cannot be written where it was asked for.
+#[derive(Debug)]
+pub struct OutputError {
+    /// The output path as the user gave it.
+    pub path: PathBuf,
+    /// What is wrong with it.
+    pub message: String,
+}
+
+impl fmt::Display for OutputError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "error: {}: {}", self.path.display(), self.message)
+    }
+}
+
+impl std::error::Error for OutputError {}
+
+fn error(path: &Path, message: impl Into<String>) -> OutputError {
+    OutputError {
+        path: path.to_path_buf(),
+        message: message.into(),
+    }
+}
+
+/// Whether two paths name the same existing file (through links, `.` and `..` too).
+fn same_file(a: &Path, b: &Path) -> bool {
+    let (Ok(ma), Ok(mb)) = (fs::metadata(a), fs::metadata(b)) else {
+        return false;
+    };
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt;
+        if ma.dev() == mb.dev() && ma.ino() == mb.ino() {
+            return true;
+        }
+    }
+    let _ = (ma, mb);
+    matches!((fs::canonicalize(a), fs::canonicalize(b)), (Ok(x), Ok(y)) if x == y)
+}
+
+/// The folder a file path lands in (`.` for a bare file name).
+fn parent_of(path: &Path) -> &Path {
+    match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    }
+}
+
+/// Checks that a new file can be created in `dir`, by creating and removing one.
+fn probe_writable(dir: &Path, shown: &Path) -> Result<(), OutputError> {
+    let probe = dir.join(format!(".gaitgen-probe-{}", std::process::id()));
+    match File::create(&probe) {
+        Ok(_) => {
+            let _ = fs::remove_file(&probe);
+            Ok(())
+        }
+        Err(e) => Err(error(
+            shown,
+            format!("cannot write into {}: {e}", dir.display()),
+        )),
+    }
+}
+
+/// Checks, before any work, that `path` can receive an output file: it is none of `inputs`,
+/// not a folder, and its folder exists and takes a new file.
+pub fn check_file(path: &Path, inputs: &[&Path]) -> Result<(), OutputError> {
+    if path.as_os_str().is_empty() {
+        return Err(error(path, "the output path is empty"));
+    }
+    if let Some(input) = inputs.iter().find(|input| same_file(path, input)) {
+        return Err(error(
+            path,
+            format!(
+                "this is the input {}; writing the results there would replace it (give another output path)",
+                input.display()
+            ),
+        ));
+    }
+    if path.is_dir() {
+        return Err(error(
+            path,
+            "is a folder; give the path of a file to write",
+        ));
+    }
+    let dir = parent_of(path);
+    if !dir.is_dir() {
+        let what = if dir.exists() {
+            "is not a folder"
+        } else {
+            "does not exist"
+        };
+        return Err(error(path, format!("its folder {} {what}", dir.display())));
+    }
+    probe_writable(dir, path)
+}
+
+/// Checks, before any work, that `dir` can receive output files: if it exists it is a folder
+/// (created otherwise, with its parents), it is none of `inputs`, and it takes a new file.
+pub fn check_dir(dir: &Path, inputs: &[&Path]) -> Result<(), OutputError> {
+    if dir.as_os_str().is_empty() {
+        return Err(error(dir, "the output folder is empty"));
+    }
+    if let Some(input) = inputs.iter().find(|input| same_file(dir, input)) {
+        return Err(error(
+            dir,
+            format!("this is the input {}", input.display()),
+        ));
+    }
+    if dir.exists() && !dir.is_dir() {
+        return Err(error(
+            dir,
+            "is a file; the results go into a folder (give the path of a folder)",
+        ));
+    }
+    fs::create_dir_all(dir).map_err(|e| error(dir, format!("cannot create the folder: {e}")))?;
+    probe_writable(dir, dir)
+}
+
+/// Writes a file whole or not at all: `write` fills a temporary file in the same folder, which
+/// is then renamed onto `path`. If `write` fails, the temporary file is removed and `path` is
+/// left as it was.
+pub fn write_atomic_with<E>(
+    path: &Path,
+    write: impl FnOnce(&mut BufWriter<File>) -> Result<(), E>,
+) -> Result<(), E>
+where
+    E: From<OutputError>,
+{
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .ok_or_else(|| error(path, "the output path has no file name"))?;
+    let temp = parent_of(path).join(format!(".{name}.gaitgen-{}.tmp", std::process::id()));
+    let file = File::create(&temp).map_err(|e| error(path, format!("cannot create: {e}")))?;
+    let mut sink = BufWriter::new(file);
+    let written = write(&mut sink).and_then(|()| {
+        let finish = |r: io::Result<File>| {
+            r.and_then(|f| f.sync_all())
+                .map_err(|e| error(path, format!("cannot write: {e}")))
+        };
+        finish(sink.into_inner().map_err(|e| e.into_error())).map_err(E::from)
+    });
+    if let Err(e) = written {
+        let _ = fs::remove_file(&temp);
+        return Err(e);
+    }
+    fs::rename(&temp, path).map_err(|e| {
+        let _ = fs::remove_file(&temp);
+        E::from(error(path, format!("cannot replace: {e}")))
+    })
+}
+
+/// Writes `contents` to `path` whole or not at all (see [`write_atomic_with`]).
+pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<(), OutputError> {
+    write_atomic_with(path, |sink| {
+        sink.write_all(contents)
+            .map_err(|e| error(path, format!("cannot write: {e}")))
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn scratch(name: &str) -> PathBuf {
+        let dir = std::env::temp_dir().join(format!("gaitgen-output-{name}-{}", std::process::id()));
+        let _ = fs::remove_dir_all(&dir);
+        fs::create_dir_all(&dir).unwrap();
+        dir
+    }
+
+    #[test]
+    fn the_input_is_not_an_output() {
+        let dir = scratch("input");
+        let input = dir.join("mine.csv");
+        fs::write(&input, "a\n1\n").unwrap();
+        let e = check_file(&dir.join("./mine.csv"), &[&input]).unwrap_err();
+        assert!(e.message.contains("would replace it"), "{e}");
+        assert!(check_file(&dir.join("other.csv"), &[&input]).is_ok());
+        assert_eq!(fs::read_to_string(&input).unwrap(), "a\n1\n");
+    }
+
+    #[test]
+    fn folders_and_files_are_not_confused() {
+        let dir = scratch("kinds");
+        let file = dir.join("afile");
+        fs::write(&file, "x").unwrap();
+        assert!(check_dir(&file, &[]).unwrap_err().message.contains("is a file"));
+        assert!(check_file(&dir, &[]).unwrap_err().message.contains("is a folder"));
+        let e = check_file(&file.join("out.csv"), &[]).unwrap_err();
+        assert!(e.message.contains("is not a folder"), "{e}");
+        let e = check_file(&dir.join("missing").join("out.csv"), &[]).unwrap_err();
+        assert!(e.message.contains("does not exist"), "{e}");
+        assert!(check_dir(&dir.join("new").join("deeper"), &[]).is_ok());
+    }
+
+    #[test]
+    fn a_failed_write_leaves_the_old_file_and_no_temporary() {
+        let dir = scratch("atomic");
+        let path = dir.join("out.txt");
+        fs::write(&path, "old").unwrap();
+        let failed = write_atomic_with(&path, |sink| {
+            sink.write_all(b"half").unwrap();
+            Err(error(&path, "stopped"))
+        });
+        assert!(failed.is_err());
+        assert_eq!(fs::read_to_string(&path).unwrap(), "old");
+        assert_eq!(fs::read_dir(&dir).unwrap().count(), 1, "a temporary file was left");
+        write_atomic(&path, b"new").unwrap();
+        assert_eq!(fs::read_to_string(&path).unwrap(), "new");
+        assert_eq!(fs::read_dir(&dir).unwrap().count(), 1);
+    }
+}
