@@ -23,7 +23,7 @@ pub struct OutputError {
 
 impl fmt::Display for OutputError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "error: {}: {}", self.path.display(), self.message)
+        write!(f, "{}: {}", self.path.display(), self.message)
     }
 }
 
@@ -91,10 +91,7 @@ pub fn check_file(path: &Path, inputs: &[&Path]) -> Result<(), OutputError> {
         ));
     }
     if path.is_dir() {
-        return Err(error(
-            path,
-            "is a folder; give the path of a file to write",
-        ));
+        return Err(error(path, "is a folder; give the path of a file to write"));
     }
     let dir = parent_of(path);
     if !dir.is_dir() {
@@ -108,26 +105,35 @@ pub fn check_file(path: &Path, inputs: &[&Path]) -> Result<(), OutputError> {
     probe_writable(dir, path)
 }
 
-/// Checks, before any work, that `dir` can receive output files: if it exists it is a folder
-/// (created otherwise, with its parents), it is none of `inputs`, and it takes a new file.
+/// Checks, before any work, that `dir` can receive output files: it is none of `inputs`, and
+/// it is a folder that takes a new file, or it does not exist yet and its nearest existing
+/// ancestor is such a folder (it is created when the first file is written, so a command that
+/// fails on its inputs leaves no empty folder behind).
 pub fn check_dir(dir: &Path, inputs: &[&Path]) -> Result<(), OutputError> {
     if dir.as_os_str().is_empty() {
         return Err(error(dir, "the output folder is empty"));
     }
     if let Some(input) = inputs.iter().find(|input| same_file(dir, input)) {
-        return Err(error(
-            dir,
-            format!("this is the input {}", input.display()),
-        ));
+        return Err(error(dir, format!("this is the input {}", input.display())));
     }
-    if dir.exists() && !dir.is_dir() {
-        return Err(error(
-            dir,
-            "is a file; the results go into a folder (give the path of a folder)",
-        ));
+    let mut existing = dir;
+    while !existing.exists() {
+        existing = parent_of(existing);
     }
-    fs::create_dir_all(dir).map_err(|e| error(dir, format!("cannot create the folder: {e}")))?;
-    probe_writable(dir, dir)
+    if !existing.is_dir() {
+        let message = if existing == dir {
+            "is a file; the results go into a folder (give the path of a folder)".to_string()
+        } else {
+            format!("{} is a file, not a folder", existing.display())
+        };
+        return Err(error(dir, message));
+    }
+    probe_writable(existing, dir)
+}
+
+/// Creates the output folder `dir` (and its parents) if it does not exist.
+pub fn create_dir(dir: &Path) -> Result<(), OutputError> {
+    fs::create_dir_all(dir).map_err(|e| error(dir, format!("cannot create the folder: {e}")))
 }
 
 /// Writes a file whole or not at all: `write` fills a temporary file in the same folder, which
@@ -177,7 +183,8 @@ mod tests {
     use super::*;
 
     fn scratch(name: &str) -> PathBuf {
-        let dir = std::env::temp_dir().join(format!("gaitgen-output-{name}-{}", std::process::id()));
+        let dir =
+            std::env::temp_dir().join(format!("gaitgen-output-{name}-{}", std::process::id()));
         let _ = fs::remove_dir_all(&dir);
         fs::create_dir_all(&dir).unwrap();
         dir
@@ -199,13 +206,26 @@ mod tests {
         let dir = scratch("kinds");
         let file = dir.join("afile");
         fs::write(&file, "x").unwrap();
-        assert!(check_dir(&file, &[]).unwrap_err().message.contains("is a file"));
-        assert!(check_file(&dir, &[]).unwrap_err().message.contains("is a folder"));
+        assert!(
+            check_dir(&file, &[])
+                .unwrap_err()
+                .message
+                .contains("is a file")
+        );
+        assert!(
+            check_file(&dir, &[])
+                .unwrap_err()
+                .message
+                .contains("is a folder")
+        );
         let e = check_file(&file.join("out.csv"), &[]).unwrap_err();
         assert!(e.message.contains("is not a folder"), "{e}");
         let e = check_file(&dir.join("missing").join("out.csv"), &[]).unwrap_err();
         assert!(e.message.contains("does not exist"), "{e}");
         assert!(check_dir(&dir.join("new").join("deeper"), &[]).is_ok());
+        assert!(!dir.join("new").exists(), "checking created the folder");
+        let e = check_dir(&file.join("deeper"), &[]).unwrap_err();
+        assert!(e.message.contains("is a file, not a folder"), "{e}");
     }
 
     #[test]
@@ -219,7 +239,11 @@ mod tests {
         });
         assert!(failed.is_err());
         assert_eq!(fs::read_to_string(&path).unwrap(), "old");
-        assert_eq!(fs::read_dir(&dir).unwrap().count(), 1, "a temporary file was left");
+        assert_eq!(
+            fs::read_dir(&dir).unwrap().count(),
+            1,
+            "a temporary file was left"
+        );
         write_atomic(&path, b"new").unwrap();
         assert_eq!(fs::read_to_string(&path).unwrap(), "new");
         assert_eq!(fs::read_dir(&dir).unwrap().count(), 1);

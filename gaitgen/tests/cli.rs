@@ -1,38 +1,8 @@
 //! The `gaitgen` command end to end: exit codes, summaries, error locations, JSON, CSV.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
 
-fn gaitgen(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_gaitgen"))
-        .args(args)
-        .output()
-        .expect("runs")
-}
-
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .parent()
-        .unwrap()
-        .to_path_buf()
-}
-
-fn default_spec() -> String {
-    root()
-        .join("generated-model/skeleton.toml")
-        .display()
-        .to_string()
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("gaitgen-cli-test-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir.join(name)
-}
-
-fn text(bytes: &[u8]) -> String {
-    String::from_utf8(bytes.to_vec()).unwrap()
-}
+use common::{default_spec, gaitgen, root, scratch, text};
 
 #[test]
 fn check_summarises_the_default_model() {
@@ -714,17 +684,21 @@ fn cycle_reports_a_bad_cycle_file_with_its_place() {
 
 #[test]
 fn predict_writes_the_predicted_cycle_and_its_plots() {
+    // From the shipped prediction (feasible), one outer iteration keeps it a prediction.
     let dir = scratch("predict_out");
+    let start = root().join("docs/predicted_cycle.toml");
     let out = gaitgen(&[
         "predict",
         "--speed",
-        "1.0",
-        "--stride",
         "1.1",
+        "--stride",
+        "1.2",
+        "--from",
+        start.to_str().unwrap(),
+        "--iterations",
+        "1",
         "--time-limit",
         "3",
-        "--samples",
-        "20",
         "-o",
         dir.to_str().unwrap(),
     ]);
@@ -732,7 +706,10 @@ fn predict_writes_the_predicted_cycle_and_its_plots() {
     let stdout = text(&out.stdout);
     assert!(
         stdout.starts_with(
-            "predicting a cycle of model `salehi2017` (the default model) at 1 m/s, stride 1.1 m, from standing\n"
+            &format!(
+                "predicting a cycle of model `salehi2017` (the default model) at 1.1 m/s, stride 1.2 m, from {}\n",
+                start.display()
+            )
         ),
         "{stdout}"
     );
@@ -741,14 +718,14 @@ fn predict_writes_the_predicted_cycle_and_its_plots() {
         "{stdout}"
     );
     assert!(
-        stdout.contains("effort of the default cycle at 1 m/s"),
+        stdout.contains("effort of the default cycle at 1.1 m/s"),
         "{stdout}"
     );
     let model = gaitgen::load_spec_file(default_spec()).unwrap();
     let path = dir.join("predicted_cycle.toml");
     let text_of = std::fs::read_to_string(&path).unwrap();
     let (cycle, _) = gaitgen::cycle::load("predicted", &text_of, &model).unwrap();
-    assert!((cycle.period - 1.1).abs() < 1e-12);
+    assert!((cycle.period - 1.2 / 1.1).abs() < 1e-12);
     assert!(cycle.symmetric);
     for name in ["cycle.csv", "joint_angles.svg", "ground_reactions.svg"] {
         assert!(
@@ -764,7 +741,7 @@ fn predict_reports_bad_targets_and_starts() {
     assert_eq!(out.status.code(), Some(1));
     let stderr = text(&out.stderr);
     assert!(
-        stderr.contains("the speed must be a positive finite number, not -1"),
+        stderr.contains("--speed must be from 0.1 to 5, not -1"),
         "{stderr}"
     );
     let out = gaitgen(&["predict", "--from", "/no/such/cycle.toml"]);

@@ -3,7 +3,7 @@
 use std::io::Write;
 use std::path::Path;
 
-use super::{CliError, Scale, load, write_err};
+use super::{CliError, Scale, count, load, write_err};
 use crate::spec::PhaseKind;
 
 pub(super) fn run(spec: &Path, scale: Scale, out: &mut dyn Write) -> Result<(), CliError> {
@@ -15,12 +15,12 @@ pub(super) fn run(spec: &Path, scale: Scale, out: &mut dyn Write) -> Result<(), 
         .count();
     writeln!(
         out,
-        "{}: model `{}`: {} segments, {} DOFs, {} phases ({} single stance, {} double stance), total mass {} kg",
+        "{}: model `{}`: {}, {}, {} ({} single stance, {} double stance), total mass {} kg",
         spec.display(),
         model.name,
-        model.segments.len(),
-        model.dofs.len(),
-        model.phases.len(),
+        count(model.segments.len(), "segment"),
+        count(model.dofs.len(), "DOF"),
+        count(model.phases.len(), "phase"),
         single,
         model.phases.len() - single,
         round(model.total_mass()),

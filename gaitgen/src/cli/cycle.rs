@@ -5,14 +5,16 @@ use std::io::Write;
 use std::path::Path;
 use std::time::Instant;
 
-use super::{CliError, DEFAULT_MODEL, load_or_default, message, write_err};
-use crate::cycle::report::{Summary, write_all};
+use super::{CliError, DEFAULT_MODEL, count, load_or_default, message, write_err};
+use crate::cycle::report::{Summary, first_non_finite, write_all};
 use crate::cycle::{DEFAULT_CYCLE_PATH, Evaluator, default_cycle};
 use crate::dynamics::Reference;
 
 /// Timed evaluations: at most this many, and no more once this many seconds have passed.
 const TIMED_RUNS: usize = 5;
 const TIMING_BUDGET: f64 = 0.5;
+/// The most samples per cycle (about 4 KB of results each for the default model).
+pub(super) const MAX_SAMPLES: usize = 100_000;
 
 pub(super) fn run(
     spec: Option<&Path>,
@@ -21,11 +23,9 @@ pub(super) fn run(
     samples: usize,
     out: &mut dyn Write,
 ) -> Result<(), CliError> {
-    if samples < 2 {
-        return Err(message(format!(
-            "--samples must be at least 2, not {samples}"
-        )));
-    }
+    super::check_samples(samples, 2, MAX_SAMPLES)?;
+    let inputs: Vec<&Path> = spec.into_iter().chain(cycle_file).collect();
+    crate::output::check_dir(dir, &inputs)?;
     let model = load_or_default(spec)?;
     let (origin, (cycle, motion)) = match cycle_file {
         Some(path) => {
@@ -35,16 +35,31 @@ pub(super) fn run(
             let loaded = crate::cycle::load(&shown, &text, &model)?;
             (shown, loaded)
         }
-        None => (DEFAULT_CYCLE_PATH.to_string(), default_cycle(&model)?),
+        None => match (spec, default_cycle(&model)) {
+            (_, Ok(loaded)) => (DEFAULT_CYCLE_PATH.to_string(), loaded),
+            (None, Err(e)) => return Err(e.into()),
+            (Some(path), Err(e)) => {
+                return Err(message(format!(
+                    "{}: the embedded default cycle does not fit this model ({} problem{}, the first: {}); \
+                     give the model's own cycle with --cycle FILE (`gaitgen fit` makes one from sampled angles)",
+                    path.display(),
+                    e.diagnostics.len(),
+                    if e.diagnostics.len() == 1 { "" } else { "s" },
+                    e.diagnostics
+                        .first()
+                        .map_or(String::new(), |d| d.message.clone()),
+                )));
+            }
+        },
     };
     writeln!(
         out,
-        "model `{}` ({}): {} segments, {} DOFs, {} phases, {:.1} kg",
+        "model `{}` ({}): {}, {}, {}, {:.1} kg",
         model.name,
         spec.map_or(DEFAULT_MODEL.to_string(), |p| p.display().to_string()),
-        model.segments.len(),
-        model.dofs.len(),
-        model.phases.len(),
+        count(model.segments.len(), "segment"),
+        count(model.dofs.len(), "DOF"),
+        count(model.phases.len(), "phase"),
         model.total_mass()
     )
     .map_err(write_err)?;
@@ -72,6 +87,12 @@ pub(super) fn run(
     times.sort_by(f64::total_cmp);
     let seconds = times[times.len() / 2];
 
+    if let Some((i, column)) = first_non_finite(&model, &ev) {
+        return Err(message(format!(
+            "{origin}: the cycle's {column} at sample {i} is not finite (are the cycle's \
+             coefficients and period within range?); nothing was written"
+        )));
+    }
     let summary = Summary::of(&model, &ev);
     out.write_all(summary.table(&model, Some(seconds)).as_bytes())
         .map_err(write_err)?;

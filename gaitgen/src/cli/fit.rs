@@ -6,6 +6,7 @@ use std::fs::File;
 use std::io::{BufReader, Read, Write};
 
 use super::{CliError, FitArgs, load_or_default, message, model_name, write_err};
+use crate::cycle::description::{MAX_HARMONICS, period_problem};
 use crate::cycle::{Events, FitOptions, Motion, fit_cycle};
 use crate::diagnostics::closest;
 use crate::model::Model;
@@ -13,12 +14,19 @@ use crate::table::TableError;
 
 pub(super) fn run(args: &FitArgs, out: &mut dyn Write) -> Result<(), CliError> {
     let events = parse_events(&args.events)?;
-    if let Some(p) = args.period
-        && !(p.is_finite() && p > 0.0)
-    {
+    if let Some(problem) = args.period.and_then(period_problem) {
+        return Err(message(format!("--period: {problem}")));
+    }
+    if !(1..=MAX_HARMONICS).contains(&args.order) {
         return Err(message(format!(
-            "--period must be a positive number of seconds, not {p}"
+            "--order must be from 1 to {MAX_HARMONICS} harmonics, not {}",
+            args.order
         )));
+    }
+    if let Some(path) = &args.output {
+        let mut inputs = vec![args.input.as_path()];
+        inputs.extend(args.model.as_deref());
+        crate::output::check_file(path, &inputs)?;
     }
     let model = load_or_default(args.model.as_deref())?;
     if let Some(y) = &args.close_yaw
@@ -91,8 +99,7 @@ pub(super) fn run(args: &FitArgs, out: &mut dyn Write) -> Result<(), CliError> {
     let Some(path) = &args.output else {
         return out.write_all(text.as_bytes()).map_err(write_err);
     };
-    std::fs::write(path, &text)
-        .map_err(|e| message(format!("cannot write {}: {e}", path.display())))?;
+    crate::output::write_atomic(path, text.as_bytes())?;
     let width = report.rms.iter().map(|(n, _)| n.len()).max().unwrap_or(0);
     let mut summary = format!(
         "{}: {} samples, period {} s, {} series of {} harmonics{} -> {}\nRMS residual (deg):\n",
@@ -173,9 +180,24 @@ fn read_columns(model: &Model, reader: impl Read) -> Result<Columns, TableError>
             })?;
     let mut values: Vec<Vec<f64>> = vec![Vec::new(); header.len()];
     let mut skipped = vec![false; header.len()];
+    let mut previous: Option<(f64, u64)> = None;
     for record in csv.records() {
         let record = record.map_err(|e| TableError::Csv(e.to_string()))?;
         let line = record.position().map_or(0, |p| p.line());
+        if let Some(t) = record.get(time).and_then(|c| c.parse::<f64>().ok())
+            && let Some((before, before_line)) = previous.replace((t, line))
+            && (t.is_nan() || t <= before)
+        {
+            return Err(TableError::BadCell {
+                line,
+                column: "time".into(),
+                text: t.to_string(),
+                why: format!(
+                    "is not after the time {before} of line {before_line}: the rows must be in \
+                     increasing time, each time once"
+                ),
+            });
+        }
         if record.len() != header.len() {
             return Err(TableError::RowLength {
                 line,

@@ -14,6 +14,9 @@ pub(super) fn run(
     scale: Scale,
     out: &mut dyn Write,
 ) -> Result<(), CliError> {
+    if let Some(path) = output {
+        crate::output::check_file(path, &[spec])?;
+    }
     let model = load(spec, scale)?;
     let options = Options {
         spec_name: spec.display().to_string(),
@@ -31,8 +34,10 @@ pub(super) fn run(
             .map_err(write_err)?;
     }
     match output {
-        Some(path) => std::fs::write(path, &generated.code)
-            .map_err(|e| message(format!("cannot write {}: {e}", path.display()))),
+        Some(path) => Ok(crate::output::write_atomic(
+            path,
+            generated.code.as_bytes(),
+        )?),
         None if stats => Ok(()),
         None => out.write_all(generated.code.as_bytes()).map_err(write_err),
     }

@@ -35,10 +35,10 @@ pub struct Cli {
 #[derive(clap::Args, Debug, Clone, Copy)]
 pub struct Scale {
     /// Body mass in kg to rescale the model to (needs the spec's `[body]`).
-    #[arg(long, value_name = "KG")]
+    #[arg(long, value_name = "KG", allow_negative_numbers = true)]
     pub mass: Option<f64>,
     /// Body height in m to rescale the model to (needs the spec's `[body]`).
-    #[arg(long, value_name = "M")]
+    #[arg(long, value_name = "M", allow_negative_numbers = true)]
     pub height: Option<f64>,
 }
 
@@ -63,7 +63,7 @@ pub struct FitArgs {
     #[arg(long, value_name = "N", default_value_t = 5)]
     pub order: usize,
     /// The period in seconds (default: the time span plus one sample interval).
-    #[arg(long, value_name = "SECONDS")]
+    #[arg(long, value_name = "SECONDS", allow_negative_numbers = true)]
     pub period: Option<f64>,
     /// Left toe-off, left heel strike and right toe-off, as fractions of the cycle.
     #[arg(long, value_name = "LTO,LHS,RTO", default_value = "0.12,0.5,0.62")]
@@ -135,10 +135,10 @@ pub enum Command {
         #[arg(long, default_value = "male")]
         sex: String,
         /// Body mass in kg.
-        #[arg(long, default_value_t = 75.0)]
+        #[arg(long, default_value_t = 75.0, allow_negative_numbers = true)]
         mass: f64,
         /// Body height in m.
-        #[arg(long, default_value_t = 1.75)]
+        #[arg(long, default_value_t = 1.75, allow_negative_numbers = true)]
         height: f64,
         /// Write to this file instead of standard output.
         #[arg(short, long, value_name = "FILE")]
@@ -172,16 +172,21 @@ pub struct PredictArgs {
     #[arg(value_name = "SPEC.toml")]
     pub spec: Option<PathBuf>,
     /// Walking speed (m/s).
-    #[arg(long, default_value_t = 1.1)]
+    #[arg(long, default_value_t = 1.1, allow_negative_numbers = true)]
     pub speed: f64,
     /// Stride length, both steps (m).
-    #[arg(long, default_value_t = 1.2)]
+    #[arg(long, default_value_t = 1.2, allow_negative_numbers = true)]
     pub stride: f64,
     /// Where to start: `standing`, `default` (the default cycle) or a cycle file.
     #[arg(long, value_name = "START", default_value = "standing")]
     pub from: String,
     /// Stop after this many seconds (the point reached is written).
-    #[arg(long, value_name = "SECONDS", default_value_t = 600.0)]
+    #[arg(
+        long,
+        value_name = "SECONDS",
+        default_value_t = 600.0,
+        allow_negative_numbers = true
+    )]
     pub time_limit: f64,
     /// At most this many outer (multiplier) iterations.
     #[arg(long, value_name = "N", default_value_t = 50)]
@@ -223,6 +228,12 @@ impl From<LoadError> for CliError {
 impl From<SpecErrors> for CliError {
     fn from(e: SpecErrors) -> CliError {
         CliError::Load(LoadError::Spec(e))
+    }
+}
+
+impl From<crate::output::OutputError> for CliError {
+    fn from(e: crate::output::OutputError) -> CliError {
+        CliError::Message(e.to_string())
     }
 }
 
@@ -277,6 +288,26 @@ pub(crate) fn model_name(spec: Option<&Path>) -> String {
     spec.map_or(DEFAULT_MODEL.to_string(), |p| {
         format!("the model of {}", p.display())
     })
+}
+
+/// `n thing` or `n things`.
+pub(crate) fn count(n: usize, thing: &str) -> String {
+    if n == 1 {
+        format!("1 {thing}")
+    } else {
+        format!("{n} {thing}s")
+    }
+}
+
+/// `--samples` within `[min, max]`.
+pub(crate) fn check_samples(samples: usize, min: usize, max: usize) -> Result<(), CliError> {
+    if (min..=max).contains(&samples) {
+        Ok(())
+    } else {
+        Err(message(format!(
+            "--samples must be from {min} to {max}, not {samples}"
+        )))
+    }
 }
 
 pub(crate) fn write_err(e: std::io::Error) -> CliError {

@@ -7,6 +7,18 @@ use std::time::Duration;
 use indicatif::{ProgressBar, ProgressStyle};
 
 use super::{CliError, DEFAULT_MODEL, PredictArgs, load_or_default, message, write_err};
+use std::path::Path;
+
+/// The most samples per predicted cycle: each evaluation and gradient runs over all of them.
+const MAX_SAMPLES: usize = 10_000;
+/// Walking speeds a prediction is asked for, m/s (the fastest walking is about 2.5 m/s).
+const SPEED_RANGE: [f64; 2] = [0.1, 5.0];
+/// Stride lengths, both steps, m.
+const STRIDE_RANGE: [f64; 2] = [0.1, 4.0];
+/// The file of a prediction that ended within the constraint tolerances, and of one that did
+/// not (written so that the work is not lost, under a name that says what it is).
+const PREDICTED: &str = "predicted_cycle.toml";
+const UNCONVERGED: &str = "unconverged_cycle.toml";
 use crate::cycle::report::{Summary, write_all};
 use crate::cycle::{Evaluator, Interpreted, Motion, default_cycle};
 use crate::optimise::predict::default_effort_at;
@@ -19,12 +31,19 @@ pub(super) fn run(args: &PredictArgs, out: &mut dyn Write) -> Result<(), CliErro
             args.time_limit
         )));
     }
-    if args.samples < 4 {
-        return Err(message(format!(
-            "--samples must be at least 4, not {}",
-            args.samples
-        )));
+    super::check_samples(args.samples, 4, MAX_SAMPLES)?;
+    for (what, value, [lo, hi]) in [
+        ("--speed", args.speed, SPEED_RANGE),
+        ("--stride", args.stride, STRIDE_RANGE),
+    ] {
+        if !(lo..=hi).contains(&value) {
+            return Err(message(format!(
+                "{what} must be from {lo} to {hi}, not {value}"
+            )));
+        }
     }
+    let inputs: Vec<&Path> = args.spec.iter().map(|p| p.as_path()).collect();
+    crate::output::check_dir(&args.output, &inputs)?;
     let model = load_or_default(args.spec.as_deref())?;
     let start = match args.from.as_str() {
         "standing" => Start::Standing,
@@ -79,19 +98,42 @@ pub(super) fn run(args: &PredictArgs, out: &mut dyn Write) -> Result<(), CliErro
     out.write_all(result.report().as_bytes())
         .map_err(write_err)?;
 
-    std::fs::create_dir_all(&args.output)
-        .map_err(|e| message(format!("cannot create {}: {e}", args.output.display())))?;
-    let path = args.output.join("predicted_cycle.toml");
+    let violation = result.worst.as_ref().map_or(0.0, |(_, v)| *v);
+    let feasible = violation <= 1.0;
+    let path = args
+        .output
+        .join(if feasible { PREDICTED } else { UNCONVERGED });
     let header = format!(
-        "Predicted by gaitgen {} for model `{}`: {} m/s, stride {} m, from {}.",
+        "{} by gaitgen {} for model `{}`: {} m/s, stride {} m, from {}.{}",
+        if feasible {
+            "Predicted"
+        } else {
+            "NOT a prediction: unconverged point"
+        },
         env!("CARGO_PKG_VERSION"),
         model.name,
         args.speed,
         args.stride,
-        args.from
+        args.from,
+        if feasible {
+            String::new()
+        } else {
+            format!(" Largest constraint violation {violation:.3} of its tolerance.")
+        }
     );
-    std::fs::write(&path, result.cycle.to_toml(&header))
-        .map_err(|e| message(format!("cannot write {}: {e}", path.display())))?;
+    crate::output::create_dir(&args.output)?;
+    if !feasible {
+        crate::output::write_atomic(&path, result.cycle.to_toml(&header).as_bytes())?;
+        return Err(message(format!(
+            "the prediction failed: it ended ({}) with a constraint violated by {violation:.3} \
+             times its tolerance, so the point reached does not walk as asked; it was saved as {} \
+             (not a prediction). Try a speed and stride nearer the normal ones, a longer \
+             --time-limit or more --iterations",
+            result.solution.status,
+            path.display()
+        )));
+    }
+    crate::output::write_atomic(&path, result.cycle.to_toml(&header).as_bytes())?;
     let motion = Motion::bind(&result.cycle, &model)
         .map_err(|_| message("the predicted cycle does not bind (a bug)".to_string()))?;
     let mut ev = Evaluator::new(&model, args.samples, motion.max_order());

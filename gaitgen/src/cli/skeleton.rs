@@ -22,10 +22,12 @@ pub(super) fn run(
             )));
         }
     };
+    if let Some(path) = output {
+        crate::output::check_file(path, &[])?;
+    }
     let text = default_skeleton_toml(sex, mass, height).map_err(|e| message(e.to_string()))?;
     match output {
-        Some(path) => std::fs::write(path, text)
-            .map_err(|e| message(format!("cannot write {}: {e}", path.display()))),
+        Some(path) => Ok(crate::output::write_atomic(path, text.as_bytes())?),
         None => out.write_all(text.as_bytes()).map_err(write_err),
     }
 }

@@ -120,6 +120,23 @@ struct SeriesFile {
     b: Vec<f64>,
 }
 
+/// The periods a cycle may have, in seconds: human gait cycles last about 0.8 to 2 s; the
+/// bounds keep the velocities and accelerations of any admissible series finite.
+pub const PERIOD_RANGE: [f64; 2] = [0.1, 100.0];
+/// The largest magnitude of a Fourier coefficient, in rad (573 degrees): joint and ground
+/// angles are far below it, and with [`MAX_HARMONICS`] and the shortest period the
+/// accelerations stay below about 1e9 rad/s^2, where the loads are still finite.
+pub const MAX_COEFFICIENT: f64 = 10.0;
+/// The most harmonics per series.
+pub const MAX_HARMONICS: usize = 50;
+
+/// Why a period is not admissible, or `None`.
+pub fn period_problem(period: f64) -> Option<String> {
+    let [lo, hi] = PERIOD_RANGE;
+    (!(lo..=hi).contains(&period))
+        .then(|| format!("the period must be from {lo} to {hi} seconds, not {period:?}"))
+}
+
 /// The file as serde reads it; the order of the series in the text is recovered from the spans.
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -153,11 +170,8 @@ impl Cycle {
         })?;
         let mut diags = Vec::new();
         let period = *file.period.get_ref();
-        if !(period.is_finite() && period > 0.0) {
-            diags.push(Diagnostic::new(
-                Span::from(file.period.span()),
-                format!("the period must be a positive number of seconds, not {period}"),
-            ));
+        if let Some(problem) = period_problem(period) {
+            diags.push(Diagnostic::new(Span::from(file.period.span()), problem));
         }
         let e = file.events.get_ref();
         let events = Events::new(e.left_toe_off, e.left_heel_strike, e.right_toe_off)
@@ -193,10 +207,25 @@ impl Cycle {
                             );
                         }
                         let all = std::iter::once(&s.a0).chain(&s.a).chain(&s.b);
-                        if all.clone().any(|x| !x.is_finite()) {
+                        if let Some(x) = all
+                            .clone()
+                            .find(|x| x.is_nan() || x.abs() > MAX_COEFFICIENT)
+                        {
                             diags.push(Diagnostic::new(
                                 value_span,
-                                format!("`{what}.{name}` has a coefficient that is not finite"),
+                                format!(
+                                    "`{what}.{name}` has the coefficient {x:?}; coefficients are \
+                                     angles in rad, at most {MAX_COEFFICIENT} in magnitude"
+                                ),
+                            ));
+                        }
+                        if s.a.len().max(s.b.len()) > MAX_HARMONICS {
+                            diags.push(Diagnostic::new(
+                                value_span,
+                                format!(
+                                    "`{what}.{name}` has {} harmonics; at most {MAX_HARMONICS}",
+                                    s.a.len().max(s.b.len())
+                                ),
                             ));
                         }
                         (
@@ -385,7 +414,7 @@ right_foot = { a0 = 0.0, a = [0.1, 0.0], b = [0.2, 0.0] }
         let bad = TEXT.replace("period = 1.1", "period = -1.0");
         assert_eq!(
             errors(&bad),
-            ["c.toml:1:10: the period must be a positive number of seconds, not -1"]
+            ["c.toml:1:10: the period must be from 0.1 to 100 seconds, not -1.0"]
         );
         let bad = TEXT.replace("left_heel_strike = 0.5", "left_heel_strike = 0.7");
         let e = errors(&bad);

@@ -210,11 +210,19 @@ impl Summary {
                 w
             );
         }
+        let clearance = if self.min_swing_clearance.is_finite() {
+            format!("lowest {:.1} mm", self.min_swing_clearance * 1e3)
+        } else {
+            "not known (no swing sample whose foot's sole is known: too few samples)".to_string()
+        };
+        let gap = if self.double_stance_gap.is_finite() {
+            format!("up to {:.1} mm", self.double_stance_gap * 1e3)
+        } else {
+            "not known".to_string()
+        };
         let _ = writeln!(
             t,
-            "swing foot clearance: lowest {:.1} mm; grounded foot off the ground in double stance: up to {:.1} mm",
-            self.min_swing_clearance * 1e3,
-            self.double_stance_gap * 1e3
+            "swing foot clearance: {clearance}; grounded foot off the ground in double stance: {gap}"
         );
         let _ = writeln!(
             t,
@@ -260,7 +268,12 @@ pub fn write_csv(model: &Model, ev: &Evaluator, out: impl Write) -> Result<(), S
         }
         cells.push(format!("{:?}", ev.sta[i]));
         cells.extend(ev.sample_loads(i).iter().map(|x| format!("{x:?}")));
-        cells.push(format!("{:?}", ev.clearance[i]));
+        let clearance = ev.clearance[i];
+        cells.push(if clearance.is_finite() {
+            format!("{clearance:?}")
+        } else {
+            String::new()
+        });
         w.write_record(&cells).map_err(|e| e.to_string())?;
     }
     w.flush().map_err(|e| e.to_string())
@@ -415,24 +428,62 @@ pub fn plots(
 /// Named curves, one value per sample.
 type Curves = Vec<(String, Vec<f64>)>;
 
+/// The first value of a cycle's samples that is not finite, as (sample, column), in the order
+/// of `cycle.csv` (the clearance is left out: it is undefined where the other foot never
+/// roots the kinematics, and written as an empty cell there).
+pub fn first_non_finite(model: &Model, ev: &Evaluator) -> Option<(usize, String)> {
+    let n = model.dofs.len();
+    let columns = output_columns(model);
+    (0..ev.samples()).find_map(|i| {
+        let (q, qd, qdd) = ev.state(i);
+        let state =
+            [("q", q), ("qd", qd), ("qdd", qdd)]
+                .into_iter()
+                .find_map(|(prefix, values)| {
+                    let k = values.iter().take(n).position(|x| !x.is_finite())?;
+                    Some(format!("{prefix}.{}", model.dofs[k].name))
+                });
+        let name = state
+            .or_else(|| (!ev.sta[i].is_finite()).then(|| "sta".to_string()))
+            .or_else(|| {
+                let k = ev.sample_loads(i).iter().position(|x| !x.is_finite())?;
+                Some(
+                    columns
+                        .get(k)
+                        .cloned()
+                        .unwrap_or_else(|| format!("output {k}")),
+                )
+            })?;
+        Some((i, name))
+    })
+}
+
 /// Writes `cycle.csv` and the plots into `dir` (created if needed); returns the paths written.
+/// Nothing is written if a value is not finite (the error names the sample and the column),
+/// and each file is written whole or not at all.
 pub fn write_all(
     dir: &Path,
     model: &Model,
     motion: &Motion,
     ev: &Evaluator,
 ) -> Result<Vec<PathBuf>, String> {
-    std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
-    let mut written = Vec::new();
-    let csv_path = dir.join("cycle.csv");
-    let file = std::fs::File::create(&csv_path)
-        .map_err(|e| format!("cannot create {}: {e}", csv_path.display()))?;
-    write_csv(model, ev, std::io::BufWriter::new(file))
-        .map_err(|e| format!("cannot write {}: {e}", csv_path.display()))?;
-    written.push(csv_path);
+    if let Some((i, column)) = first_non_finite(model, ev) {
+        return Err(format!(
+            "the cycle's {column} at sample {i} ({:.1} % of the cycle) is not finite; nothing was written",
+            100.0 * i as f64 / ev.samples().max(1) as f64
+        ));
+    }
+    crate::output::create_dir(dir).map_err(|e| e.to_string())?;
+    let mut csv = Vec::new();
+    write_csv(model, ev, &mut csv)?;
+    let mut files = vec![("cycle.csv".to_string(), csv)];
     for (name, svg) in plots(model, motion, ev).map_err(|e| format!("plotting: {e}"))? {
+        files.push((name, svg.into_bytes()));
+    }
+    let mut written = Vec::new();
+    for (name, contents) in files {
         let path = dir.join(name);
-        std::fs::write(&path, svg).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+        crate::output::write_atomic(&path, &contents).map_err(|e| e.to_string())?;
         written.push(path);
     }
     Ok(written)

@@ -1,0 +1,229 @@
+//! Bad input to the `gaitgen` command never costs the user: sizes and numbers out of range are
+//! errors with their place, outputs are checked before the work, inputs are never overwritten,
+//! a failed prediction is a failure, and the messages say what is wrong.
+
+mod common;
+
+use common::{default_spec, gaitgen, root, scratch, text};
+
+fn fails_with(args: &[&str], expected: &str) -> String {
+    let out = gaitgen(args);
+    let stderr = text(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{args:?}: {stderr}");
+    assert!(stderr.contains(expected), "{args:?}: {stderr}");
+    stderr
+}
+
+#[test]
+fn sample_counts_out_of_range_are_errors_not_panics() {
+    let dir = scratch("samples");
+    let dir = dir.to_str().unwrap();
+    for n in ["18446744073709551615", "4294967296", "100001", "1"] {
+        fails_with(
+            &["cycle", "--samples", n, "-o", dir],
+            "--samples must be from 2 to 100000",
+        );
+        fails_with(
+            &["predict", "--samples", n, "-o", dir],
+            "--samples must be from 4 to 10000",
+        );
+    }
+}
+
+#[test]
+fn negative_body_numbers_are_read_as_numbers() {
+    let stderr = fails_with(&["check", &default_spec(), "--mass", "-75"], "body mass");
+    assert!(!stderr.contains("unexpected argument"), "{stderr}");
+    fails_with(&["skeleton", "--height", "-1.7"], "height");
+}
+
+#[test]
+fn counts_of_one_are_singular() {
+    let pendulum = root().join("tests/models/pendulum.toml");
+    let out = gaitgen(&["check", pendulum.to_str().unwrap()]);
+    let stdout = text(&out.stdout);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert!(
+        stdout.contains("1 segment, 1 DOF, 1 phase (1 single stance, 0 double stance)"),
+        "{stdout}"
+    );
+}
+
+#[test]
+fn the_default_cycle_on_another_model_says_to_give_a_cycle() {
+    let pendulum = root().join("tests/models/pendulum.toml");
+    let dir = scratch("other-model");
+    let stderr = fails_with(
+        &[
+            "cycle",
+            pendulum.to_str().unwrap(),
+            "-o",
+            dir.to_str().unwrap(),
+        ],
+        "the embedded default cycle does not fit this model",
+    );
+    assert!(stderr.contains("--cycle FILE"), "{stderr}");
+    assert!(!stderr.contains("default_cycle.toml:"), "{stderr}");
+    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+}
+
+#[test]
+fn a_cycle_with_too_few_samples_prints_no_infinite_clearance() {
+    let dir = scratch("two-samples");
+    let out = gaitgen(&["cycle", "--samples", "2", "-o", dir.to_str().unwrap()]);
+    let stdout = text(&out.stdout);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert!(!stdout.contains("inf"), "{stdout}");
+    let csv = std::fs::read_to_string(dir.join("cycle.csv")).unwrap();
+    assert!(!csv.contains("inf") && !csv.contains("NaN"), "{csv}");
+}
+
+/// The default cycle file with one line replaced.
+fn default_cycle_with(from: &str, to: &str) -> String {
+    let path = root().join("gaitgen/src/cycle/default_cycle.toml");
+    let good = std::fs::read_to_string(path).unwrap();
+    let bad = good.replacen(from, to, 1);
+    assert_ne!(bad, good, "`{from}` is not in the default cycle");
+    bad
+}
+
+#[test]
+fn cycle_files_with_numbers_out_of_range_are_errors_at_their_place() {
+    let dir = scratch("cycle-numbers");
+    std::fs::create_dir_all(&dir).unwrap();
+    let coefficient = {
+        let good =
+            std::fs::read_to_string(root().join("gaitgen/src/cycle/default_cycle.toml")).unwrap();
+        let at = good.find("a0 = ").expect("a series") + "a0 = ".len();
+        let end = at + good[at..].find([',', ' ', '}']).unwrap();
+        format!("{}1e308{}", &good[..at], &good[end..])
+    };
+    for (text_in, expected) in [
+        (
+            default_cycle_with("period = 1.1", "period = 1e-300"),
+            ":26:10: the period must be from 0.1 to 100 seconds",
+        ),
+        (
+            coefficient,
+            "has the coefficient 1e308; coefficients are angles in rad, at most 10",
+        ),
+    ] {
+        let file = dir.join("bad.toml");
+        std::fs::write(&file, &text_in).unwrap();
+        let out_dir = dir.join("out");
+        let stderr = fails_with(
+            &[
+                "cycle",
+                "--cycle",
+                file.to_str().unwrap(),
+                "-o",
+                out_dir.to_str().unwrap(),
+            ],
+            expected,
+        );
+        assert!(stderr.contains(&format!("{}:", file.display())), "{stderr}");
+        assert!(!out_dir.join("cycle.csv").exists());
+    }
+}
+
+#[test]
+fn fit_refuses_a_period_out_of_range_and_times_out_of_order() {
+    let input = scratch("fit-times.csv");
+    std::fs::write(
+        &input,
+        "time,right_hip_x\n0.0,0.1\n0.02,0.2\n0.02,0.3\n0.04,0.2\n",
+    )
+    .unwrap();
+    fails_with(
+        &["fit", input.to_str().unwrap(), "--period", "1e-300"],
+        "--period: the period must be from 0.1 to 100 seconds",
+    );
+    fails_with(
+        &["fit", input.to_str().unwrap()],
+        "line 4, column `time`: `0.02` is not after the time 0.02 of line 3",
+    );
+}
+
+#[test]
+fn no_command_overwrites_its_input() {
+    let dir = scratch("clobber");
+    std::fs::create_dir_all(&dir).unwrap();
+    let spec = dir.join("spec.toml");
+    let original = std::fs::read_to_string(default_spec()).unwrap();
+    std::fs::write(&spec, &original).unwrap();
+    let spec_s = spec.to_str().unwrap();
+    fails_with(&["generate", spec_s, "-o", spec_s], "would replace it");
+    assert_eq!(std::fs::read_to_string(&spec).unwrap(), original);
+
+    let input = dir.join("angles.csv");
+    let csv = "time,right_hip_x\n0.0,0.1\n0.5,0.2\n";
+    std::fs::write(&input, csv).unwrap();
+    let input_s = input.to_str().unwrap();
+    fails_with(&["fit", input_s, "-o", input_s], "would replace it");
+    assert_eq!(std::fs::read_to_string(&input).unwrap(), csv);
+}
+
+#[test]
+fn predict_checks_its_output_folder_before_solving() {
+    let file = scratch("afile");
+    std::fs::write(&file, "keep").unwrap();
+    let out = gaitgen(&[
+        "predict",
+        "-o",
+        file.to_str().unwrap(),
+        "--time-limit",
+        "600",
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    let stderr = text(&out.stderr);
+    assert!(stderr.contains("is a file"), "{stderr}");
+    assert!(
+        text(&out.stdout).is_empty(),
+        "it started: {}",
+        text(&out.stdout)
+    );
+    assert_eq!(std::fs::read_to_string(&file).unwrap(), "keep");
+}
+
+#[test]
+fn predict_refuses_targets_out_of_range() {
+    let dir = scratch("targets");
+    let dir = dir.to_str().unwrap();
+    fails_with(
+        &["predict", "--speed", "1e9", "-o", dir],
+        "--speed must be from 0.1 to 5",
+    );
+    fails_with(
+        &["predict", "--stride", "-1", "-o", dir],
+        "--stride must be from 0.1 to 4",
+    );
+}
+
+#[test]
+fn a_failed_prediction_is_a_failure_and_saves_no_prediction() {
+    let dir = scratch("failed-prediction");
+    let _ = std::fs::remove_dir_all(&dir);
+    // One outer iteration from standing cannot meet the constraints.
+    let out = gaitgen(&[
+        "predict",
+        "--iterations",
+        "1",
+        "--samples",
+        "20",
+        "--time-limit",
+        "3",
+        "-o",
+        dir.to_str().unwrap(),
+    ]);
+    let stderr = text(&out.stderr);
+    assert_eq!(
+        out.status.code(),
+        Some(1),
+        "{}\n{stderr}",
+        text(&out.stdout)
+    );
+    assert!(stderr.contains("the prediction failed"), "{stderr}");
+    assert!(!dir.join("predicted_cycle.toml").exists());
+    let saved = std::fs::read_to_string(dir.join("unconverged_cycle.toml")).unwrap();
+    assert!(saved.contains("NOT a prediction"), "{saved}");
+}
