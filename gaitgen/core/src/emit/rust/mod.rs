@@ -1,0 +1,93 @@
+//! Rust emission: straight-line `let` bindings per phase, formatted with prettyplease.
+//!
+//! * `file`: the parts of the file around the phase functions (the `Scalar` trait, constants
+//!   and index modules, `Output`, `Phase` and the dispatch on it, frames, cotangents);
+//! * `trig`: the `Scalar` impls for `f64` and `f32` and the sine-cosine kernel;
+//! * `phase`: each phase's module of functions;
+//! * `body`: a function's body, the bindings of its expression graph.
+//!
+//! Comments cannot travel through a token stream, so sections are emitted as marker statements
+//! (`__gaitgen_section!(<index>);`) and turned into `// <label>` lines by [`format()`].
+
+mod body;
+mod file;
+mod phase;
+mod trig;
+
+use proc_macro2::TokenStream;
+use quote::quote;
+
+use super::Options;
+use super::record::{FramesGraph, PhaseGraph, VjpGraph};
+use crate::expr::OpCounts;
+use crate::model::Model;
+use phase::{PhaseGraphs, PhaseWriter};
+
+/// The macro name of the section markers.
+const SECTION_MARKER: &str = "__gaitgen_section";
+
+/// The whole file before formatting, and the labels of its section markers.
+pub fn file_tokens(
+    model: &Model,
+    phases: &[PhaseGraph],
+    frames: &[FramesGraph],
+    vjps: &[(VjpGraph, VjpGraph)],
+    counts: &[OpCounts],
+    options: &Options,
+) -> (TokenStream, Vec<String>) {
+    let generic = file::generic_param(options);
+    let mut writer = PhaseWriter::new(model, generic.clone());
+    let phase_mods: Vec<TokenStream> = (0..model.phases.len())
+        .map(|p| {
+            let graphs = PhaseGraphs {
+                phase: &phases[p],
+                frames: &frames[p],
+                vjp: &vjps[p].0,
+                frames_vjp: &vjps[p].1,
+                counts: &counts[p],
+            };
+            writer.module(p, &graphs)
+        })
+        .collect();
+    let items = [
+        file::scalar_trait(),
+        trig::impls(&options.trig, options.fast_trig),
+        file::concrete_alias(options),
+        file::constants(model),
+        file::index_modules(model),
+        file::output_type(),
+        file::phase_enum(model, phases),
+        file::inverse_dynamics(model, phases, &generic),
+        file::frames(model, phases, &generic),
+        file::cotangents(model, phases, &generic),
+    ];
+    (quote!(#(#items)* #(#phase_mods)*), writer.labels)
+}
+
+/// Formats the tokens and turns section markers into comments.
+pub fn format(tokens: TokenStream, labels: &[String]) -> Result<String, syn::Error> {
+    let file: syn::File = syn::parse2(tokens)?;
+    let text = prettyplease::unparse(&file);
+    let marker = format!("{SECTION_MARKER}!(");
+    let mut out = String::with_capacity(text.len());
+    for line in text.lines() {
+        let trimmed = line.trim_start();
+        let label = trimmed
+            .strip_prefix(&marker)
+            .and_then(|rest| rest.strip_suffix(");"))
+            .and_then(|index| index.parse::<usize>().ok())
+            .and_then(|index| labels.get(index));
+        match label {
+            Some(label) => {
+                let indent = &line[..line.len() - trimmed.len()];
+                out.push('\n');
+                out.push_str(indent);
+                out.push_str("// ");
+                out.push_str(label);
+            }
+            None => out.push_str(line),
+        }
+        out.push('\n');
+    }
+    Ok(out)
+}
