@@ -142,6 +142,13 @@ fn fit_refuses_a_period_out_of_range_and_times_out_of_order() {
         &["fit", input.to_str().unwrap()],
         "line 4, column `time`: `0.02` is not after the time 0.02 of line 3",
     );
+    // A stray quote would swallow the rows after it.
+    std::fs::write(
+        &input,
+        "time,right_hip_x,note\n0.0,0.1,ok\n0.02,0.2,\"copied\n0.04,0.3,ok\n0.06,0.2,ok\n",
+    )
+    .unwrap();
+    fails_with(&["fit", input.to_str().unwrap()], "line 3");
 }
 
 #[test]

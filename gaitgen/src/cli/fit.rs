@@ -155,21 +155,8 @@ fn is_known(model: &Model, name: &str) -> bool {
 }
 
 fn read_columns(model: &Model, reader: impl Read) -> Result<Columns, TableError> {
-    let mut csv = csv::ReaderBuilder::new()
-        .trim(csv::Trim::All)
-        .flexible(true)
-        .from_reader(reader);
-    let header: Vec<String> = csv
-        .headers()
-        .map_err(|e| TableError::Csv(format!("cannot read the header: {e}")))?
-        .iter()
-        .map(str::to_string)
-        .collect();
-    for (i, h) in header.iter().enumerate() {
-        if header[..i].contains(h) {
-            return Err(TableError::DuplicateColumn { column: h.clone() });
-        }
-    }
+    let table = crate::table::read_table(reader)?;
+    let header = table.header;
     let time =
         header
             .iter()
@@ -181,9 +168,8 @@ fn read_columns(model: &Model, reader: impl Read) -> Result<Columns, TableError>
     let mut values: Vec<Vec<f64>> = vec![Vec::new(); header.len()];
     let mut skipped = vec![false; header.len()];
     let mut previous: Option<(f64, u64)> = None;
-    for record in csv.records() {
-        let record = record.map_err(|e| TableError::Csv(e.to_string()))?;
-        let line = record.position().map_or(0, |p| p.line());
+    for row in &table.rows {
+        let (line, record) = (row.line, &row.cells);
         if let Some(t) = record.get(time).and_then(|c| c.parse::<f64>().ok())
             && let Some((before, before_line)) = previous.replace((t, line))
             && (t.is_nan() || t <= before)
@@ -196,13 +182,6 @@ fn read_columns(model: &Model, reader: impl Read) -> Result<Columns, TableError>
                     "is not after the time {before} of line {before_line}: the rows must be in \
                      increasing time, each time once"
                 ),
-            });
-        }
-        if record.len() != header.len() {
-            return Err(TableError::RowLength {
-                line,
-                expected: header.len(),
-                found: record.len(),
             });
         }
         for (i, cell) in record.iter().enumerate() {

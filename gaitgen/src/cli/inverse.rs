@@ -1,12 +1,16 @@
 //! `gaitgen inverse SPEC --phase NAME --input IN.csv --output OUT.csv`.
+//!
+//! The output is checked before any work (not the input or the spec, not a folder, in a folder
+//! that takes a new file) and written whole or not at all (`table::write_results`).
 
 use std::fs::File;
-use std::io::{BufReader, BufWriter, Write};
+use std::io::{BufReader, Write};
 use std::path::Path;
 
 use super::{CliError, Scale, load, message, write_err};
 use crate::dynamics::{Input, Reference};
-use crate::table::{OutputWriter, output_values, read_input};
+use crate::output::check_file;
+use crate::table::{output_values, read_input, write_results};
 
 pub(super) fn run(
     spec: &Path,
@@ -16,6 +20,8 @@ pub(super) fn run(
     scale: Scale,
     out: &mut dyn Write,
 ) -> Result<(), CliError> {
+    check_file(output, &[input, spec])
+        .map_err(|e| message(format!("{}: {}", e.path.display(), e.message)))?;
     let model = load(spec, scale)?;
     let p = match phase {
         Some(name) => Some(model.phase_id(name).ok_or_else(|| {
@@ -30,16 +36,10 @@ pub(super) fn run(
     };
     let file =
         File::open(input).map_err(|e| message(format!("cannot read {}: {e}", input.display())))?;
-    let table = read_input(&model, p, BufReader::new(file))
-        .map_err(|e| message(format!("{}: {e}", input.display())))?;
-    let sink = File::create(output)
-        .map_err(|e| message(format!("cannot create {}: {e}", output.display())))?;
-    let in_err = |e| message(format!("{}: {e}", output.display()));
-    let mut writer = OutputWriter::new(&model, &table.passthrough_names, BufWriter::new(sink))
-        .map_err(in_err)?;
+    let table =
+        read_input(&model, p, BufReader::new(file)).map_err(|e| message(e.in_file(input)))?;
     let mut solver = Reference::new(&model);
-    let mut values = Vec::new();
-    for row in &table.rows {
+    write_results(&model, &table, output, |row, values| {
         let result = solver
             .solve(
                 row.phase,
@@ -51,11 +51,11 @@ pub(super) fn run(
                     external: None,
                 },
             )
-            .map_err(|e| message(format!("{}: line {}: {e}", input.display(), row.line)))?;
-        output_values(&model, result, &mut values);
-        writer.row(&row.passthrough, &values).map_err(in_err)?;
-    }
-    writer.finish().map_err(in_err)?;
+            .map_err(|e| e.to_string())?;
+        output_values(&model, result, values);
+        Ok(())
+    })
+    .map_err(|e| message(e.in_file(input)))?;
     writeln!(
         out,
         "{}: {} rows -> {}",

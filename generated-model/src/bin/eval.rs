@@ -1,17 +1,40 @@
 //! `eval`: the generated model over the rows of a CSV file, with the interface of
-//! `gaitgen inverse` (same columns, same phase names, full precision):
+//! `gaitgen inverse` (same arguments, same columns, same checks, same phase names, full
+//! precision, the output checked before the work and written whole or not at all):
 //!
 //! `cargo run --release -p generated-model --bin eval -- [--phase NAME] --input IN.csv --output OUT.csv`
 
 use std::fs::File;
-use std::io::{BufReader, BufWriter};
+use std::io::BufReader;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use gaitgen::table::{OutputWriter, read_input};
+use clap::Parser;
+use gaitgen::output::check_file;
+use gaitgen::table::{read_input, write_results};
 use generated_model::{DOFS, Phase, inverse_dynamics};
 
+/// The generated model (generated-model/skeleton.toml) over the rows of a CSV file, with the
+/// interface of `gaitgen inverse`.
+#[derive(Parser, Debug)]
+#[command(name = "eval")]
+struct Args {
+    /// The gait phase of every row, by name; without it, the input's `phase` column names
+    /// each row's phase.
+    #[arg(long)]
+    phase: Option<String>,
+    /// CSV with columns q.DOF, qd.DOF, qdd.DOF (and sta in double stance); other columns are
+    /// copied to the output.
+    #[arg(long, value_name = "IN.csv")]
+    input: PathBuf,
+    /// CSV to write: tau.*, force.*, moment.*, grf.*, grm.*, cop.*, free_moment.*.
+    #[arg(long, value_name = "OUT.csv")]
+    output: PathBuf,
+}
+
 fn main() -> ExitCode {
-    match run() {
+    let args = Args::parse();
+    match run(&args) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e}");
@@ -20,31 +43,13 @@ fn main() -> ExitCode {
     }
 }
 
-const USAGE: &str = "usage: eval [--phase NAME] --input IN.csv --output OUT.csv";
-
-fn run() -> Result<(), String> {
-    let mut args = std::env::args().skip(1);
-    let (mut phase, mut input, mut output) = (None, None, None);
-    while let Some(a) = args.next() {
-        let mut value = || {
-            args.next()
-                .ok_or_else(|| format!("{a} needs a value; {USAGE}"))
-        };
-        match a.as_str() {
-            "--phase" => phase = Some(value()?),
-            "--input" => input = Some(value()?),
-            "--output" => output = Some(value()?),
-            "-h" | "--help" => return Err(USAGE.into()),
-            other => return Err(format!("unknown argument `{other}`; {USAGE}")),
-        }
-    }
-    let (input, output) = match (input, output) {
-        (Some(i), Some(o)) => (i, o),
-        _ => return Err(USAGE.into()),
-    };
+fn run(args: &Args) -> Result<(), String> {
+    let (input, output) = (args.input.as_path(), args.output.as_path());
+    check_file(output, &[input, Path::new(generated_model::SKELETON_PATH)])
+        .map_err(|e| format!("{}: {}", e.path.display(), e.message))?;
     let model = generated_model::model().map_err(|e| e.to_string())?;
-    let phase = match phase {
-        Some(name) => Some(Phase::from_name(&name).map(|p| p as usize).ok_or_else(|| {
+    let phase = match &args.phase {
+        Some(name) => Some(Phase::from_name(name).map(|p| p as usize).ok_or_else(|| {
             format!(
                 "no phase `{name}`; the phases are: {}",
                 generated_model::PHASE_NAMES.join(", ")
@@ -52,25 +57,29 @@ fn run() -> Result<(), String> {
         })?),
         None => None,
     };
-    let file = File::open(&input).map_err(|e| format!("cannot read {input}: {e}"))?;
-    let table =
-        read_input(&model, phase, BufReader::new(file)).map_err(|e| format!("{input}: {e}"))?;
-    let sink = File::create(&output).map_err(|e| format!("cannot create {output}: {e}"))?;
-    let mut writer = OutputWriter::new(&model, &table.passthrough_names, BufWriter::new(sink))
-        .map_err(|e| format!("{output}: {e}"))?;
-    for row in &table.rows {
-        let arr =
-            |v: &[f64]| -> [f64; DOFS] { v.try_into().expect("the table has a value per DOF") };
+    let file = File::open(input).map_err(|e| format!("cannot read {}: {e}", input.display()))?;
+    let table = read_input(&model, phase, BufReader::new(file)).map_err(|e| e.in_file(input))?;
+    let arr = |v: &[f64]| -> Result<[f64; DOFS], String> {
+        v.try_into()
+            .map_err(|_| format!("{} values for {DOFS} DOFs", v.len()))
+    };
+    write_results(&model, &table, output, |row, values| {
         let out = inverse_dynamics(
             Phase::ALL[row.phase],
-            &arr(&row.q),
-            &arr(&row.qd),
-            &arr(&row.qdd),
+            &arr(&row.q)?,
+            &arr(&row.qd)?,
+            &arr(&row.qdd)?,
             row.sta,
         );
-        writer
-            .row(&row.passthrough, &out.values())
-            .map_err(|e| format!("{output}: {e}"))?;
-    }
-    writer.finish().map_err(|e| format!("{output}: {e}"))
+        values.extend_from_slice(&out.values());
+        Ok(())
+    })
+    .map_err(|e| e.in_file(input))?;
+    println!(
+        "{}: {} rows -> {}",
+        input.display(),
+        table.rows.len(),
+        output.display()
+    );
+    Ok(())
 }
