@@ -125,7 +125,8 @@ struct SeriesFile {
 pub const PERIOD_RANGE: [f64; 2] = [0.1, 100.0];
 /// The largest magnitude of a Fourier coefficient, in rad (573 degrees): joint and ground
 /// angles are far below it, and with [`MAX_HARMONICS`] and the shortest period the
-/// accelerations stay below about 1e9 rad/s^2, where the loads are still finite.
+/// accelerations stay below about 2e9 rad/s^2 and the loads of the default model below about
+/// 1.5e16 (measured on the extreme admissible cycle, `tests/cycle_fuzz.rs`): finite.
 pub const MAX_COEFFICIENT: f64 = 10.0;
 /// The most harmonics per series.
 pub const MAX_HARMONICS: usize = 50;
