@@ -42,6 +42,10 @@ fn axis_of(model: &Model, d: usize) -> Option<Axis> {
             let JointKind::Rotation(axes) = model.segments[segment].joint.as_ref().unwrap().kind;
             Some(axes.axes()[axis])
         }
+        DofOwner::Floating { index } => {
+            let base = model.floating.as_ref().unwrap();
+            index.checked_sub(3).map(|k| base.rotation.axes()[k])
+        }
     }
 }
 

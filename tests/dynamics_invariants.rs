@@ -15,7 +15,7 @@ const MODELS: [&str; 2] = ["every_axis", "default"];
 
 fn sta_for(kind: PhaseKind, rng: &mut Rng) -> f64 {
     match kind {
-        PhaseKind::SingleStance => 0.0,
+        PhaseKind::SingleStance | PhaseKind::Floating => 0.0,
         PhaseKind::DoubleStance => rng.uniform(0.0, 1.0),
     }
 }

@@ -2545,3 +2545,651 @@ fn a_rust_keyword_is_not_a_name() {
     let at = text.find("\"match\"").unwrap();
     assert_eq!(d.span.unwrap().start, at);
 }
+
+// ---------------------------------------------------------------------------------------------
+// Large specs: validation and planning are linear in the number of segments, whatever the shape
+// of the tree, and a deep chain does not overflow the stack.
+
+/// One segment of a generated spec: `s{i}` with one X joint to `s{parent}`.
+fn push_segment(out: &mut String, i: usize, parent: Option<usize>) {
+    out.push_str(&format!("[[segment]]\nname = \"s{i}\"\n"));
+    if let Some(p) = parent {
+        out.push_str(&format!("parent = \"s{p}\"\n"));
+    }
+    out.push_str("mass = 1.0\ncom = [0.0, 0.0, -0.1]\ninertia = [0.01, 0.01, 0.005]\n");
+    if parent.is_some() {
+        out.push_str(&format!(
+            "joint = {{ name = \"j{i}\", axes = \"X\", origin = [0.0, 0.0, -0.2], dofs = [\"q{i}\"] }}\n"
+        ));
+    }
+}
+
+/// `n` segments, each the child of the previous one (`chain`) or all children of `s0`; the last
+/// one is the foot of the one single-stance phase.
+fn generated_spec(n: usize, chain: bool) -> String {
+    let mut s = String::from("name = \"big\"\n");
+    for i in 0..n {
+        push_segment(&mut s, i, (i > 0).then(|| if chain { i - 1 } else { 0 }));
+    }
+    let foot = n - 1;
+    s.push_str(&format!(
+        "[rollover]\ndof = \"roll\"\n[[rollover.foot]]\nsegment = \"s{foot}\"\n\
+         rocker = {{ radius = 0.3, centre = [0.0, 0.0, 0.1] }}\n\
+         [[phase]]\nname = \"stand\"\nkind = \"single_stance\"\nstance = \"s{foot}\"\nsupport = [\"s{foot}\"]\n"
+    ));
+    s
+}
+
+/// Runs `f` on a thread with the default stack (2 MiB), failing if it takes longer than
+/// `seconds` (a quadratic or cubic validation of these sizes would take minutes or hours).
+fn within_seconds<T: Send + 'static>(seconds: u64, f: impl FnOnce() -> T + Send + 'static) -> T {
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        let _ = tx.send(f());
+    });
+    match rx.recv_timeout(std::time::Duration::from_secs(seconds)) {
+        Ok(x) => x,
+        Err(std::sync::mpsc::RecvTimeoutError::Timeout) => {
+            panic!("not done after {seconds} s: something is not linear")
+        }
+        Err(e) => panic!("the worker panicked (a stack overflow aborts instead): {e}"),
+    }
+}
+
+/// Segments of the large-spec tests: 20 000 in a debug build (50 000 in the benchmark,
+/// `benches/validation.rs`), 50 000 optimised.
+const LARGE: usize = if cfg!(debug_assertions) {
+    20_000
+} else {
+    50_000
+};
+
+#[test]
+fn a_deep_chain_loads_and_plans_on_a_normal_stack() {
+    let (segments, depth, steps) = within_seconds(120, || {
+        let text = generated_spec(LARGE, true);
+        let model = load_ok("chain.toml", &text);
+        // The canonical order of a chain is the chain.
+        let depth = (1..model.segments.len())
+            .filter(|&i| model.segments[i].parent == Some(i - 1))
+            .count();
+        let reference = gaitgen::dynamics::Reference::new(&model);
+        let plan = reference.plan(0).expect("one phase");
+        let steps = plan.kinematics.steps.len();
+        assert_eq!(plan.kinematics.root(), LARGE - 1, "rooted at the foot");
+        (model.segments.len(), depth, steps)
+    });
+    assert_eq!(segments, LARGE);
+    assert_eq!(depth, LARGE - 1);
+    assert_eq!(steps, LARGE);
+}
+
+#[test]
+fn a_flat_tree_of_many_segments_loads_and_plans() {
+    let (segments, children) = within_seconds(120, || {
+        let model = load_ok("flat.toml", &generated_spec(LARGE, false));
+        let _ = gaitgen::dynamics::Reference::new(&model);
+        (model.segments.len(), model.segments[0].children.len())
+    });
+    assert_eq!((segments, children), (LARGE, LARGE - 1));
+}
+
+#[test]
+fn a_cycle_in_a_deep_chain_is_found_once_and_fast() {
+    // s0 is the root of nothing: it hangs on the last segment, closing a cycle of all of them.
+    let n = LARGE;
+    let text = generated_spec(n, true).replacen(
+        "name = \"s0\"\n",
+        &format!("name = \"s0\"\nparent = \"s{}\"\n", n - 1),
+        1,
+    );
+    let text = text.replacen(
+        "inertia = [0.01, 0.01, 0.005]\n",
+        "inertia = [0.01, 0.01, 0.005]\njoint = { name = \"j0\", axes = \"X\", origin = [0.0, 0.0, 0.0], dofs = [\"q0\"] }\n",
+        1,
+    );
+    let e = within_seconds(120, move || gaitgen::load_spec(ORIGIN, &text).unwrap_err());
+    let messages: Vec<&str> = e.diagnostics.iter().map(|d| d.message.as_str()).collect();
+    assert!(
+        messages.contains(&"the segments have no root: every segment has a parent"),
+        "{messages:?}"
+    );
+    let cycles: Vec<&&str> = messages
+        .iter()
+        .filter(|m| m.starts_with("the parents form a cycle"))
+        .collect();
+    // Reported once, at its first member, and shown by its ends.
+    let mut shown = vec!["s0".to_string()];
+    shown.extend((1..10).map(|k| format!("s{}", n - k)));
+    shown.push(format!("({} more)", n - 20));
+    shown.extend((1..=10).rev().map(|k| format!("s{k}")));
+    shown.push("s0".into());
+    let expected = format!("the parents form a cycle: {}", shown.join(" -> "));
+    assert_eq!(cycles, [&expected.as_str()]);
+    assert_eq!(e.diagnostics.len(), 4, "{messages:?}"); // and the foot is no leaf, twice
+}
+
+#[test]
+fn thousands_of_errors_are_found_and_shown_fast() {
+    // Every parent misspelled (far from every name) and every mass zero: 2 x 4 000 errors, each
+    // rendered with its line; the hints list a few names, not all 4 000.
+    let n = 4_000;
+    let text = generated_spec(n, true)
+        .replace("parent = \"s", "parent = \"unknown_parent_s")
+        .replace("mass = 1.0\n", "mass = 0.0\n");
+    let (shown, lines, longest_hint) = within_seconds(120, move || {
+        let e = gaitgen::load_spec(ORIGIN, &text).unwrap_err();
+        let longest = e
+            .diagnostics
+            .iter()
+            .filter_map(|d| d.hint.as_ref().map(String::len))
+            .max();
+        (e.to_string(), e.summary_lines(), longest)
+    });
+    assert!(lines.len() >= 2 * (n - 1), "{}", lines.len());
+    assert!(
+        lines.iter().any(|l| l.starts_with("spec.toml:")
+            && l.ends_with("unknown parent `unknown_parent_s3998` of segment `s3999`")),
+        "{:?}",
+        &lines[lines.len() - 3..]
+    );
+    assert!(shown.contains("and 3980 more"), "the hints list 20 names");
+    assert!(longest_hint.unwrap() < 400, "{longest_hint:?}");
+}
+
+#[test]
+fn more_segments_than_allowed() {
+    // Built from a spec value (reading 100 001 segments in a debug build would be slow).
+    let (spec, d) = gaitgen::spec::from_toml(BASE);
+    assert!(d.is_empty());
+    let mut spec = spec.unwrap();
+    let extra = spec.segments[4].clone();
+    spec.segments.resize(100_001, extra);
+    let d = gaitgen::Model::from_spec(&spec).unwrap_err();
+    assert_eq!(d.len(), 1, "{d:?}");
+    assert_eq!(
+        d[0].message,
+        "the spec has 100001 segments, more than the 100000 allowed"
+    );
+    assert!(d[0].hint.is_some());
+}
+
+#[test]
+fn more_phases_than_allowed() {
+    let one = "[[phase]]\nname = \"single\"\nkind = \"single_stance\"\nstance = \"r_foot\"\nsupport = [\"r_foot\"]\n";
+    let mut text = BASE.replace(one, "");
+    for i in 0..1_001 {
+        text.push_str(&one.replace("\"single\"", &format!("\"single_{i}\"")));
+    }
+    check(
+        &text,
+        &[expect(
+            at(&text, "[[phase]]\nname = \"single_999\""),
+            &["the spec has 1002 phases, more than the 1000 allowed"],
+        )],
+    );
+}
+
+// ---------------------------------------------------------------------------------------------
+// The ranges of numbers: every number that enters lies in a physically meaningful, numerically
+// safe range, and an error names its place and the range.
+
+#[test]
+fn a_segment_mass_above_the_range() {
+    for (value, shown) in [
+        ("1e308", "1e308"),
+        ("1.5e4", "1.5e4"),
+        ("10000.5", "1.00005e4"),
+    ] {
+        let text = r_foot_mass(value);
+        check(
+            &text,
+            &[expect(
+                at_in(&text, &format!("mass = {value}\n"), 7),
+                &[&*format!("mass of segment `r_foot` is {shown} kg, outside (0, 1e4] kg").leak()],
+            )
+            .hint("(0, 1e4] kg")],
+        );
+    }
+    // The limit itself is allowed.
+    load_ok(ORIGIN, &r_foot_mass("1e4"));
+}
+
+#[test]
+fn a_tiny_positive_mass_is_allowed() {
+    load_ok(ORIGIN, &r_foot_mass("5e-324"));
+}
+
+#[test]
+fn the_total_mass_is_bounded() {
+    // 101 segments of 1e4 kg: the 101st (counting the base's five) takes the total over 1e6 kg.
+    let mut segments = String::new();
+    for i in 0..101 {
+        segments.push_str(&format!(
+            "[[segment]]\nname = \"rock{i}\"\nparent = \"pelvis\"\nmass = 1e4\ncom = [0.0, 0.0, 0.0]\ninertia = [1.0, 1.0, 1.0]\njoint = {{ name = \"rock_j{i}\", axes = \"X\", origin = [0.0, 0.0, 0.0], dofs = [\"rock_q{i}\"] }}\n\n"
+        ));
+    }
+    let text = with_segments(BASE, &segments);
+    let e = check(
+        &text,
+        &[expect(
+            at_in(
+                &text,
+                "name = \"rock99\"\nparent = \"pelvis\"\nmass = 1e4",
+                41,
+            ),
+            &[
+                "the total mass of the segments is 1.0100262e6 kg, more than 1e6 kg",
+                "at segment `rock99`",
+            ],
+        )],
+    );
+    // Not 309 digits, whatever the masses.
+    assert!(e.to_string().len() < 1000);
+}
+
+#[test]
+fn a_centre_of_mass_out_of_range_names_the_component() {
+    let text = base_with("com = [0.0, 0.05, -0.03]", "com = [0.0, 0.05, 1e308]");
+    check(
+        &text,
+        &[expect(
+            at(&text, "[0.0, 0.05, 1e308]"),
+            &["`com[2]` of segment `r_foot` is 1e308 m, outside [-1e3, 1e3] m"],
+        )
+        .hint("[-1e3, 1e3] m")],
+    );
+    load_ok(
+        ORIGIN,
+        &base_with("com = [0.0, 0.05, -0.03]", "com = [1e3, -1e3, -1e3]"),
+    );
+}
+
+#[test]
+fn a_joint_origin_out_of_range() {
+    let text = base_with(
+        "origin = [0.0, 0.0, -0.8]",
+        "origin = [-1e308, 0.0, -1000.5]",
+    );
+    check(
+        &text,
+        &[
+            expect(
+                at(&text, "[-1e308, 0.0, -1000.5]"),
+                &["`origin[0]` of joint `r_ankle` is -1e308 m, outside [-1e3, 1e3] m"],
+            ),
+            expect(
+                at(&text, "[-1e308, 0.0, -1000.5]"),
+                &["`origin[2]` of joint `r_ankle` is -1.0005e3 m, outside [-1e3, 1e3] m"],
+            ),
+        ],
+    );
+}
+
+#[test]
+fn principal_inertias_out_of_range() {
+    let text = r_foot_inertia("[1e308, 1e308, 1e308]");
+    let e = check(
+        &text,
+        &[0, 1, 2].map(|k| {
+            expect(
+                at(&text, "[1e308, 1e308, 1e308]"),
+                &[[
+                    "`inertia[0]` of segment `r_foot` is 1e308 kg m^2, outside [-1e6, 1e6] kg m^2",
+                    "`inertia[1]` of segment `r_foot` is 1e308 kg m^2",
+                    "`inertia[2]` of segment `r_foot` is 1e308 kg m^2",
+                ][k]],
+            )
+        }),
+    );
+    // No word on definiteness or the triangle inequality of such numbers.
+    assert!(!e.to_string().contains("definite"));
+    load_ok(ORIGIN, &r_foot_inertia("[1e6, 1e6, 1e6]"));
+}
+
+#[test]
+fn a_full_inertia_entry_out_of_range() {
+    let m = "[[0.004, 0.0, 0.0], [0.0, 0.001, -2e6], [0.0, -2e6, 0.0042]]";
+    let text = r_foot_inertia(m);
+    check(
+        &text,
+        &[
+            expect(
+                at(&text, m),
+                &["`inertia[1][2]` of segment `r_foot` is -2e6 kg m^2, outside [-1e6, 1e6] kg m^2"],
+            ),
+            expect(
+                at(&text, m),
+                &["`inertia[2][1]` of segment `r_foot` is -2e6"],
+            ),
+        ],
+    );
+}
+
+#[test]
+fn gravity_out_of_range() {
+    let text = base_with(
+        "name = \"walker\"\n",
+        "name = \"walker\"\ngravity = [0.0, 0.0, -1e308]\n",
+    );
+    check(
+        &text,
+        &[expect(
+            at(&text, "[0.0, 0.0, -1e308]"),
+            &["`gravity[2]` of the spec is -1e308 m/s^2, outside [-1e3, 1e3] m/s^2"],
+        )],
+    );
+}
+
+#[test]
+fn a_rocker_radius_and_centre_out_of_range() {
+    let text = base_with(
+        "rocker = { radius = 0.3, centre = [0.0, 0.05, 0.2] }",
+        "rocker = { radius = 1e308, centre = [0.0, 2e3, 0.2] }",
+    );
+    check(
+        &text,
+        &[
+            expect(
+                at(&text, "1e308"),
+                &["the radius of the rocker of `r_foot` is 1e308 m, outside [0, 1e3] m"],
+            ),
+            expect(
+                at(&text, "[0.0, 2e3, 0.2]"),
+                &["`centre[1]` of the rocker of `r_foot` is 2e3 m, outside [-1e3, 1e3] m"],
+            ),
+        ],
+    );
+}
+
+#[test]
+fn polynomial_coefficients_out_of_range() {
+    let text = base_with("z = [0.08, 0.01]", "z = [0.08, 1e308]");
+    check(
+        &text,
+        &[expect(
+            at(&text, "[0.08, 1e308]"),
+            &[
+                "coefficient `z[1]` of the rollover of `l_foot` is 1e308 m/rad^i, outside [-1e6, 1e6] m/rad^i",
+            ],
+        )],
+    );
+}
+
+#[test]
+fn too_many_polynomial_coefficients() {
+    let many = format!("[{}]", vec!["0.01"; 17].join(", "));
+    let text = base_with("x = [0.0]", &format!("x = {many}"));
+    check(
+        &text,
+        &[expect(
+            at(&text, &many),
+            &["polynomial `x` of the rollover of `l_foot` has 17 coefficients, more than 16"],
+        )
+        .hint("degree at most 15")],
+    );
+}
+
+fn with_body(body: &str) -> String {
+    base_with(
+        "name = \"walker\"\n",
+        &format!("name = \"walker\"\n\n[body]\n{body}\n"),
+    )
+}
+
+#[test]
+fn a_body_mass_of_zero_or_out_of_range() {
+    for (value, shown) in [("0.0", "0"), ("-75.0", "-75"), ("1e308", "1e308")] {
+        let text = with_body(&format!("mass = {value}\nheight = 1.75"));
+        check(
+            &text,
+            &[expect(
+                at_in(&text, &format!("mass = {value}\nheight"), 7),
+                &[&*format!("the `[body]` mass is {shown} kg, outside (0, 1e4] kg").leak()],
+            )],
+        );
+    }
+}
+
+#[test]
+fn a_body_height_out_of_range() {
+    for (value, shown) in [("0.0", "0"), ("10.5", "10.5"), ("-1e308", "-1e308")] {
+        let text = with_body(&format!("mass = 75.0\nheight = {value}"));
+        check(
+            &text,
+            &[expect(
+                at_in(&text, &format!("height = {value}"), 9),
+                &[&*format!("the `[body]` height is {shown} m, outside (0, 10] m").leak()],
+            )],
+        );
+    }
+}
+
+#[test]
+fn rescaling_beyond_the_ranges_is_an_error() {
+    let model = load_ok(ORIGIN, &with_body("mass = 75.0\nheight = 1.75"));
+    assert!(model.scaled(80.0, 1.8).is_ok());
+    let e = model.scaled(1e308, 1.75).unwrap_err().to_string();
+    assert_eq!(e, "the body mass is 1e308 kg, outside (0, 1e4] kg");
+    let e = model.scaled(75.0, 20.0).unwrap_err().to_string();
+    assert_eq!(e, "the height is 20 m, outside (0, 10] m");
+    // A segment of 7.1 kg in a 75 kg body becomes more than 1e4 kg... in a 1e4 kg body it is
+    // 946.7 kg, within; a reference body of 1 kg makes it 7.1e4 kg.
+    let light = load_ok(ORIGIN, &with_body("mass = 1.0\nheight = 1.75"));
+    let e = light.scaled(1e4, 1.75).unwrap_err().to_string();
+    assert!(
+        e.starts_with("the mass of segment `")
+            && e.contains("after rescaling is")
+            && e.ends_with("outside (0, 1e4] kg"),
+        "{e}"
+    );
+}
+
+/// A walker at the extremes of every range: two legs of 45 three-DOF segments of 1e4 kg (the
+/// total just under 1e6 kg) with centres of mass and joint origins 1e3 m away, inertias with
+/// entries of 1e6 kg m^2, gravity of 1e3 m/s^2 on every axis, a rocker foot of radius 1e3 m and
+/// centre 1e3 m away, a polynomial foot with 16 coefficients of 1e6, a body of 1e4 kg and 10 m,
+/// and one segment of the smallest positive mass.
+fn extreme_spec() -> String {
+    let mut s = String::from(
+        "name = \"extreme\"\ngravity = [1e3, -1e3, -1e3]\n[body]\nmass = 1e4\nheight = 10.0\n\n\
+         [[segment]]\nname = \"pelvis\"\nmass = 1e4\ncom = [1e3, 1e3, -1e3]\n\
+         inertia = [[1e6, 4e5, -1e5], [4e5, 1e6, 2e5], [-1e5, 2e5, 1e6]]\n\n\
+         [[segment]]\nname = \"feather\"\nparent = \"pelvis\"\nmass = 5e-324\ncom = [0.0, 0.0, 0.0]\n\
+         inertia = [1e-300, 1e-300, 1e-300]\n\
+         joint = { name = \"feather_j\", axes = \"ZXY\", origin = [-1e3, 1e3, 1e3], dofs = [\"fz\", \"fx\", \"fy\"] }\n\n",
+    );
+    for side in ["r", "l"] {
+        for i in 0..45 {
+            let parent = if i == 0 {
+                "pelvis".to_string()
+            } else {
+                format!("{side}{}", i - 1)
+            };
+            let name = if i == 44 {
+                format!("{side}_foot")
+            } else {
+                format!("{side}{i}")
+            };
+            let sign = if i % 2 == 0 { "" } else { "-" };
+            s.push_str(&format!(
+                "[[segment]]\nname = \"{name}\"\nparent = \"{parent}\"\nmass = 1e4\n\
+                 com = [{sign}1e3, 1e3, -1e3]\ninertia = [1e6, 1e6, 1e6]\n\
+                 joint = {{ name = \"{side}j{i}\", axes = \"XYZ\", origin = [1e3, {sign}1e3, -1e3], \
+                 dofs = [\"{side}x{i}\", \"{side}y{i}\", \"{side}z{i}\"] }}\n\n"
+            ));
+        }
+    }
+    let poly = |sign: &str| {
+        let c: Vec<String> = (0..16)
+            .map(|i| format!("{}1e6", if i % 2 == 0 { sign } else { "" }))
+            .collect();
+        format!("[{}]", c.join(", "))
+    };
+    s.push_str(&format!(
+        "[rollover]\ndof = \"roll\"\n\
+         [[rollover.foot]]\nsegment = \"r_foot\"\nrocker = {{ radius = 1e3, centre = [1e3, -1e3, 1e3] }}\n\
+         [[rollover.foot]]\nsegment = \"l_foot\"\npolynomial = {{ x = {}, y = {}, z = {} }}\n\n\
+         [[phase]]\nname = \"double\"\nkind = \"double_stance\"\nstance = \"l_foot\"\n\
+         support = [\"r_foot\", \"l_foot\"]\nheel_strike = \"r_foot\"\n\n\
+         [[phase]]\nname = \"right\"\nkind = \"single_stance\"\nstance = \"r_foot\"\nsupport = [\"r_foot\"]\n\n\
+         [[phase]]\nname = \"left\"\nkind = \"single_stance\"\nstance = \"l_foot\"\nsupport = [\"l_foot\"]\n",
+        poly(""),
+        poly("-"),
+        poly("")
+    ));
+    s
+}
+
+#[test]
+fn at_the_extremes_of_every_range_the_loads_are_finite() {
+    let model = load_ok("extreme.toml", &extreme_spec());
+    assert!(model.total_mass() <= 1e6 && model.total_mass() > 9e5);
+    let mut reference = gaitgen::dynamics::Reference::new(&model);
+    let n = model.dofs.len();
+    // Deterministic states: every sign pattern of the largest velocities and accelerations,
+    // angles anywhere in [-1e3, 1e3] rad (the rollover angle too).
+    let mut seed = 0x2545_f491_4f6c_dd1du64;
+    let mut next = move || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    };
+    let mut largest = 0.0f64;
+    for state in 0..12 {
+        let (q, qd, qdd): (Vec<f64>, Vec<f64>, Vec<f64>) = match state {
+            0 => (vec![1e3; n], vec![1e3; n], vec![1e5; n]),
+            1 => (vec![-1e3; n], vec![-1e3; n], vec![-1e5; n]),
+            2 => (vec![0.0; n], vec![1e3; n], vec![-1e5; n]),
+            3 => (
+                (0..n).map(|i| i as f64 * 0.7).collect(),
+                (0..n)
+                    .map(|i| if i % 2 == 0 { 1e3 } else { -1e3 })
+                    .collect(),
+                (0..n)
+                    .map(|i| if i % 3 == 0 { 1e5 } else { -1e5 })
+                    .collect(),
+            ),
+            _ => (
+                (0..n).map(|_| 1e3 * next()).collect(),
+                (0..n).map(|_| 1e3 * next().signum()).collect(),
+                (0..n).map(|_| 1e5 * next().signum()).collect(),
+            ),
+        };
+        for phase in 0..model.phases.len() {
+            for sta in [0.0, 0.5, 1.0] {
+                let input = gaitgen::dynamics::Input {
+                    q: &q,
+                    qd: &qd,
+                    qdd: &qdd,
+                    sta,
+                    external: None,
+                };
+                let out = reference.solve(phase, &input).expect("valid input");
+                let values = out
+                    .joint_force
+                    .iter()
+                    .chain(&out.joint_moment)
+                    .flat_map(|v| v.iter().copied())
+                    .chain(out.ground.iter().flat_map(|g| {
+                        g.force
+                            .iter()
+                            .chain(g.moment.iter())
+                            .copied()
+                            .chain(g.cop)
+                            .chain([g.free_moment])
+                    }))
+                    .chain(out.tau.iter().copied())
+                    .chain(out.residual.force.iter().copied())
+                    .chain(out.residual.moment.iter().copied());
+                for x in values {
+                    assert!(
+                        x.is_finite(),
+                        "state {state}, phase {phase}, sta {sta}: {x}"
+                    );
+                    largest = largest.max(x.abs());
+                }
+            }
+        }
+    }
+    // Far from overflow (f64 reaches 1.8e308).
+    assert!(largest < 1e150, "{largest:e}");
+    println!("largest load at the extremes: {largest:e}");
+}
+
+// ---------------------------------------------------------------------------------------------
+// Duplicate keys: named, at the second occurrence, with the first.
+
+#[test]
+fn a_duplicate_key_in_a_segment_is_named_with_its_first_occurrence() {
+    let text = base_with("mass = 1.0\n", "mass = 1.0\nmass = 2.0\n");
+    let e = check(
+        &text,
+        &[expect(
+            at(&text, "mass = 2.0"),
+            &["invalid TOML: duplicate key `mass`"],
+        )
+        .first_used_at(at(&text, "mass = 1.0"))],
+    );
+    assert_eq!(at(&text, "mass = 2.0"), "spec.toml:21:1");
+    let shown = e.to_string();
+    assert!(
+        shown.starts_with("error: spec.toml:21:1: invalid TOML: duplicate key `mass`\n"),
+        "{shown}"
+    );
+    assert!(
+        shown.contains("  = note: spec.toml:20:1: first used here\n"),
+        "{shown}"
+    );
+}
+
+#[test]
+fn a_table_opened_twice_is_named_with_its_first_header() {
+    let text = base_with("[rollover]\n", "[rollover]\ndof = \"roll\"\n\n[rollover]\n");
+    let text = edit(
+        &text,
+        "dof = \"roll\"\n\n[[rollover.foot]]",
+        "\n[[rollover.foot]]",
+    );
+    check(
+        &text,
+        &[expect(
+            at_nth_in(&text, "[rollover]", 1, 1),
+            &["invalid TOML: duplicate key `rollover`"],
+        )
+        .first_used_at(at_nth_in(&text, "[rollover]", 0, 1))],
+    );
+}
+
+#[test]
+fn a_duplicate_key_in_an_inline_table() {
+    let text = base_with(
+        "joint = { name = \"r_ankle\",",
+        "joint = { name = \"r_ankle\", name = \"ankle\",",
+    );
+    check(
+        &text,
+        &[expect(
+            at(&text, "name = \"ankle\""),
+            &["invalid TOML: duplicate key `name`"],
+        )
+        .first_used_at(at(&text, "name = \"r_ankle\""))],
+    );
+}
+
+#[test]
+fn an_array_of_tables_reopened_as_a_table() {
+    let text = base_with(
+        "[[segment]]\nname = \"l_foot\"",
+        "[segment]\nname = \"l_foot\"",
+    );
+    check(
+        &text,
+        &[expect(
+            at_in(&text, "[segment]\nname = \"l_foot\"", 1),
+            &["invalid TOML: duplicate key `segment`"],
+        )
+        .first_used_at(at_nth_in(&text, "[[segment]]", 0, 2))],
+    );
+}

@@ -79,6 +79,19 @@ pub fn to_json(model: &Model) -> Json {
                     "axis": axes.axes()[axis].letter().to_string(),
                 })
             }
+            DofOwner::Floating { index } => {
+                let base = model.floating.as_ref().expect("a floating DOF has a base");
+                let (kind, axis) = match index.checked_sub(3) {
+                    None => ("translation", ["X", "Y", "Z"][index].to_string()),
+                    Some(k) => ("rotation", base.rotation.axes()[k].letter().to_string()),
+                };
+                json!({
+                    "name": d.name,
+                    "joint": base.name,
+                    "axis": axis,
+                    "floating": kind,
+                })
+            }
         })
         .collect();
     let phases: Vec<Json> = model
@@ -90,6 +103,7 @@ pub fn to_json(model: &Model) -> Json {
                 "kind": match p.kind {
                     PhaseKind::SingleStance => "single_stance",
                     PhaseKind::DoubleStance => "double_stance",
+                    PhaseKind::Floating => "floating",
                 },
                 "stance": name(p.stance),
                 "support": p.supports.iter().map(|&s| name(s)).collect::<Vec<_>>(),

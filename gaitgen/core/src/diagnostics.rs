@@ -78,22 +78,18 @@ impl<'a> Source<'a> {
 
     /// The line and column of a byte offset (clamped to the text, and to a character boundary).
     pub fn line_col(&self, offset: usize) -> LineCol {
-        let mut offset = offset.min(self.text.len());
-        while !self.text.is_char_boundary(offset) {
-            offset -= 1;
-        }
-        let before = &self.text[..offset];
-        let line = before.matches('\n').count() + 1;
-        let line_start = before.rfind('\n').map_or(0, |i| i + 1);
-        let column = before[line_start..].chars().count() + 1;
-        LineCol { line, column }
+        LineIndex::new(self.text).line_col(self.text, offset)
     }
 
     /// `name:line:col` of a span's start, or just `name` without a span.
     pub fn locate(&self, span: Option<Span>) -> String {
+        self.locate_with(&LineIndex::new(self.text), span)
+    }
+
+    fn locate_with(&self, index: &LineIndex, span: Option<Span>) -> String {
         match span {
             Some(span) => {
-                let lc = self.line_col(span.start);
+                let lc = index.line_col(self.text, span.start);
                 format!("{}:{}:{}", self.name, lc.line, lc.column)
             }
             None => self.name.to_string(),
@@ -103,10 +99,19 @@ impl<'a> Source<'a> {
     /// Renders a diagnostic as `error: FILE:LINE:COL: message`, followed by the source line with
     /// a caret under the span and the hint, if any.
     pub fn render(&self, d: &Diagnostic) -> String {
-        let mut out = format!("error: {}: {}\n", self.locate(d.span), d.message);
+        self.render_with(&LineIndex::new(self.text), d)
+    }
+
+    /// [`Source::render`] with the line starts found once, for many diagnostics of one text.
+    fn render_with(&self, index: &LineIndex, d: &Diagnostic) -> String {
+        let mut out = format!(
+            "error: {}: {}\n",
+            self.locate_with(index, d.span),
+            d.message
+        );
         if let Some(span) = d.span {
-            let lc = self.line_col(span.start);
-            if let Some(line) = self.text.lines().nth(lc.line - 1) {
+            let lc = index.line_col(self.text, span.start);
+            if let Some(line) = index.line(self.text, lc.line) {
                 let width = self.text
                     [span.start.min(self.text.len())..span.end.min(self.text.len())]
                     .lines()
@@ -124,9 +129,51 @@ impl<'a> Source<'a> {
             out.push_str(&format!("  = hint: {hint}\n"));
         }
         if let Some((span, note)) = &d.note {
-            out.push_str(&format!("  = note: {}: {note}\n", self.locate(Some(*span))));
+            out.push_str(&format!(
+                "  = note: {}: {note}\n",
+                self.locate_with(index, Some(*span))
+            ));
         }
         out
+    }
+}
+
+/// Where the lines of a text start: lines and columns of many offsets in one pass over the text
+/// (a spec with thousands of errors renders in linear time).
+struct LineIndex {
+    /// The byte offset of each line's first character.
+    starts: Vec<usize>,
+}
+
+impl LineIndex {
+    fn new(text: &str) -> LineIndex {
+        let mut starts = vec![0];
+        starts.extend(text.match_indices('\n').map(|(i, _)| i + 1));
+        LineIndex { starts }
+    }
+
+    fn line_col(&self, text: &str, offset: usize) -> LineCol {
+        let mut offset = offset.min(text.len());
+        while !text.is_char_boundary(offset) {
+            offset -= 1;
+        }
+        let line = self.starts.partition_point(|&s| s <= offset);
+        let column = text[self.starts[line - 1]..offset].chars().count() + 1;
+        LineCol { line, column }
+    }
+
+    /// Line `line` (from 1) without its line ending, as `str::lines` gives it.
+    fn line<'t>(&self, text: &'t str, line: usize) -> Option<&'t str> {
+        let start = *self.starts.get(line.checked_sub(1)?)?;
+        let end = self.starts.get(line).map_or(text.len(), |&next| next);
+        let l = &text[start..end];
+        if l.is_empty() && start == text.len() {
+            return None; // after a final line ending: no line
+        }
+        Some(match l.strip_suffix('\n') {
+            Some(l) => l.strip_suffix('\r').unwrap_or(l),
+            None => l,
+        })
     }
 }
 
@@ -147,9 +194,10 @@ impl SpecErrors {
     /// One `FILE:LINE:COL: message` line per diagnostic, without carets or hints.
     pub fn summary_lines(&self) -> Vec<String> {
         let src = self.source();
+        let index = LineIndex::new(&self.text);
         self.diagnostics
             .iter()
-            .map(|d| format!("{}: {}", src.locate(d.span), d.message))
+            .map(|d| format!("{}: {}", src.locate_with(&index, d.span), d.message))
             .collect()
     }
 }
@@ -157,8 +205,9 @@ impl SpecErrors {
 impl fmt::Display for SpecErrors {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let src = self.source();
+        let index = LineIndex::new(&self.text);
         for d in &self.diagnostics {
-            f.write_str(&src.render(d))?;
+            f.write_str(&src.render_with(&index, d))?;
         }
         let n = self.diagnostics.len();
         write!(

@@ -170,7 +170,7 @@ impl fmt::Display for BindError {
     }
 }
 
-/// The axis a DOF rotates about, if it is a joint DOF.
+/// The axis a DOF rotates about, if it is a rotation of a joint or of the floating base.
 pub fn dof_axis(model: &Model, d: DofId) -> Option<Axis> {
     match model.dofs[d].owner {
         DofOwner::Rollover => None,
@@ -178,12 +178,19 @@ pub fn dof_axis(model: &Model, d: DofId) -> Option<Axis> {
             let JointKind::Rotation(axes) = model.segments[segment].joint.as_ref()?.kind;
             Some(axes.axes()[axis])
         }
+        DofOwner::Floating { index } => index
+            .checked_sub(3)
+            .and_then(|k| Some(model.floating.as_ref()?.rotation.axes()[k])),
     }
 }
 
 /// The sign a mirror image in the sagittal plane gives DOF `d`: +1 for a rotation about X (and
-/// the rollover DOF, a rotation about X), -1 about Y or Z.
+/// the rollover DOF, a rotation about X), -1 about Y or Z; for the floating base's
+/// translations -1 along X (lateral), +1 along Y and Z.
 pub fn mirror_sign(model: &Model, d: DofId) -> f64 {
+    if let DofOwner::Floating { index: 0 } = model.dofs[d].owner {
+        return -1.0;
+    }
     match dof_axis(model, d) {
         Some(Axis::Y | Axis::Z) => -1.0,
         _ => 1.0,
@@ -469,7 +476,7 @@ fn diagnostic(e: &BindError, spans: &CycleSpans) -> Diagnostic {
                 spans.left_foot
             }
         }
-        BindError::SameFoot(_) => spans.left_foot,
+        BindError::SameFoot(_) => spans.left_foot.or(spans.right_foot),
         BindError::MissingDofs(_) | BindError::MissingGroundAngle(_) | BindError::Phases(_) => None,
     };
     let d = Diagnostic::new(span, e.to_string());

@@ -72,16 +72,28 @@ impl Traversal {
     }
 }
 
+/// What joins the kinematic root to the ground.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Base {
+    /// The stance foot's rollover joint; the foot's index among the rollover feet.
+    Rollover { foot: usize },
+    /// The anatomical root's floating base (six DOFs); the measured loads are inputs.
+    Floating,
+}
+
 /// What a phase computes, in which order.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct PhasePlan {
-    /// Rooted at the stance foot.
+    /// Rooted at the stance foot (the anatomical root in a floating phase).
     pub kinematics: Traversal,
-    /// Rooted at the stance foot (single stance) or the anatomical root (double stance).
+    /// Rooted at the stance foot (single stance) or the anatomical root (double stance,
+    /// floating).
     pub kinetics: Traversal,
-    /// The stance foot, and its index among the rollover feet.
+    /// The segment the kinematics start from, and what joins it to the ground.
     pub stance: SegmentId,
-    pub stance_foot: usize,
+    pub base: Base,
+    /// Floating: the segments that take measured loads, in the phase's order.
+    pub loaded: Vec<SegmentId>,
     /// Single stance: the rollover-foot index of the kinetic root, whose ground reaction the
     /// inward pass ends with. `None` in double stance, where the root's equations leave a
     /// residual instead.
@@ -139,8 +151,19 @@ impl PhasePlan {
                 .expect("validated: every support has a profile")
         };
         let kinematics = Traversal::rooted_at(model, ph.stance);
+        if ph.kind == PhaseKind::Floating {
+            return PhasePlan {
+                kinetics: kinematics.clone(),
+                kinematics,
+                stance: ph.stance,
+                base: Base::Floating,
+                loaded: ph.supports.clone(),
+                kinetic_root_foot: None,
+                shared: Vec::new(),
+            };
+        }
         let (kinetics, shared) = match ph.kind {
-            PhaseKind::SingleStance => (kinematics.clone(), Vec::new()),
+            PhaseKind::SingleStance | PhaseKind::Floating => (kinematics.clone(), Vec::new()),
             PhaseKind::DoubleStance => {
                 let kinetics = Traversal::rooted_at(model, model.root());
                 let shared = ph
@@ -164,7 +187,10 @@ impl PhasePlan {
             kinematics,
             kinetics,
             stance: ph.stance,
-            stance_foot: foot(ph.stance),
+            base: Base::Rollover {
+                foot: foot(ph.stance),
+            },
+            loaded: Vec::new(),
             kinetic_root_foot,
             shared,
         }

@@ -30,7 +30,7 @@ use nalgebra::{Matrix3, Vector3};
 
 use super::Real;
 use super::joint::{JointMotion, rotation_joint};
-use super::plan::{Link, PhasePlan, Traversal};
+use super::plan::{Base, Link, PhasePlan, Traversal};
 use super::rollover::{AnklePath, Profile};
 use crate::model::{AnkleProfile, JointKind, Model, Value};
 
@@ -257,17 +257,10 @@ pub fn kinematics<S: Real>(
     ws: &mut Workspace<S>,
 ) {
     let trav: &Traversal = &plan.kinematics;
-    let dof = model.rollover.dof;
-    let (t, dt, ddt) = (st.q[dof], st.qd[dof], st.qdd[dof]);
-    S::section(|| {
-        format!(
-            "rollover: `{}` on the ground",
-            model.segments[plan.stance].name
-        )
-    });
-    let (s, c) = t.sin_cos();
-    let ankle = nums.profiles[plan.stance_foot].ankle(t, (s, c));
-    ws.ankle = ankle;
+    let rollover = match plan.base {
+        Base::Rollover { foot } => Some(rollover_ankle(model, nums, plan.stance, foot, st, ws)),
+        Base::Floating => None,
+    };
     for step in &trav.steps {
         let b = step.segment;
         // The joint crossed, computed where it is used (every joint is crossed once).
@@ -281,20 +274,10 @@ pub fn kinematics<S: Real>(
         }
         S::section(|| format!("kinematics: `{}`", model.segments[b].name));
         ws.motion[b] = match step.link {
-            Link::Root => {
-                let (o, l) = (S::zero(), S::one());
-                let rotation = Matrix3::new(l, o, o, o, c, -s, o, s, c);
-                let rt = rotation.transpose();
-                let ex = Vector3::new(l, o, o);
-                BodyMotion {
-                    rotation,
-                    position: ankle.position,
-                    w: ex * dt,
-                    dw: ex * ddt,
-                    v: rt * (ankle.d1 * dt),
-                    a: rt * (ankle.d2 * (dt * dt) + ankle.d1 * ddt - nums.gravity),
-                }
-            }
+            Link::Root => match rollover {
+                Some(sin_cos) => rollover_root(model, nums, sin_cos, st, ws),
+                None => floating_root(model, nums, b, st, ws),
+            },
             Link::FromParent => {
                 let p = ws.motion[model.segments[b].parent.expect("has a parent")];
                 let jm = &ws.joints[b];
@@ -329,6 +312,85 @@ pub fn kinematics<S: Real>(
             }
         };
     }
+}
+
+/// The stance foot's rollover angle: its sine and cosine, and the ankle's path at it (kept).
+fn rollover_ankle<S: Real>(
+    model: &Model,
+    nums: &Numbers<S>,
+    stance: usize,
+    foot: usize,
+    st: &State<'_, S>,
+    ws: &mut Workspace<S>,
+) -> (S, S) {
+    let t = st.q[model.rollover.dof];
+    S::section(|| format!("rollover: `{}` on the ground", model.segments[stance].name));
+    let (s, c) = t.sin_cos();
+    ws.ankle = nums.profiles[foot].ankle(t, (s, c));
+    (s, c)
+}
+
+/// The stance foot's motion on the ground through its rollover joint: a rotation about the
+/// ground X axis by the rollover DOF, the ankle on the foot's profile.
+fn rollover_root<S: Real>(
+    model: &Model,
+    nums: &Numbers<S>,
+    (s, c): (S, S),
+    st: &State<'_, S>,
+    ws: &Workspace<S>,
+) -> BodyMotion<S> {
+    let dof = model.rollover.dof;
+    let (dt, ddt) = (st.qd[dof], st.qdd[dof]);
+    let ankle = ws.ankle;
+    let (o, l) = (S::zero(), S::one());
+    let rotation = Matrix3::new(l, o, o, o, c, -s, o, s, c);
+    let rt = rotation.transpose();
+    let ex = Vector3::new(l, o, o);
+    BodyMotion {
+        rotation,
+        position: ankle.position,
+        w: ex * dt,
+        dw: ex * ddt,
+        v: rt * (ankle.d1 * dt),
+        a: rt * (ankle.d2 * (dt * dt) + ankle.d1 * ddt - nums.gravity),
+    }
+}
+
+/// The anatomical root's motion through the floating base: its origin at the three
+/// translation DOFs (ground frame), its orientation by the rotation DOFs. The base's rotation
+/// and relative motion are kept as the root's joint motion (parent: the ground).
+fn floating_root<S: Real>(
+    model: &Model,
+    nums: &Numbers<S>,
+    root: usize,
+    st: &State<'_, S>,
+    ws: &mut Workspace<S>,
+) -> BodyMotion<S> {
+    let base = model
+        .floating
+        .as_ref()
+        .expect("validated: a floating phase has a floating base");
+    S::section(|| format!("floating base `{}`", base.name));
+    let d = base.first_dof;
+    let v3 = |x: &[S]| Vector3::new(x[d], x[d + 1], x[d + 2]);
+    let r = d + 3..d + 6;
+    let jm = rotation_joint(
+        &base.rotation,
+        &st.q[r.clone()],
+        &st.qd[r.clone()],
+        &st.qdd[r],
+    );
+    let rt = jm.rotation.transpose();
+    let motion = BodyMotion {
+        rotation: jm.rotation,
+        position: v3(st.q),
+        w: rt * jm.w,
+        dw: rt * jm.dw,
+        v: rt * v3(st.qd),
+        a: rt * (v3(st.qdd) - nums.gravity),
+    };
+    ws.joints[root] = jm;
+    motion
 }
 
 /// The rotation and relative motion of the joint of segment `b`.
@@ -443,6 +505,12 @@ pub fn kinetics<S: Real>(
                 out.joint_moment[k] = rt * (nums.origin[k].cross(&f) - n);
             }
             Link::Root => match plan.kinetic_root_foot {
+                None if plan.base == Base::Floating => {
+                    out.residual = Wrench {
+                        force: f,
+                        moment: n,
+                    };
+                }
                 Some(foot) => {
                     out.residual = Wrench::zero();
                     out.ground[foot] = GroundReaction::from_wrench(to_ground(&ws.motion[b], f, n));
@@ -468,9 +536,46 @@ pub fn kinetics<S: Real>(
             out.tau[d] = ws.joints[b].axes[k].dot(&moment_in_parent);
         }
     }
-    let g = out.ground[plan.stance_foot];
-    let ankle_moment = g.moment - ws.motion[plan.stance].position.cross(&g.force);
-    out.tau[model.rollover.dof] = g.force.dot(&ws.ankle.d1) + ankle_moment.x;
+    match plan.base {
+        Base::Rollover { foot } => {
+            let g = out.ground[foot];
+            let ankle_moment = g.moment - ws.motion[plan.stance].position.cross(&g.force);
+            out.tau[model.rollover.dof] = g.force.dot(&ws.ankle.d1) + ankle_moment.x;
+        }
+        Base::Floating => floating_forces(model, plan, st, ws, out),
+    }
+}
+
+/// Floating phase: the measured loads on the feet reported as their ground reactions, the
+/// rollover DOF idle, and the floating base's generalised forces (the residuals): the load the
+/// base supplies to the root, its force along the ground axes and its moment about the root's
+/// origin on the rotation axes.
+fn floating_forces<S: Real>(
+    model: &Model,
+    plan: &PhasePlan,
+    st: &State<'_, S>,
+    ws: &Workspace<S>,
+    out: &mut Output<S>,
+) {
+    if let Some(ext) = st.external {
+        for &b in &plan.loaded {
+            if let Some(foot) = model.rollover.foot_index(b) {
+                out.ground[foot] = GroundReaction::from_wrench(ext[b]);
+            }
+        }
+    }
+    out.tau[model.rollover.dof] = S::zero();
+    let Some(base) = &model.floating else {
+        return;
+    };
+    let jm = &ws.joints[plan.stance];
+    let force = jm.rotation * out.residual.force;
+    let moment = jm.rotation * out.residual.moment;
+    let d = base.first_dof;
+    for k in 0..3 {
+        out.tau[d + k] = force[k];
+        out.tau[d + 3 + k] = jm.axes[k].dot(&moment);
+    }
 }
 
 /// Double stance, after the inward pass: the root's residual (the whole body's demand) to the

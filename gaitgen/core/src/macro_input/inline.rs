@@ -1284,6 +1284,7 @@ phase left_single_stance: single_stance on left_foot, support [left_foot];
             let kind = match p.kind.as_ref().unwrap().value {
                 PhaseKind::SingleStance => "single_stance",
                 PhaseKind::DoubleStance => "double_stance",
+                PhaseKind::Floating => "floating",
             };
             out += &format!(
                 "phase {}: {kind} on {}, support [{}]",

@@ -72,8 +72,29 @@ pub struct Model {
     pub segments: Vec<Segment>,
     pub dofs: Vec<Dof>,
     pub rollover: Rollover,
+    /// The anatomical root's free joint to the ground, which phases of kind `floating` root
+    /// the calculation at; `None` for a model with stance phases only.
+    pub floating: Option<FloatingBase>,
     pub phases: Vec<Phase>,
     pub params: Vec<Param>,
+}
+
+/// The free six-DOF joint between the ground and the anatomical root: three translations of
+/// the root's origin along the ground's X, Y and Z, then three rotations
+/// `R = R_a1(q4) R_a2(q5) R_a3(q6)` (intrinsic, as for every joint), mapping root-frame vectors
+/// into the ground frame. Its DOFs are consecutive, right after the rollover DOF.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FloatingBase {
+    pub name: String,
+    pub rotation: AxisSeq,
+    /// The first translation DOF; the six are `first_dof..first_dof + 6`.
+    pub first_dof: DofId,
+}
+
+impl FloatingBase {
+    pub fn dofs(&self) -> std::ops::Range<DofId> {
+        self.first_dof..self.first_dof + 6
+    }
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -135,6 +156,9 @@ pub enum DofOwner {
     Rollover,
     /// Axis `axis` (0-based) of the joint of `segment`.
     Joint { segment: SegmentId, axis: usize },
+    /// DOF `index` of the floating base: 0 to 2 the translations along ground X, Y, Z, 3 to 5
+    /// the rotations.
+    Floating { index: usize },
 }
 
 /// The rollover joint between the stance foot and the ground: a rotation about the ground X axis
@@ -173,9 +197,11 @@ pub enum AnkleProfile {
 pub struct Phase {
     pub name: String,
     pub kind: PhaseKind,
-    /// The foot that roots the kinematics (through the rollover joint).
+    /// The segment the kinematics start from: the stance foot (through the rollover joint),
+    /// or in a floating phase the anatomical root (through the floating base).
     pub stance: SegmentId,
-    /// The feet on the ground; the stance foot first.
+    /// The feet on the ground, the stance foot first; in a floating phase, the segments that
+    /// take measured external loads (in the order of the generated function's `loads`).
     pub supports: Vec<SegmentId>,
     /// Double stance: the foot whose share of the ground reaction is STA.
     pub heel_strike: Option<SegmentId>,

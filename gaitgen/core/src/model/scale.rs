@@ -3,6 +3,7 @@
 use std::fmt;
 
 use super::*;
+use crate::spec::limits::{self, Range};
 
 #[derive(Clone, Debug, PartialEq)]
 pub enum ScaleError {
@@ -10,6 +11,13 @@ pub enum ScaleError {
     NoReferenceBody,
     /// A target or reference mass or height that is not a positive finite number.
     NotPositive { what: &'static str, value: f64 },
+    /// A target mass or height, or a value of the rescaled model, outside the range a spec
+    /// allows (`crate::spec::limits`).
+    OutOfRange {
+        what: String,
+        value: f64,
+        range: Range,
+    },
 }
 
 impl fmt::Display for ScaleError {
@@ -20,8 +28,18 @@ impl fmt::Display for ScaleError {
                 "the spec has no `[body]` with the mass and height its values describe, so it cannot be rescaled"
             ),
             ScaleError::NotPositive { what, value } => {
-                write!(f, "{what} must be a positive finite number, got {value}")
+                write!(
+                    f,
+                    "{what} must be a positive finite number, got {}",
+                    limits::number(*value)
+                )
             }
+            ScaleError::OutOfRange { what, value, range } => write!(
+                f,
+                "{what} is {} {}, outside {range}",
+                limits::number(*value),
+                range.unit
+            ),
         }
     }
 }
@@ -36,10 +54,104 @@ fn positive(what: &'static str, value: f64) -> Result<f64, ScaleError> {
     }
 }
 
+fn within(what: impl Into<String>, value: f64, range: Range) -> Result<(), ScaleError> {
+    if range.contains(value) {
+        Ok(())
+    } else {
+        Err(ScaleError::OutOfRange {
+            what: what.into(),
+            value,
+            range,
+        })
+    }
+}
+
+/// The rescaled model's numbers lie in the ranges of a spec's (runtime parameters are the
+/// caller's).
+fn check_ranges(m: &Model) -> Result<(), ScaleError> {
+    let fixed = |v: Value| match v {
+        Value::Fixed(x) => Some(x),
+        Value::Param(_) => None,
+    };
+    let each = |what: &str, vs: &[Value], range: Range| -> Result<(), ScaleError> {
+        for (k, x) in vs
+            .iter()
+            .enumerate()
+            .filter_map(|(k, &v)| Some((k, fixed(v)?)))
+        {
+            within(format!("{what}[{k}] after rescaling"), x, range)?;
+        }
+        Ok(())
+    };
+    let mut total = 0.0;
+    for s in &m.segments {
+        let name = &s.name;
+        if let Some(x) = fixed(s.mass) {
+            within(
+                format!("the mass of segment `{name}` after rescaling"),
+                x,
+                limits::SEGMENT_MASS,
+            )?;
+            total += x;
+        }
+        each(
+            &format!("`com` of segment `{name}`"),
+            &s.com,
+            limits::LENGTH,
+        )?;
+        each(
+            &format!("`inertia` of segment `{name}`"),
+            s.inertia.as_flattened(),
+            limits::INERTIA,
+        )?;
+        if let Some(j) = &s.joint {
+            each(
+                &format!("`origin` of joint `{}`", j.name),
+                &j.origin,
+                limits::LENGTH,
+            )?;
+        }
+    }
+    let total_range = Range {
+        max: limits::MAX_TOTAL_MASS,
+        ..limits::SEGMENT_MASS
+    };
+    within("the total mass after rescaling", total, total_range)?;
+    for f in &m.rollover.feet {
+        let foot = &m.segments[f.segment].name;
+        match &f.profile {
+            AnkleProfile::Rocker { radius, centre } => {
+                each(
+                    &format!("the rocker radius of `{foot}`"),
+                    &[*radius],
+                    limits::RADIUS,
+                )?;
+                each(
+                    &format!("the rocker centre of `{foot}`"),
+                    centre,
+                    limits::LENGTH,
+                )?;
+            }
+            AnkleProfile::Polynomial { coeffs } => {
+                for (c, axis) in coeffs.iter().zip(["x", "y", "z"]) {
+                    each(
+                        &format!("polynomial `{axis}` of `{foot}`"),
+                        c,
+                        limits::POLYNOMIAL_COEFFICIENT,
+                    )?;
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
 pub(super) fn scaled(model: &Model, mass: f64, height: f64) -> Result<Model, ScaleError> {
     let body = model.body.ok_or(ScaleError::NoReferenceBody)?;
     let km = positive("body mass", mass)? / positive("reference body mass", body.mass)?;
     let kl = positive("height", height)? / positive("reference height", body.height)?;
+    within("the body mass", mass, limits::BODY_MASS)?;
+    within("the height", height, limits::BODY_HEIGHT)?;
     let ki = km * kl * kl;
     let s = |v: Value, k: f64| match v {
         Value::Fixed(x) => Value::Fixed(x * k),
@@ -71,5 +183,6 @@ pub(super) fn scaled(model: &Model, mass: f64, height: f64) -> Result<Model, Sca
             }
         }
     }
+    check_ranges(&out)?;
     Ok(out)
 }

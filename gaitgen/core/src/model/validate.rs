@@ -3,17 +3,23 @@
 //! Where the reader left a placeholder (a `None`, or a name starting with `<`), the checks that
 //! depend on it are skipped: the reader has reported the problem, and saying it again in other
 //! words would only bury it.
+//!
+//! Every check is linear (or n log n) in the size of the spec, whatever the shape of the tree:
+//! children lists are built once, traversals are iterative (no recursion, so a chain of 100 000
+//! segments does not overflow the stack), cycles are found by one walk up the parents that
+//! visits every segment once, and the "did you mean" searches share a budget.
 
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 
 use nalgebra::{Matrix3, SymmetricEigen};
 
 use super::axes::AxisSeqError;
 use super::*;
 use crate::diagnostics::{Diagnostic, Span, closest};
+use crate::spec::limits::{self, Range};
 use crate::spec::{
     AnkleProfileSpec, InertiaSpec, JointSpec, PhaseKind, PhaseSpec, SegmentSpec, Spanned, Spec,
-    is_placeholder,
+    Vec3, is_placeholder,
 };
 
 /// Relative tolerance for symmetry and the triangle inequality of inertia tensors.
@@ -31,10 +37,28 @@ pub(super) fn validate(spec: &Spec) -> Result<Model, Vec<Diagnostic>> {
     }
 }
 
-#[derive(Default)]
 struct Validator {
     diagnostics: Vec<Diagnostic>,
+    /// What the "did you mean" searches may still cost, in pairs of characters compared: a
+    /// spec with thousands of misspelled names among thousands of segments stays fast (the later
+    /// ones get the list of names instead of a suggestion).
+    suggestion_budget: usize,
 }
+
+impl Default for Validator {
+    fn default() -> Validator {
+        Validator {
+            diagnostics: Vec::new(),
+            suggestion_budget: SUGGESTION_BUDGET,
+        }
+    }
+}
+
+/// The total work of the "did you mean" searches of one validation (about 0.1 s).
+const SUGGESTION_BUDGET: usize = 50_000_000;
+
+/// How many names a hint lists at most.
+const LISTED_NAMES: usize = 20;
 
 /// What the checks resolved, for building the model.
 struct Resolved {
@@ -72,10 +96,16 @@ fn plural(n: usize, one: &str, many: &str) -> String {
     format!("{n} {}", if n == 1 { one } else { many })
 }
 
-fn did_you_mean(word: &str, candidates: &[&str], what: &str) -> String {
-    match closest(word, candidates.iter().copied()) {
-        Some(c) => format!("did you mean `{c}`?"),
-        None => format!("the {what} are: {}", candidates.join(", ")),
+/// The first few of `names`, and how many more there are.
+fn list_names(names: &[&str]) -> String {
+    if names.len() <= LISTED_NAMES {
+        names.join(", ")
+    } else {
+        format!(
+            "{}, and {} more",
+            names[..LISTED_NAMES].join(", "),
+            names.len() - LISTED_NAMES
+        )
     }
 }
 
@@ -83,6 +113,54 @@ impl Validator {
     fn error(&mut self, span: Span, message: impl Into<String>, hint: impl Into<String>) {
         self.diagnostics
             .push(Diagnostic::new(span, message).with_hint(hint));
+    }
+
+    /// "did you mean" the closest of `candidates`, or else the list of them (`what` names them).
+    fn did_you_mean(&mut self, word: &str, candidates: &[&str], what: &str) -> String {
+        let cost: usize = candidates
+            .iter()
+            .map(|c| (c.len() + 1).saturating_mul(word.len() + 1))
+            .fold(0, usize::saturating_add);
+        let suggestion = if cost <= self.suggestion_budget {
+            self.suggestion_budget -= cost;
+            closest(word, candidates.iter().copied())
+        } else {
+            None
+        };
+        match suggestion {
+            Some(c) => format!("did you mean `{c}`?"),
+            None => format!("the {what} are: {}", list_names(candidates)),
+        }
+    }
+
+    /// Reports `x` unless it lies in `range`; `what` names the value ("mass of segment `x`").
+    /// Returns whether it lies in the range.
+    fn in_range(&mut self, x: f64, span: Span, what: impl Fn() -> String, range: Range) -> bool {
+        if range.contains(x) {
+            return true;
+        }
+        self.error(
+            span,
+            format!(
+                "{} is {} {}, outside {range}",
+                what(),
+                limits::number(x),
+                range.unit
+            ),
+            format!(
+                "it must lie in {range}: a value outside describes no human body, and could make the loads overflow"
+            ),
+        );
+        false
+    }
+
+    /// [`Validator::in_range`] for each component of a vector written as one value.
+    fn in_range3(&mut self, v: &Spanned<Vec3>, what: &str, owner: &str, range: Range) -> bool {
+        let mut ok = true;
+        for (k, &x) in v.value.iter().enumerate() {
+            ok &= self.in_range(x, v.span, || format!("`{what}[{k}]` of {owner}"), range);
+        }
+        ok
     }
 
     fn identifier(&mut self, name: &Spanned<String>, what: &str) {
@@ -131,6 +209,34 @@ impl Validator {
             }
             return None;
         }
+        if segs.len() > limits::MAX_SEGMENTS {
+            // Checking more would cost the user time for a spec that cannot be used anyway.
+            self.error(
+                segs[limits::MAX_SEGMENTS].span,
+                format!(
+                    "the spec has {} segments, more than the {} allowed",
+                    segs.len(),
+                    limits::MAX_SEGMENTS
+                ),
+                format!(
+                    "a skeleton has at most {} segments; this is the first one too many",
+                    limits::MAX_SEGMENTS
+                ),
+            );
+            return None;
+        }
+        if spec.phases.len() > limits::MAX_PHASES {
+            self.error(
+                spec.phases[limits::MAX_PHASES].span,
+                format!(
+                    "the spec has {} phases, more than the {} allowed",
+                    spec.phases.len(),
+                    limits::MAX_PHASES
+                ),
+                "every phase has its own plan and generated function over all the segments; a gait cycle has a handful",
+            );
+        }
+        self.numbers(spec);
         self.names(spec);
         let names: Vec<&str> = segs.iter().map(|s| s.name.value.as_str()).collect();
         let index: HashMap<&str, usize> = names
@@ -149,13 +255,15 @@ impl Validator {
             self.joint(s, known_parent);
         }
         let Tree { parent, root } = parent;
-        let parent_of = &parent;
-        let children = |i: usize| (0..segs.len()).filter(move |&c| parent_of[c] == Some(i));
+        let mut has_children = vec![false; segs.len()];
+        for &p in parent.iter().flatten() {
+            has_children[p] = true;
+        }
         let leaves: Vec<&str> = (0..segs.len())
-            .filter(|&i| children(i).next().is_none())
+            .filter(|&i| !has_children[i])
             .map(|i| names[i])
             .collect();
-        let is_leaf = |i: usize| children(i).next().is_none();
+        let is_leaf = |i: usize| !has_children[i];
         let feet = self.rollover(spec, &index, &leaves, &is_leaf);
         if spec.phases.is_empty() && !spec.incomplete {
             self.error(
@@ -173,11 +281,64 @@ impl Validator {
         let phases: Vec<Option<ResolvedPhase>> =
             spec.phases.iter().map(|p| self.phase(p, &cx)).collect();
         Some(Resolved {
-            parent: parent.clone(),
+            parent,
             root: root?,
             profiles: feet.profiles,
             phases: phases.into_iter().collect::<Option<Vec<_>>>()?,
         })
+    }
+
+    /// The ranges of the numbers that are not checked with the segment, joint or foot they
+    /// belong to: gravity, the `[body]`, and the total mass.
+    fn numbers(&mut self, spec: &Spec) {
+        if let Some(g) = &spec.gravity {
+            self.in_range3(g, "gravity", "the spec", limits::GRAVITY);
+        }
+        if let Some(b) = &spec.body {
+            self.in_range(
+                b.mass.value,
+                b.mass.span,
+                || "the `[body]` mass".into(),
+                limits::BODY_MASS,
+            );
+            self.in_range(
+                b.height.value,
+                b.height.span,
+                || "the `[body]` height".into(),
+                limits::BODY_HEIGHT,
+            );
+        }
+        // Each mass is checked with its segment; the total of those in range (at most
+        // 1e4 kg x 1e5 segments, so finite) is checked here, at the mass that takes it over.
+        let mut total = 0.0;
+        for s in &spec.segments {
+            if !limits::SEGMENT_MASS.contains(s.mass.value) {
+                continue;
+            }
+            total += s.mass.value;
+            if total > limits::MAX_TOTAL_MASS {
+                let total: f64 = spec
+                    .segments
+                    .iter()
+                    .map(|s| s.mass.value)
+                    .filter(|&m| limits::SEGMENT_MASS.contains(m))
+                    .sum();
+                self.error(
+                    s.mass.span,
+                    format!(
+                        "the total mass of the segments is {} kg, more than {} kg (it passes the limit at segment `{}`)",
+                        limits::number(total),
+                        limits::number(limits::MAX_TOTAL_MASS),
+                        s.name.value
+                    ),
+                    format!(
+                        "the segment masses add up to at most {} kg",
+                        limits::number(limits::MAX_TOTAL_MASS)
+                    ),
+                );
+                break;
+            }
+        }
     }
 
     fn names(&mut self, spec: &Spec) {
@@ -244,7 +405,7 @@ impl Validator {
                     let hint = if p.value == GROUND {
                         "the root segment has no parent: the ground is joined to the stance foot by the rollover".to_string()
                     } else {
-                        did_you_mean(&p.value, names, "segments")
+                        self.did_you_mean(&p.value, names, "segments")
                     };
                     self.error(
                         p.span,
@@ -282,38 +443,70 @@ impl Validator {
                 sound = false;
             }
         }
-        // Cycles: walk up from every segment; report each cycle once, at its first member.
-        let mut on_cycle = vec![false; segs.len()];
+        // Cycles: walk up the parents from every segment not yet visited, stopping at the first
+        // segment visited before; each segment is visited once. A walk that meets itself has
+        // found a cycle, reported once, at its first member (in file order).
+        const UNVISITED: u8 = 0;
+        const ON_WALK: u8 = 1;
+        const DONE: u8 = 2;
+        let mut state = vec![UNVISITED; segs.len()];
+        let mut cycles: Vec<Vec<usize>> = Vec::new();
+        let mut walk = Vec::new();
         for start in 0..segs.len() {
-            let mut seen = vec![start];
-            let mut cur = parent[start];
-            while let Some(p) = cur {
-                if p == start {
-                    if !on_cycle[start] {
-                        for &m in &seen {
-                            on_cycle[m] = true;
-                        }
-                        let mut chain: Vec<&str> = seen.iter().map(|&m| names[m]).collect();
-                        chain.push(names[start]);
-                        let at = segs[start]
-                            .parent
-                            .as_ref()
-                            .map_or(segs[start].span, |p| p.span);
-                        self.error(
-                            at,
-                            format!("the parents form a cycle: {}", chain.join(" -> ")),
-                            "the anatomical tree must be a tree: break the cycle",
-                        );
+            walk.clear();
+            let mut cur = Some(start);
+            while let Some(c) = cur {
+                match state[c] {
+                    UNVISITED => {
+                        state[c] = ON_WALK;
+                        walk.push(c);
+                        cur = parent[c];
                     }
-                    sound = false;
-                    break;
+                    ON_WALK => {
+                        let at = walk.iter().position(|&w| w == c).expect("on this walk");
+                        let members = &walk[at..];
+                        let first = members
+                            .iter()
+                            .enumerate()
+                            .min_by_key(|&(_, &m)| m)
+                            .map_or(0, |(k, _)| k);
+                        let mut cycle = members[first..].to_vec();
+                        cycle.extend_from_slice(&members[..first]);
+                        cycles.push(cycle);
+                        break;
+                    }
+                    _ => break, // reached from an earlier walk: nothing new above
                 }
-                if seen.contains(&p) {
-                    break; // a cycle above, reported from its own members
-                }
-                seen.push(p);
-                cur = parent[p];
             }
+            for &w in &walk {
+                state[w] = DONE;
+            }
+        }
+        cycles.sort_by_key(|c| c[0]);
+        for cycle in &cycles {
+            let start = cycle[0];
+            // A long cycle is shown by its ends (a cycle of 50 000 segments is not a message).
+            let shown = |ms: &[usize]| ms.iter().map(|&m| names[m].to_string()).collect();
+            let mut chain: Vec<String> = if cycle.len() > 2 * LISTED_NAMES {
+                let ends = LISTED_NAMES / 2;
+                let mut c: Vec<String> = shown(&cycle[..ends]);
+                c.push(format!("({} more)", cycle.len() - 2 * ends));
+                c.extend(shown(&cycle[cycle.len() - ends..]));
+                c
+            } else {
+                shown(cycle)
+            };
+            chain.push(names[start].to_string());
+            let at = segs[start]
+                .parent
+                .as_ref()
+                .map_or(segs[start].span, |p| p.span);
+            self.error(
+                at,
+                format!("the parents form a cycle: {}", chain.join(" -> ")),
+                "the anatomical tree must be a tree: break the cycle",
+            );
+            sound = false;
         }
         Tree {
             root: (sound && roots.len() == 1).then(|| roots[0]),
@@ -324,20 +517,64 @@ impl Validator {
     fn segment_values(&mut self, s: &SegmentSpec) {
         let name = &s.name.value;
         let m = s.mass.value;
+        let mass_hint = || {
+            format!(
+                "a segment's mass must be positive, in kg: it lies in {}",
+                limits::SEGMENT_MASS
+            )
+        };
         if m == 0.0 {
             self.error(
                 s.mass.span,
                 format!("mass of segment `{name}` is zero"),
-                "a segment's mass must be positive, in kg",
+                mass_hint(),
             );
         } else if m < 0.0 {
             self.error(
                 s.mass.span,
-                format!("mass of segment `{name}` is negative ({m})"),
-                "a segment's mass must be positive, in kg",
+                format!(
+                    "mass of segment `{name}` is negative ({})",
+                    limits::number(m)
+                ),
+                mass_hint(),
+            );
+        } else {
+            self.in_range(
+                m,
+                s.mass.span,
+                || format!("mass of segment `{name}`"),
+                limits::SEGMENT_MASS,
             );
         }
+        let owner = format!("segment `{name}`");
+        self.in_range3(&s.com, "com", &owner, limits::LENGTH);
         let inertia = inertia_matrix(&s.inertia.value);
+        let mut in_range = true;
+        match s.inertia.value {
+            InertiaSpec::Principal(v) => {
+                in_range = self.in_range3(
+                    &Spanned::new(v, s.inertia.span),
+                    "inertia",
+                    &owner,
+                    limits::INERTIA,
+                );
+            }
+            InertiaSpec::Full(rows) => {
+                for (i, row) in rows.iter().enumerate() {
+                    for (j, &x) in row.iter().enumerate() {
+                        in_range &= self.in_range(
+                            x,
+                            s.inertia.span,
+                            || format!("`inertia[{i}][{j}]` of {owner}"),
+                            limits::INERTIA,
+                        );
+                    }
+                }
+            }
+        }
+        if !in_range {
+            return; // symmetry and definiteness of such numbers say nothing more
+        }
         let scale = inertia.iter().flatten().fold(0.0f64, |a, x| a.max(x.abs()));
         let sym_tol = INERTIA_TOL * scale.max(f64::MIN_POSITIVE);
         let asym = (0..3)
@@ -389,6 +626,12 @@ impl Validator {
             _ => {}
         }
         let Some(j) = &s.joint else { return };
+        let owner = if is_placeholder(&j.name.value) {
+            format!("the joint of segment `{name}`")
+        } else {
+            format!("joint `{}`", j.name.value)
+        };
+        self.in_range3(&j.origin, "origin", &owner, limits::LENGTH);
         let Some(axes) = &j.axes else { return };
         let text = &axes.value;
         let jname = &j.name.value;
@@ -463,10 +706,11 @@ impl Validator {
             let Some(&fi) = index.get(f.segment.value.as_str()) else {
                 feet.complete = false;
                 if !is_placeholder(&f.segment.value) {
+                    let hint = self.did_you_mean(&f.segment.value, leaves, "leaf segments");
                     self.error(
                         f.segment.span,
                         format!("rollover for unknown segment `{}`", f.segment.value),
-                        did_you_mean(&f.segment.value, leaves, "leaf segments"),
+                        hint,
                     );
                 }
                 continue;
@@ -490,22 +734,39 @@ impl Validator {
                 continue;
             }
             feet.declared.insert(fi, f.segment.span);
-            if let Some(p) = f.profile.as_ref().and_then(|p| self.profile(p)) {
+            if let Some(p) = f
+                .profile
+                .as_ref()
+                .and_then(|p| self.profile(p, &f.segment.value))
+            {
                 feet.profiles.insert(fi, p);
             }
         }
         feet
     }
 
-    fn profile(&mut self, p: &Spanned<AnkleProfileSpec>) -> Option<AnkleProfile> {
+    fn profile(&mut self, p: &Spanned<AnkleProfileSpec>, foot: &str) -> Option<AnkleProfile> {
         match &p.value {
             AnkleProfileSpec::Rocker { radius, centre } => {
                 if radius.value < 0.0 {
                     self.error(
                         radius.span,
-                        format!("rocker radius is negative ({})", radius.value),
+                        format!(
+                            "rocker radius is negative ({})",
+                            limits::number(radius.value)
+                        ),
                         "the radius is a length in m; 0 makes the rocker a pivot",
                     );
+                    return None;
+                }
+                let owner = format!("the rocker of `{foot}`");
+                let ok = self.in_range(
+                    radius.value,
+                    radius.span,
+                    || format!("the radius of {owner}"),
+                    limits::RADIUS,
+                );
+                if !(self.in_range3(centre, "centre", &owner, limits::LENGTH) && ok) {
                     return None;
                 }
                 Some(AnkleProfile::Rocker {
@@ -523,6 +784,28 @@ impl Validator {
                             "give at least the constant term, e.g. `[0.08]`",
                         );
                         ok = false;
+                    } else if c.value.len() > limits::MAX_POLYNOMIAL_COEFFICIENTS {
+                        self.error(
+                            c.span,
+                            format!(
+                                "polynomial `{axis}` of the rollover of `{foot}` has {} coefficients, more than {}",
+                                c.value.len(),
+                                limits::MAX_POLYNOMIAL_COEFFICIENTS
+                            ),
+                            format!(
+                                "an ankle profile is a polynomial of degree at most {}",
+                                limits::MAX_POLYNOMIAL_COEFFICIENTS - 1
+                            ),
+                        );
+                        ok = false;
+                    }
+                    for (i, &x) in c.value.iter().enumerate() {
+                        ok &= self.in_range(
+                            x,
+                            c.span,
+                            || format!("coefficient `{axis}[{i}]` of the rollover of `{foot}`"),
+                            limits::POLYNOMIAL_COEFFICIENT,
+                        );
                     }
                 }
                 ok.then(|| AnkleProfile::Polynomial {
@@ -547,10 +830,11 @@ impl Validator {
             }
             let result = (|| {
                 let Some(&i) = cx.index.get(s.value.as_str()) else {
+                    let hint = v.did_you_mean(&s.value, cx.leaves, "leaf segments");
                     v.error(
                         s.span,
                         format!("{role} `{}` of phase `{pname}` is not a segment", s.value),
-                        did_you_mean(&s.value, cx.leaves, "leaf segments"),
+                        hint,
                     );
                     return None;
                 };
@@ -580,10 +864,11 @@ impl Validator {
         };
         let stance = foot(self, &p.stance, "stance foot");
         let mut supports = Vec::new();
+        let mut listed = HashSet::new();
         let mut supports_resolved = p.support.is_some();
         for s in p.support.iter().flat_map(|s| s.value.iter()) {
             match foot(self, s, "supporting foot") {
-                Some(i) if supports.contains(&i) => {
+                Some(i) if !listed.insert(i) => {
                     self.error(
                         s.span,
                         format!(
@@ -670,6 +955,8 @@ impl Validator {
                         Some(_) => {}
                     }
                 }
+                // Floating phases are not read from specs yet.
+                PhaseKind::Floating => {}
             }
         }
         if self.diagnostics.len() != before {
@@ -710,19 +997,22 @@ struct PhaseCx<'a> {
 fn build(spec: &Spec, r: &Resolved) -> Model {
     let segs = &spec.segments;
     let names: Vec<&str> = segs.iter().map(|s| s.name.value.as_str()).collect();
-    let children = |i: usize| -> Vec<usize> {
-        let mut c: Vec<usize> = (0..segs.len())
-            .filter(|&c| r.parent[c] == Some(i))
-            .collect();
+    let mut children: Vec<Vec<usize>> = vec![Vec::new(); segs.len()];
+    for (c, p) in r.parent.iter().enumerate() {
+        if let Some(p) = *p {
+            children[p].push(c);
+        }
+    }
+    for c in &mut children {
         c.sort_by_key(|&c| names[c]);
-        c
-    };
-    // Canonical order: depth first from the root, children by name.
+    }
+    // Canonical order: depth first from the root, children by name (iterative: a chain of any
+    // depth does not overflow the stack).
     let mut order = Vec::with_capacity(segs.len());
     let mut stack = vec![r.root];
     while let Some(i) = stack.pop() {
         order.push(i);
-        stack.extend(children(i).into_iter().rev());
+        stack.extend(children[i].iter().rev());
     }
     let mut new_id = vec![0; segs.len()];
     for (n, &o) in order.iter().enumerate() {
@@ -763,7 +1053,7 @@ fn build(spec: &Spec, r: &Resolved) -> Model {
         segments.push(Segment {
             name: s.name.value.clone(),
             parent: r.parent[o].map(|p| new_id[p]),
-            children: children(o).into_iter().map(|c| new_id[c]).collect(),
+            children: children[o].iter().map(|&c| new_id[c]).collect(),
             mass: Value::Fixed(s.mass.value),
             com: fixed3(s.com.value),
             inertia: inertia_matrix(&s.inertia.value).map(fixed3),
@@ -802,6 +1092,7 @@ fn build(spec: &Spec, r: &Resolved) -> Model {
         segments,
         dofs,
         rollover: Rollover { dof: 0, feet },
+        floating: None,
         phases,
         params: Vec::new(),
     }

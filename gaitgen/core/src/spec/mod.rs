@@ -4,10 +4,129 @@
 //! cycle. [`crate::model::Model::from_spec`] checks it and builds the validated model. Spec
 //! values come from a TOML file ([`from_toml`]) or from the inline form of `gait_model!`
 //! (`crate::macro_input`).
+//!
+//! # The ranges of numbers
+//!
+//! Every number that enters a spec must be finite (the reader checks) and lie in a range that
+//! is physically meaningful for a human-sized skeleton and numerically safe for the dynamics
+//! (validation checks, [`limits`]); an error names the value's place and its range.
+//!
+//! | value | range | why |
+//! |---|---|---|
+//! | segment `mass` | (0, 1e4] kg | positive; 10 t is far above any body segment |
+//! | total of the segment masses | at most 1e6 kg | bounds every force; the segment count is bounded too |
+//! | `com`, joint `origin`, rocker `centre` (each component) | [-1e3, 1e3] m | a kilometre is far beyond any body |
+//! | rocker `radius` | [0, 1e3] m | a length; 0 is a pivot |
+//! | `inertia` entries | [-1e6, 1e6] kg m^2 | 1e4 kg at 10 m; also symmetric and positive definite |
+//! | `gravity` (each component) | [-1e3, 1e3] m/s^2 | 100 g |
+//! | `[body] mass` | (0, 1e4] kg | as a segment |
+//! | `[body] height` | (0, 10] m | |
+//! | polynomial coefficients | [-1e6, 1e6] m/rad^i, at most 16 per coordinate | higher-order coefficients of a fitted profile multiply powers of a small angle, so they may exceed a length, but not without bound |
+//! | segments | at most 100 000 | |
+//! | phases | at most 1 000 | every phase has its own plan over all the segments |
+//!
+//! Within these ranges the reference solver gives finite loads for any joint angles and
+//! rollover angles up to 1e3 rad, velocities up to 1e3 rad/s and accelerations up to
+//! 1e5 rad/s^2: at the extremes of every range the largest load is about 1e110, far from the
+//! 1.8e308 where f64 overflows.
 
 mod toml_reader;
 
 pub use toml_reader::from_toml;
+
+/// The ranges every number of a spec must lie in, and the bounds on its size (see the
+/// [module docs](self)). Validation ([`crate::model::Model::from_spec`]) checks them.
+pub mod limits {
+    use std::fmt;
+
+    /// A closed interval, or half-open at the bottom (`(0, max]`).
+    #[derive(Clone, Copy, Debug, PartialEq)]
+    pub struct Range {
+        pub min: f64,
+        /// Whether `min` itself is excluded.
+        pub min_excluded: bool,
+        pub max: f64,
+        pub unit: &'static str,
+    }
+
+    impl Range {
+        pub fn contains(&self, x: f64) -> bool {
+            let above = if self.min_excluded {
+                x > self.min
+            } else {
+                x >= self.min
+            };
+            above && x <= self.max
+        }
+    }
+
+    /// A number written short: `1e4` rather than `10000`, `1e308` rather than 309 digits.
+    pub fn number(x: f64) -> String {
+        let a = x.abs();
+        if a != 0.0 && !(1e-3..1e3).contains(&a) {
+            format!("{x:e}")
+        } else {
+            format!("{x}")
+        }
+    }
+
+    impl fmt::Display for Range {
+        fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+            let open = if self.min_excluded { '(' } else { '[' };
+            write!(
+                f,
+                "{open}{}, {}] {}",
+                number(self.min),
+                number(self.max),
+                self.unit
+            )
+        }
+    }
+
+    const fn closed(min: f64, max: f64, unit: &'static str) -> Range {
+        Range {
+            min,
+            min_excluded: false,
+            max,
+            unit,
+        }
+    }
+
+    /// A segment's mass.
+    pub const SEGMENT_MASS: Range = Range {
+        min: 0.0,
+        min_excluded: true,
+        max: 1e4,
+        unit: "kg",
+    };
+    /// The sum of the segment masses, at most.
+    pub const MAX_TOTAL_MASS: f64 = 1e6;
+    /// Each component of a centre of mass, joint origin or rocker centre.
+    pub const LENGTH: Range = closed(-1e3, 1e3, "m");
+    /// A rocker radius.
+    pub const RADIUS: Range = closed(0.0, 1e3, "m");
+    /// Each entry of an inertia tensor (or principal moment).
+    pub const INERTIA: Range = closed(-1e6, 1e6, "kg m^2");
+    /// Each component of gravity.
+    pub const GRAVITY: Range = closed(-1e3, 1e3, "m/s^2");
+    /// The `[body]` mass.
+    pub const BODY_MASS: Range = SEGMENT_MASS;
+    /// The `[body]` height.
+    pub const BODY_HEIGHT: Range = Range {
+        min: 0.0,
+        min_excluded: true,
+        max: 10.0,
+        unit: "m",
+    };
+    /// Each coefficient of a polynomial ankle profile (m per rad^i).
+    pub const POLYNOMIAL_COEFFICIENT: Range = closed(-1e6, 1e6, "m/rad^i");
+    /// Coefficients per coordinate of a polynomial ankle profile, at most (degree 15).
+    pub const MAX_POLYNOMIAL_COEFFICIENTS: usize = 16;
+    /// Segments of a spec, at most.
+    pub const MAX_SEGMENTS: usize = 100_000;
+    /// Phases of a spec, at most.
+    pub const MAX_PHASES: usize = 1_000;
+}
 
 use crate::diagnostics::Span;
 
@@ -118,6 +237,8 @@ pub enum AnkleProfileSpec {
 pub enum PhaseKind {
     SingleStance,
     DoubleStance,
+    /// Rooted at the anatomical root through the floating base, with measured loads as inputs.
+    Floating,
 }
 
 #[derive(Clone, Debug, PartialEq)]

@@ -17,10 +17,15 @@ use crate::diagnostics::{Diagnostic, Span, closest};
 pub fn from_toml(text: &str) -> (Option<Spec>, Vec<Diagnostic>) {
     let (doc, errors) = DeTable::parse_recoverable(text);
     if let Some(first) = errors.first() {
-        // Later syntax errors are mostly echoes of the first one.
-        let span = first.span().map(Span::from);
-        let d = Diagnostic::new(span, format!("invalid TOML: {}", first.message()))
-            .with_hint("fix this syntax error first; the spec is checked once it parses");
+        // Later syntax errors are mostly echoes of the first one (even duplicate keys: the keys
+        // of a table opened twice are duplicates too).
+        let d = duplicate_key(text, first).unwrap_or_else(|| {
+            Diagnostic::new(
+                first.span().map(Span::from),
+                format!("invalid TOML: {}", first.message()),
+            )
+            .with_hint("fix this syntax error first; the spec is checked once it parses")
+        });
         return (None, vec![d]);
     }
     let mut reader = Reader::default();
@@ -28,6 +33,104 @@ pub fn from_toml(text: &str) -> (Option<Spec>, Vec<Diagnostic>) {
     let mut spec = reader.spec(doc.get_ref(), doc_span);
     spec.incomplete = !reader.diagnostics.is_empty();
     (Some(spec), reader.diagnostics)
+}
+
+fn is_duplicate_key(e: &::toml::de::Error) -> bool {
+    e.message().starts_with("duplicate key")
+}
+
+/// A duplicate-key error named: the key, at its second occurrence, with a note at the first.
+fn duplicate_key(text: &str, e: &::toml::de::Error) -> Option<Diagnostic> {
+    if !is_duplicate_key(e) {
+        return None;
+    }
+    let range = e.span().filter(|r| {
+        r.start < r.end && text.is_char_boundary(r.start) && text.is_char_boundary(r.end)
+    })?;
+    let span = Span::from(range.clone());
+    let written = &text[range.clone()];
+    let first = first_occurrence(text, range);
+    let name = match &first {
+        Some((name, _)) => name.clone(),
+        None => written.to_string(),
+    };
+    let shown = if name
+        .chars()
+        .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
+    {
+        format!("`{name}`")
+    } else {
+        format!("`{name:?}`")
+    };
+    let d = Diagnostic::new(span, format!("invalid TOML: duplicate key {shown}")).with_hint(
+        "a key appears once in its table, and a table is opened once: keep one of the two (each \
+         segment, foot or phase has its own `[[segment]]`, `[[rollover.foot]]` or `[[phase]]`)",
+    );
+    Some(match first {
+        Some((_, at)) => d.with_note(at, "first used here"),
+        None => d,
+    })
+}
+
+/// The name and place of the first occurrence of the duplicated key at `dup`: the text is parsed
+/// again with the duplicate renamed to a key of the same length, so that it lands, without
+/// error, in the table the duplicate belongs to; that table's key of the same name is the first
+/// occurrence.
+fn first_occurrence(text: &str, dup: std::ops::Range<usize>) -> Option<(String, Span)> {
+    for fill in ['_', '-'] {
+        let stand_in: String = std::iter::repeat_n(fill, dup.end - dup.start).collect();
+        let renamed = format!("{}{stand_in}{}", &text[..dup.start], &text[dup.end..]);
+        let (doc, _) = DeTable::parse_recoverable(&renamed);
+        let Some(table) = table_with_key(doc.get_ref(), &stand_in, &dup) else {
+            continue;
+        };
+        let original = parse_key(&text[dup.clone()])?;
+        return table
+            .iter()
+            .find(|(k, _)| k.get_ref().as_ref() == original && k.span().start < dup.start)
+            .map(|(k, _)| (original.clone(), span_of(k)));
+    }
+    None
+}
+
+/// The table (at any depth) that has the key `name` at `at`.
+fn table_with_key<'t, 'i>(
+    doc: &'t Table<'i>,
+    name: &str,
+    at: &std::ops::Range<usize>,
+) -> Option<&'t Table<'i>> {
+    let mut stack = vec![doc];
+    while let Some(t) = stack.pop() {
+        for (k, v) in t.iter() {
+            if k.span() == *at && k.get_ref().as_ref() == name {
+                return Some(t);
+            }
+            let mut values = vec![v];
+            while let Some(v) = values.pop() {
+                match v.get_ref() {
+                    DeValue::Table(t) => stack.push(t),
+                    DeValue::Array(items) => values.extend(items.iter()),
+                    _ => {}
+                }
+            }
+        }
+    }
+    None
+}
+
+/// A key as written: bare, or a literal or basic string without escapes.
+fn parse_key(written: &str) -> Option<String> {
+    let quoted = |q: char| {
+        written
+            .strip_prefix(q)
+            .and_then(|s| s.strip_suffix(q))
+            .filter(|s| !s.contains('\\'))
+    };
+    match quoted('"').or_else(|| quoted('\'')) {
+        Some(inner) => Some(inner.to_string()),
+        None if written.starts_with(['"', '\'']) => None,
+        None => Some(written.to_string()),
+    }
 }
 
 type Table<'i> = DeTable<'i>;

@@ -157,6 +157,23 @@ fn dof_doc(model: &Model, owner: &DofOwner) -> String {
                 axis + 1
             )
         }
+        DofOwner::Floating { index } => {
+            let base = model.floating.as_ref().expect("a floating DOF has a base");
+            match index {
+                0..3 => format!(
+                    " Floating base `{}`: the root's translation along the ground's {}.",
+                    base.name,
+                    ["X", "Y", "Z"][index]
+                ),
+                _ => format!(
+                    " Floating base `{}`, rotation about {} (axis {} of `{}`).",
+                    base.name,
+                    base.rotation.axes()[index - 3].letter(),
+                    index - 2,
+                    base.rotation
+                ),
+            }
+        }
     }
 }
 
