@@ -358,7 +358,8 @@ fn every_valid_model_in_the_repository_loads_without_diagnostics() {
         let m = load_ok(&shown, &text);
         assert!(m.segments[0].parent.is_none(), "{shown}");
         let joint_dofs: usize = m.joints().map(|(_, j)| j.kind.dof_count()).sum();
-        assert_eq!(m.dofs.len(), 1 + joint_dofs, "{shown}");
+        let floating_dofs = if m.floating.is_some() { 6 } else { 0 };
+        assert_eq!(m.dofs.len(), 1 + floating_dofs + joint_dofs, "{shown}");
         assert!(gaitgen::load_spec_file(&path).is_ok(), "{shown}");
     }
 }
@@ -1254,7 +1255,7 @@ fn unknown_kind_of_a_one_foot_phase_is_reported_once() {
         &text,
         &[
             expect(at(&text, r#""stance""#), &["unknown phase kind `stance`"])
-                .hint_is("`kind = \"single_stance\"` or `kind = \"double_stance\"`"),
+                .hint_is("`kind = \"single_stance\"`, `\"double_stance\"` or `\"floating\"`"),
         ],
     );
 }
@@ -1396,7 +1397,7 @@ fn unknown_key_far_from_every_known_key_lists_the_keys() {
         &text,
         &[
             expect(at(&text, "author"), &["unknown key `author` in the spec"])
-                .hint_is("the keys of the spec are: name, gravity, body, segment, rollover, phase"),
+                .hint_is("the keys of the spec are: name, gravity, body, segment, rollover, floating_base, phase"),
         ],
     );
 }

@@ -506,6 +506,7 @@ fn document(cx: &mut Cx, input: ParseStream<'_>, whole: TokenSpan) -> Result<Spe
         body,
         segments,
         rollover,
+        floating_base: None,
         phases,
         span: cx.span(whole),
         incomplete: false,

@@ -18,8 +18,8 @@ use super::*;
 use crate::diagnostics::{Diagnostic, Span, closest};
 use crate::spec::limits::{self, Range};
 use crate::spec::{
-    AnkleProfileSpec, InertiaSpec, JointSpec, PhaseKind, PhaseSpec, SegmentSpec, Spanned, Spec,
-    Vec3, is_placeholder,
+    AnkleProfileSpec, FloatingBaseSpec, InertiaSpec, JointSpec, PhaseKind, PhaseSpec, SegmentSpec,
+    Spanned, Spec, Vec3, is_placeholder,
 };
 
 /// Relative tolerance for symmetry and the triangle inequality of inertia tensors.
@@ -272,11 +272,17 @@ impl Validator {
                 "add at least one `[[phase]]` with its stance foot",
             );
         }
+        if let Some(b) = &spec.floating_base {
+            self.floating_base(b);
+        }
         let cx = PhaseCx {
             index: &index,
             leaves: &leaves,
             is_leaf: &is_leaf,
             feet: &feet,
+            segments: &names,
+            floating: spec.floating_base.is_some(),
+            root,
         };
         let phases: Vec<Option<ResolvedPhase>> =
             spec.phases.iter().map(|p| self.phase(p, &cx)).collect();
@@ -358,10 +364,22 @@ impl Validator {
         for j in &joints {
             self.identifier(&j.name, "joint");
         }
-        self.unique(joints.iter().map(|j| &j.name), "joint");
+        let base = spec.floating_base.as_ref();
+        if let Some(b) = base {
+            self.identifier(&b.name, "floating base");
+        }
+        self.unique(
+            joints.iter().map(|j| &j.name).chain(base.map(|b| &b.name)),
+            "joint",
+        );
         let mut dof_names: Vec<&Spanned<String>> = Vec::new();
         if let Some(r) = &spec.rollover {
             dof_names.push(&r.dof);
+        }
+        if let Some(b) = base {
+            for list in [&b.translations, &b.rotations].into_iter().flatten() {
+                dof_names.extend(list.value.iter());
+            }
         }
         for j in &joints {
             dof_names.extend(j.dofs.iter().flat_map(|d| d.value.iter()));
@@ -815,7 +833,120 @@ impl Validator {
         }
     }
 
+    /// `[floating_base]`: three translation DOFs, three rotation axes, one DOF per axis.
+    fn floating_base(&mut self, b: &FloatingBaseSpec) {
+        let name = &b.name.value;
+        if let Some(t) = &b.translations
+            && t.value.len() != 3
+        {
+            self.error(
+                t.span,
+                format!(
+                    "floating base `{name}` has {}",
+                    plural(t.value.len(), "translation DOF", "translation DOFs")
+                ),
+                "give three, along the ground's X, Y and Z, in that order",
+            );
+        }
+        let Some(axes) = &b.axes else { return };
+        match AxisSeq::parse(&axes.value) {
+            Ok(seq) if seq.len() != 3 => self.error(
+                axes.span,
+                format!(
+                    "floating base `{name}` has {} (`{seq}`)",
+                    plural(seq.len(), "rotation axis", "rotation axes")
+                ),
+                "a free joint turns about three axes, e.g. `axes = \"XYZ\"`",
+            ),
+            Ok(_) => {
+                if let Some(r) = &b.rotations
+                    && r.value.len() != 3
+                {
+                    self.error(
+                        r.span,
+                        format!(
+                            "floating base `{name}` has three rotation axes but {}",
+                            plural(r.value.len(), "rotation DOF", "rotation DOFs")
+                        ),
+                        "give one DOF name per axis, in the order of the axes",
+                    );
+                }
+            }
+            Err(_) => self.error(
+                axes.span,
+                format!(
+                    "`{}` of floating base `{name}` is not a rotation sequence",
+                    axes.value
+                ),
+                "three of the upper-case letters X, Y, Z, no axis twice in a row, e.g. `axes = \"XYZ\"`",
+            ),
+        }
+    }
+
+    /// A floating phase: the spec has a floating base; its loads are segments, each once.
+    fn floating_phase(&mut self, p: &PhaseSpec, cx: &PhaseCx<'_>) -> Option<ResolvedPhase> {
+        let pname = &p.name.value;
+        let before = self.diagnostics.len();
+        if !cx.floating {
+            self.error(
+                p.span,
+                format!("floating phase `{pname}` needs a floating base"),
+                "add `[floating_base]` with `name`, `translations`, `axes` and `rotations`",
+            );
+        }
+        let mut loads = Vec::new();
+        let mut seen: HashMap<usize, Span> = HashMap::new();
+        for s in p.support.iter().flat_map(|l| l.value.iter()) {
+            if is_placeholder(&s.value) {
+                continue;
+            }
+            let Some(&i) = cx.index.get(s.value.as_str()) else {
+                let hint = self.did_you_mean(&s.value, cx.segments, "segments");
+                self.error(
+                    s.span,
+                    format!(
+                        "load segment `{}` of phase `{pname}` is not a segment",
+                        s.value
+                    ),
+                    hint,
+                );
+                continue;
+            };
+            if let Some(&first) = seen.get(&i) {
+                self.diagnostics.push(
+                    Diagnostic::new(
+                        s.span,
+                        format!(
+                            "segment `{}` is listed twice in the loads of `{pname}`",
+                            s.value
+                        ),
+                    )
+                    .with_hint("list each segment once; loads on one segment add up")
+                    .with_note(first, "first listed here"),
+                );
+                continue;
+            }
+            seen.insert(i, s.span);
+            loads.push(i);
+        }
+        if self.diagnostics.len() != before {
+            return None;
+        }
+        Some(ResolvedPhase {
+            kind: PhaseKind::Floating,
+            stance: cx.root?,
+            supports: loads,
+            heel_strike: None,
+        })
+    }
+
     fn phase(&mut self, p: &PhaseSpec, cx: &PhaseCx<'_>) -> Option<ResolvedPhase> {
+        if p.kind
+            .as_ref()
+            .is_some_and(|k| k.value == PhaseKind::Floating)
+        {
+            return self.floating_phase(p, cx);
+        }
         let pname = &p.name.value;
         let before = self.diagnostics.len();
         // A foot of the phase: exists, is a leaf, is declared in the rollover. Each name is
@@ -955,8 +1086,7 @@ impl Validator {
                         Some(_) => {}
                     }
                 }
-                // Floating phases are not read from specs yet.
-                PhaseKind::Floating => {}
+                PhaseKind::Floating => unreachable!("judged by floating_phase"),
             }
         }
         if self.diagnostics.len() != before {
@@ -991,6 +1121,11 @@ struct PhaseCx<'a> {
     leaves: &'a [&'a str],
     is_leaf: &'a dyn Fn(usize) -> bool,
     feet: &'a Feet,
+    /// Every segment's name, for hints.
+    segments: &'a [&'a str],
+    /// Whether the spec has a `[floating_base]`.
+    floating: bool,
+    root: Option<usize>,
 }
 
 /// The model from a spec that passed every check.
@@ -1027,6 +1162,28 @@ fn build(spec: &Spec, r: &Resolved) -> Model {
         name: rollover_dof,
         owner: DofOwner::Rollover,
     }];
+    let floating = spec.floating_base.as_ref().map(|b| {
+        let first_dof = dofs.len();
+        let names = [&b.translations, &b.rotations]
+            .into_iter()
+            .flatten()
+            .flat_map(|l| l.value.iter());
+        for (index, d) in names.enumerate() {
+            dofs.push(Dof {
+                name: d.value.clone(),
+                owner: DofOwner::Floating { index },
+            });
+        }
+        FloatingBase {
+            name: b.name.value.clone(),
+            rotation: b
+                .axes
+                .as_ref()
+                .and_then(|a| AxisSeq::parse(&a.value).ok())
+                .expect("checked"),
+            first_dof,
+        }
+    });
     let mut segments = Vec::with_capacity(segs.len());
     for (n, &o) in order.iter().enumerate() {
         let s = &segs[o];
@@ -1092,7 +1249,7 @@ fn build(spec: &Spec, r: &Resolved) -> Model {
         segments,
         dofs,
         rollover: Rollover { dof: 0, feet },
-        floating: None,
+        floating,
         phases,
         params: Vec::new(),
     }

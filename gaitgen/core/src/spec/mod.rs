@@ -152,6 +152,8 @@ pub struct Spec {
     pub body: Option<BodySpec>,
     pub segments: Vec<SegmentSpec>,
     pub rollover: Option<RolloverSpec>,
+    /// The anatomical root's free joint to the ground, for floating phases.
+    pub floating_base: Option<FloatingBaseSpec>,
     pub phases: Vec<PhaseSpec>,
     /// The whole document, for errors about what is missing from it.
     pub span: Span,
@@ -241,11 +243,26 @@ pub enum PhaseKind {
     Floating,
 }
 
+/// `[floating_base]`: the anatomical root's free six-DOF joint to the ground: three
+/// translations along the ground's X, Y, Z, then three rotations about `axes` (intrinsic).
+#[derive(Clone, Debug, PartialEq)]
+pub struct FloatingBaseSpec {
+    pub name: Spanned<String>,
+    pub translations: Option<Spanned<Vec<Spanned<String>>>>,
+    /// The rotation axis letters as written, e.g. `"XYZ"`; checked during validation.
+    pub axes: Option<Spanned<String>>,
+    pub rotations: Option<Spanned<Vec<Spanned<String>>>>,
+    pub span: Span,
+}
+
 #[derive(Clone, Debug, PartialEq)]
 pub struct PhaseSpec {
     pub name: Spanned<String>,
     pub kind: Option<Spanned<PhaseKind>>,
+    /// The stance foot; in a floating phase, which has none, an empty name at the phase.
     pub stance: Spanned<String>,
+    /// The supporting feet; in a floating phase, its `loads`: the segments measured loads act
+    /// on, in the order the generated function takes them.
     pub support: Option<Spanned<Vec<Spanned<String>>>>,
     pub heel_strike: Option<Spanned<String>>,
     pub span: Span,

@@ -394,7 +394,15 @@ impl Reader {
             table: doc,
             span,
             what: "the spec".into(),
-            known: &["name", "gravity", "body", "segment", "rollover", "phase"],
+            known: &[
+                "name",
+                "gravity",
+                "body",
+                "segment",
+                "rollover",
+                "floating_base",
+                "phase",
+            ],
         };
         self.unknown_keys(&cx);
         let name = self.string(&cx, "name", "give the model a name: `name = \"my_model\"`");
@@ -444,6 +452,16 @@ impl Reader {
                 None
             }
         };
+        let floating_base = match cx.get("floating_base") {
+            Some(v) => match v.get_ref() {
+                DeValue::Table(t) => Some(self.floating_base(t, span_of(v))),
+                _ => {
+                    self.wrong_type(v, "floating_base", "a table");
+                    None
+                }
+            },
+            None => None,
+        };
         let phases = match cx.get("phase") {
             Some(v) => self
                 .tables(v, "phase")
@@ -465,9 +483,50 @@ impl Reader {
             body,
             segments,
             rollover,
+            floating_base,
             phases,
             span,
             incomplete: false,
+        }
+    }
+
+    fn floating_base(&mut self, t: &Table<'_>, span: Span) -> FloatingBaseSpec {
+        let cx = TableCx {
+            table: t,
+            span,
+            what: "`[floating_base]`".into(),
+            known: &["name", "translations", "axes", "rotations"],
+        };
+        self.unknown_keys(&cx);
+        let name = self.string(
+            &cx,
+            "name",
+            "name the free joint to the ground: `name = \"ground_pelvis\"`",
+        );
+        let translations = self.string_list(
+            &cx,
+            "translations",
+            "the root's translation DOFs along the ground's X, Y, Z: `translations = [\"pelvis_tx\", \"pelvis_ty\", \"pelvis_tz\"]`",
+        );
+        let axes = self.opt_string(&cx, "axes");
+        if cx.get("axes").is_none() {
+            self.missing(
+                &cx,
+                "axes",
+                "the rotation sequence, three of X, Y, Z: `axes = \"XYZ\"`",
+            );
+        }
+        let rotations = self.string_list(
+            &cx,
+            "rotations",
+            "one DOF name per rotation axis: `rotations = [\"pelvis_tilt\", \"pelvis_list\", \"pelvis_rotation\"]`",
+        );
+        FloatingBaseSpec {
+            name,
+            translations,
+            axes,
+            rotations,
+            span,
         }
     }
 
@@ -765,16 +824,17 @@ impl Reader {
             table: t,
             span,
             what: "a phase".into(),
-            known: &["name", "kind", "stance", "support", "heel_strike"],
+            known: &["name", "kind", "stance", "support", "heel_strike", "loads"],
         };
         let name = self.string(&cx, "name", "every phase needs a `name`");
         cx.what = format!("phase `{}`", name.value);
         self.unknown_keys(&cx);
-        let kind_hint = "`kind = \"single_stance\"` or `kind = \"double_stance\"`";
+        let kind_hint = "`kind = \"single_stance\"`, `\"double_stance\"` or `\"floating\"`";
         let kind = match self.opt_string(&cx, "kind") {
             Some(k) => match k.value.as_str() {
                 "single_stance" => Some(Spanned::new(PhaseKind::SingleStance, k.span)),
                 "double_stance" => Some(Spanned::new(PhaseKind::DoubleStance, k.span)),
+                "floating" => Some(Spanned::new(PhaseKind::Floating, k.span)),
                 other => {
                     self.error_hint(k.span, format!("unknown phase kind `{other}`"), kind_hint);
                     None
@@ -787,6 +847,19 @@ impl Reader {
                 None
             }
         };
+        if kind
+            .as_ref()
+            .is_some_and(|k| k.value == PhaseKind::Floating)
+        {
+            return self.floating_phase(&cx, name, kind, span);
+        }
+        if let Some(v) = cx.get("loads") {
+            self.error_hint(
+                span_of(v),
+                format!("phase `{}` is not floating: it has no measured loads", name.value),
+                "`loads` belongs to `kind = \"floating\"`; a stance phase lists its feet in `support`",
+            );
+        }
         let stance = self.string(
             &cx,
             "stance",
@@ -804,6 +877,40 @@ impl Reader {
             stance,
             support,
             heel_strike,
+            span,
+        }
+    }
+
+    /// A floating phase: rooted at the floating base, with `loads` (the segments measured
+    /// loads act on) and none of a stance phase's keys.
+    fn floating_phase(
+        &mut self,
+        cx: &TableCx<'_, '_>,
+        name: Spanned<String>,
+        kind: Option<Spanned<PhaseKind>>,
+        span: Span,
+    ) -> PhaseSpec {
+        for key in ["stance", "support", "heel_strike"] {
+            if let Some(v) = cx.get(key) {
+                self.error_hint(
+                    span_of(v),
+                    format!("floating phase `{}` has a `{key}`", name.value),
+                    "a floating phase is rooted at the floating base and takes measured loads: \
+                     list the segments they act on in `loads`",
+                );
+            }
+        }
+        let loads = self.string_list(
+            cx,
+            "loads",
+            "the segments measured loads act on: `loads = [\"right_foot\", \"left_foot\"]`",
+        );
+        PhaseSpec {
+            name,
+            kind,
+            stance: Spanned::new(String::new(), span),
+            support: loads,
+            heel_strike: None,
             span,
         }
     }
