@@ -332,3 +332,156 @@ fn the_floating_dofs_follow_the_rollover_dof() {
         .collect();
     assert_eq!(loads, ["right_foot", "left_foot"]);
 }
+
+/// `gaitgen inverse --phase floating` on a table of measured loads (force, point of
+/// application, free torque per foot, in `ext.` columns) made from the stance phases: the
+/// floating DOFs' generalised forces, the residuals, vanish and the joint DOFs' are the stance
+/// phases'.
+#[test]
+fn gaitgen_inverse_runs_the_floating_phase_on_measured_loads() {
+    use clap::Parser;
+    let model = floating_model();
+    let base = model.floating.clone().unwrap();
+    let root = model.root();
+    let g = Vector3::from(model.gravity);
+    let mut r = Reference::new(&model);
+    let mut rng = Rng::new(13);
+    let dir = std::env::temp_dir().join(format!("gaitgen-floating-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let spec = dir.join("floating.toml");
+    std::fs::write(
+        &spec,
+        format!("{}{FLOATING}", generated_model::SKELETON_TOML),
+    )
+    .unwrap();
+    let feet: Vec<&str> = model.foot_names();
+    let mut header = vec!["frame".to_string()];
+    for prefix in ["q", "qd", "qdd"] {
+        header.extend(model.dofs.iter().map(|d| format!("{prefix}.{}", d.name)));
+    }
+    for foot in &feet {
+        for kind in ["force", "point", "torque"] {
+            header.extend(["x", "y", "z"].map(|a| format!("ext.{foot}.{kind}.{a}")));
+        }
+    }
+    let mut csv = header.join(",") + "\n";
+    let mut expected = Vec::new();
+    let stance_phases: Vec<usize> = (0..model.phases.len())
+        .filter(|&p| model.phases[p].kind != PhaseKind::Floating)
+        .collect();
+    for frame in 0..20 {
+        let p = stance_phases[frame % stance_phases.len()];
+        let (mut q, mut qd, mut qdd) = random_state(&model, &mut rng);
+        for x in q.iter_mut() {
+            *x *= 0.4;
+        }
+        let sta = if model.phases[p].kind == PhaseKind::DoubleStance {
+            0.4
+        } else {
+            0.0
+        };
+        let stance = solve(&mut r, p, (&q, &qd, &qdd), sta, None);
+        let m = r.workspace().motion[root];
+        let [fq, fqd, fqdd] = floating_state(
+            &base.rotation,
+            &m.rotation,
+            m.position,
+            [m.w, m.dw, m.v, m.a],
+            g,
+        );
+        for (k, d) in base.dofs().enumerate() {
+            (q[d], qd[d], qdd[d]) = (fq[k], fqd[k], fqdd[k]);
+        }
+        let mut cells = vec![frame.to_string()];
+        cells.extend(q.iter().chain(&qd).chain(&qdd).map(|x| format!("{x:?}")));
+        for gr in &stance.ground {
+            let loaded = gr.force.z.abs() > 1e-9;
+            let point = if loaded {
+                [gr.cop[0], gr.cop[1], 0.0]
+            } else {
+                [0.0; 3]
+            };
+            let torque = if loaded { gr.free_moment } else { 0.0 };
+            let values = [gr.force.x, gr.force.y, gr.force.z]
+                .into_iter()
+                .chain(point)
+                .chain([0.0, 0.0, torque]);
+            cells.extend(values.map(|x| format!("{x:?}")));
+        }
+        csv += &(cells.join(",") + "\n");
+        expected.push(stance.tau.clone());
+    }
+    let (input, output) = (dir.join("trial.csv"), dir.join("loads.csv"));
+    std::fs::write(&input, csv).unwrap();
+    let args = [
+        "gaitgen",
+        "inverse",
+        spec.to_str().unwrap(),
+        "--phase",
+        "floating",
+        "--input",
+        input.to_str().unwrap(),
+        "--output",
+        output.to_str().unwrap(),
+    ];
+    let cli = gaitgen::cli::Cli::try_parse_from(args).unwrap();
+    gaitgen::cli::run(cli, &mut Vec::new()).unwrap_or_else(|e| panic!("{e}"));
+    let text = std::fs::read_to_string(&output).unwrap();
+    let mut lines = text.lines();
+    let cols: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let weight = model.total_mass() * g.norm();
+    for (row, tau) in lines.zip(&expected) {
+        let cells: Vec<f64> = row.split(',').map(|c| c.parse().unwrap()).collect();
+        for (d, dof) in model.dofs.iter().enumerate() {
+            let at = cols
+                .iter()
+                .position(|c| *c == format!("tau.{}", dof.name))
+                .unwrap();
+            let want = if base.dofs().contains(&d) || d == model.rollover.dof {
+                0.0
+            } else {
+                tau[d]
+            };
+            assert!(
+                (cells[at] - want).abs() < 1e-8 * weight,
+                "row {}: tau.{} = {} vs {want}",
+                cells[0],
+                dof.name,
+                cells[at]
+            );
+        }
+    }
+}
+
+#[test]
+fn external_load_columns_are_checked() {
+    let model = floating_model();
+    let states: Vec<String> = ["q", "qd", "qdd"]
+        .iter()
+        .flat_map(|p| model.dofs.iter().map(move |d| format!("{p}.{}", d.name)))
+        .collect();
+    let zeros = vec!["0"; states.len()].join(",");
+    let read = |ext: &str, values: &str| {
+        let text = format!("{},{ext}\n{zeros},{values}\n", states.join(","));
+        gaitgen::table::read_input(&model, model.phase_id("floating"), text.as_bytes())
+    };
+    let force = "ext.right_foot.force.x,ext.right_foot.force.y,ext.right_foot.force.z";
+    let point = "ext.right_foot.point.x,ext.right_foot.point.y,ext.right_foot.point.z";
+    let e = read(force, "0,0,700").unwrap_err().to_string();
+    assert!(
+        e.contains("ext.right_foot.point.x") && e.contains("point of application"),
+        "{e}"
+    );
+    let e = read("ext.right_fot.force.x", "1").unwrap_err().to_string();
+    assert!(e.contains("`right_fot` is not a segment"), "{e}");
+    let e = read(&format!("{force},{point}"), "0,0,1e9,0,0,0")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("|force| <= 1e7 N"), "{e}");
+    let table = read(&format!("{force},{point}"), "1,2,700,0.1,0.2,0").unwrap();
+    let w = table.rows[0].external.as_ref().unwrap()[model.segment_id("right_foot").unwrap()];
+    // The moment about the ground origin of 700 N up at (0.1, 0.2, 0), plus the horizontal
+    // components' moments.
+    let expected = Vector3::new(0.1, 0.2, 0.0).cross(&Vector3::new(1.0, 2.0, 700.0));
+    assert!((w.moment - expected).norm() < 1e-12, "{}", w.moment);
+}

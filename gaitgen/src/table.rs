@@ -22,6 +22,13 @@
 //! * every result must be finite ([`OutputWriter::row`]), or it is an error naming the input
 //!   line and the result column.
 //!
+//! External loads (measured ground reactions, or any load on a segment; in every phase, and
+//! what the floating phase is for): columns `ext.<segment>.force.x|y|z` (N),
+//! `ext.<segment>.point.x|y|z` (m, the point of application) and, optionally,
+//! `ext.<segment>.torque.x|y|z` (Nm, a free torque), all in the ground frame, as OpenSim's
+//! `ExternalForce` takes them. A segment's force and point come as all six columns; the
+//! numbers lie within [`FORCE_LIMIT`], [`POINT_LIMIT`] and [`FORCE_LIMIT`] (Nm).
+//!
 //! [`write_results`] writes a whole table through [`crate::output::write_atomic_with`], so
 //! that an error leaves no output file, or the one there before as it was.
 
@@ -31,10 +38,12 @@ use std::fs::File;
 use std::io::{BufWriter, Read, Write};
 use std::path::Path;
 
+use crate::dynamics::Wrench;
 pub use crate::dynamics::columns::{
     output_columns, output_count, output_values, output_values_into,
 };
 use crate::model::Model;
+use crate::nalgebra::Vector3;
 use crate::output::{OutputError, write_atomic_with};
 use crate::spec::PhaseKind;
 
@@ -45,6 +54,10 @@ pub const Q_LIMIT: f64 = 1e6;
 pub const QD_LIMIT: f64 = 1e4;
 /// The largest accepted |qdd| (rad/s^2).
 pub const QDD_LIMIT: f64 = 1e6;
+/// The largest magnitude of an external force component (N) or torque component (Nm).
+pub const FORCE_LIMIT: f64 = 1e7;
+/// The largest magnitude of a coordinate of an external load's point of application (m).
+pub const POINT_LIMIT: f64 = 1e3;
 
 /// A problem with a CSV table; `line` is the line in the file (the header is line 1).
 #[derive(Debug)]
@@ -437,7 +450,90 @@ pub struct InputRow {
     pub qd: Vec<f64>,
     pub qdd: Vec<f64>,
     pub sta: f64,
+    /// External loads per segment (ground frame, moment about the ground origin), when the
+    /// table has `ext.` columns.
+    pub external: Option<Vec<Wrench<f64>>>,
     pub passthrough: Vec<String>,
+}
+
+/// The columns of one segment's external load: force, point and torque (x, y, z each; no
+/// torque columns: none).
+struct LoadColumns {
+    segment: usize,
+    force: [usize; 3],
+    point: [usize; 3],
+    torque: Option<[usize; 3]>,
+}
+
+/// The `ext.<segment>.<force|point|torque>.<x|y|z>` columns of a header, checked.
+fn load_columns(model: &Model, header: &[String]) -> Result<Vec<LoadColumns>, TableError> {
+    let mut found: Vec<(usize, [[Option<usize>; 3]; 3])> = Vec::new();
+    for (i, h) in header.iter().enumerate() {
+        let Some(rest) = h.strip_prefix("ext.") else {
+            continue;
+        };
+        let bad = |hint: String| TableError::MissingColumn {
+            column: h.clone(),
+            hint,
+        };
+        let parts: Vec<&str> = rest.rsplitn(3, '.').collect();
+        let [axis, kind, segment] = parts[..] else {
+            return Err(bad(
+                "an external load column is `ext.<segment>.<force|point|torque>.<x|y|z>`".into(),
+            ));
+        };
+        let Some(b) = model.segment_id(segment) else {
+            let names: Vec<&str> = model.segments.iter().map(|s| s.name.as_str()).collect();
+            return Err(bad(format!(
+                "`{segment}` is not a segment; the segments are: {}",
+                names.join(", ")
+            )));
+        };
+        let k = ["force", "point", "torque"].iter().position(|x| *x == kind);
+        let a = ["x", "y", "z"].iter().position(|x| *x == axis);
+        let (Some(k), Some(a)) = (k, a) else {
+            return Err(bad(
+                "an external load column is `ext.<segment>.<force|point|torque>.<x|y|z>`".into(),
+            ));
+        };
+        let entry = match found.iter().position(|(s, _)| *s == b) {
+            Some(e) => e,
+            None => {
+                found.push((b, [[None; 3]; 3]));
+                found.len() - 1
+            }
+        };
+        found[entry].1[k][a] = Some(i);
+    }
+    found
+        .into_iter()
+        .map(|(segment, cols)| {
+            let name = &model.segments[segment].name;
+            let all = |k: usize| -> Option<[usize; 3]> {
+                Some([cols[k][0]?, cols[k][1]?, cols[k][2]?])
+            };
+            let need = |k: usize, what: &str| {
+                all(k).ok_or_else(|| {
+                    let axis = (0..3).find(|&a| cols[k][a].is_none()).unwrap_or(0);
+                    TableError::MissingColumn {
+                        column: format!("ext.{name}.{what}.{}", ["x", "y", "z"][axis]),
+                        hint: format!("the external load on `{name}` needs its force and point of application, x, y and z each"),
+                    }
+                })
+            };
+            let torque = if cols[2].iter().any(Option::is_some) {
+                Some(need(2, "torque")?)
+            } else {
+                None
+            };
+            Ok(LoadColumns {
+                segment,
+                force: need(0, "force")?,
+                point: need(1, "point")?,
+                torque,
+            })
+        })
+        .collect()
 }
 
 /// Reads the states of a table (checked as the module's documentation says). With `phase`
@@ -493,8 +589,10 @@ pub fn read_input(
                 .into(),
         });
     }
+    let loads = load_columns(model, &header)?;
     let is_state = |h: &str| {
         h == "sta"
+            || h.starts_with("ext.")
             || ["q.", "qd.", "qdd."]
                 .iter()
                 .any(|p| h.strip_prefix(p).is_some_and(|d| model.dof_id(d).is_some()))
@@ -575,6 +673,30 @@ pub fn read_input(
         } else {
             0.0
         };
+        let external = if loads.is_empty() {
+            None
+        } else {
+            let mut ext = vec![Wrench::zero(); model.segments.len()];
+            for l in &loads {
+                let v = |cols: [usize; 3],
+                         limit: f64,
+                         what: &str|
+                 -> Result<Vector3<f64>, TableError> {
+                    let r = read(&cols, limit, what)?;
+                    Ok(Vector3::new(r[0], r[1], r[2]))
+                };
+                let force = v(l.force, FORCE_LIMIT, "|force| <= 1e7 N")?;
+                let point = v(l.point, POINT_LIMIT, "|point| <= 1e3 m")?;
+                let torque = match l.torque {
+                    Some(t) => v(t, FORCE_LIMIT, "|torque| <= 1e7 Nm")?,
+                    None => Vector3::zeros(),
+                };
+                let w = &mut ext[l.segment];
+                w.force += force;
+                w.moment += point.cross(&force) + torque;
+            }
+            Some(ext)
+        };
         let passthrough = passthrough_cols.iter().map(|&i| cells[i].clone()).collect();
         rows.push(InputRow {
             line,
@@ -583,6 +705,7 @@ pub fn read_input(
             qd,
             qdd,
             sta,
+            external,
             passthrough,
         });
     }

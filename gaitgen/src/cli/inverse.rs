@@ -48,7 +48,7 @@ pub(super) fn run(
                     qd: &row.qd,
                     qdd: &row.qdd,
                     sta: row.sta,
-                    external: None,
+                    external: row.external.as_deref(),
                 },
             )
             .map_err(|e| e.to_string())?;

@@ -59,6 +59,13 @@ fn run(args: &Args) -> Result<(), String> {
     };
     let file = File::open(input).map_err(|e| format!("cannot read {}: {e}", input.display()))?;
     let table = read_input(&model, phase, BufReader::new(file)).map_err(|e| e.in_file(input))?;
+    if table.rows.iter().any(|r| r.external.is_some()) {
+        return Err(format!(
+            "{}: the table has external loads (`ext.` columns); the generated phase \
+             functions that eval runs take none: use `gaitgen inverse`",
+            input.display()
+        ));
+    }
     let arr = |v: &[f64]| -> Result<[f64; DOFS], String> {
         v.try_into()
             .map_err(|_| format!("{} values for {DOFS} DOFs", v.len()))
