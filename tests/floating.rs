@@ -485,3 +485,23 @@ fn external_load_columns_are_checked() {
     let expected = Vector3::new(0.1, 0.2, 0.0).cross(&Vector3::new(1.0, 2.0, 700.0));
     assert!((w.moment - expected).norm() < 1e-12, "{}", w.moment);
 }
+
+#[test]
+fn a_stance_phase_after_a_floating_one_leaves_the_base_idle() {
+    let model = floating_model();
+    let base = model.floating.clone().unwrap();
+    let mut r = Reference::new(&model);
+    let mut rng = Rng::new(14);
+    let (q, qd, qdd) = random_state(&model, &mut rng);
+    let floating = model.phase_id("floating").unwrap();
+    let out = solve(&mut r, floating, (&q, &qd, &qdd), 0.0, None);
+    assert!(base.dofs().any(|d| out.tau[d] != 0.0));
+    let out = solve(&mut r, 1, (&q, &qd, &qdd), 0.0, None);
+    for d in base.dofs() {
+        assert_eq!(
+            out.tau[d], 0.0,
+            "{} after a floating solve",
+            model.dofs[d].name
+        );
+    }
+}

@@ -158,7 +158,9 @@ impl Interpreted {
             frames.push(Tape::new(&v.graph, &v.outputs()));
         }
         let n = model.dofs.len();
-        let inputs = 3 * n + 1 + output_count(model).max(frame_value_count(model));
+        // The cotangents follow the states, `sta` and any floating phase's measured loads.
+        let inputs = InputRef::Cotangent(0).number(model) as usize
+            + output_count(model).max(frame_value_count(model));
         Ok(Interpreted {
             reference: Reference::new(model),
             loads,

@@ -538,6 +538,12 @@ pub fn kinetics<S: Real>(
     }
     match plan.base {
         Base::Rollover { foot } => {
+            // A stance phase leaves the floating base idle.
+            if let Some(base) = &model.floating {
+                for d in base.dofs() {
+                    out.tau[d] = S::zero();
+                }
+            }
             let g = out.ground[foot];
             let ankle_moment = g.moment - ws.motion[plan.stance].position.cross(&g.force);
             out.tau[model.rollover.dof] = g.force.dot(&ws.ankle.d1) + ankle_moment.x;

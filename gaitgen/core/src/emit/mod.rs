@@ -1,7 +1,8 @@
 //! Code generation: each phase's recursion recorded as an expression graph, emitted as
 //! straight-line, allocation-free Rust generic over a small scalar trait.
 //!
-//! * [`record`]: the symbolic run of a phase;
+//! * [`record`]: the symbolic run of a phase (a floating phase's measured loads are inputs
+//!   too, [`record::InputRef::Load`]);
 //! * [`rust`]: tokens and formatting;
 //! * [`names`]: the Rust names of DOFs, joints, feet and phases.
 //!

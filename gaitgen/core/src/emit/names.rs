@@ -5,6 +5,7 @@ use quote::format_ident;
 
 use super::GenerateError;
 use crate::model::Model;
+use crate::spec::PhaseKind;
 
 /// `right_knee_x` -> `RIGHT_KNEE_X`.
 pub fn constant(name: &str) -> String {
@@ -51,6 +52,11 @@ pub fn frames_vjp_function(name: &str) -> Ident {
     format_ident!("{}_frames_vjp", name)
 }
 
+/// The constant naming a floating phase's loaded segments: `floating` -> `FLOATING_LOADS`.
+pub fn loads_const(name: &str) -> Ident {
+    format_ident!("{}_LOADS", constant(name))
+}
+
 /// Functions every generated file defines besides the phase functions.
 const DISPATCHERS: [&str; 4] = [
     "inverse_dynamics",
@@ -94,7 +100,8 @@ pub fn check(model: &Model) -> Result<(), GenerateError> {
         model.phases.iter().map(|p| p.name.as_str()).collect(),
         &|p| variant(p).to_string(),
     )?;
-    // Phase functions, frames functions and the dispatchers share the module's namespace.
+    // Phase functions, frames functions, the dispatchers and the loads constants of floating
+    // phases share the module's namespace.
     let mut functions: Vec<(String, String)> = DISPATCHERS
         .iter()
         .map(|d| (format!("(the generated function) {d}"), d.to_string()))
@@ -104,6 +111,9 @@ pub fn check(model: &Model) -> Result<(), GenerateError> {
         functions.push((p.name.clone(), frames_function(&p.name).to_string()));
         functions.push((p.name.clone(), vjp_function(&p.name).to_string()));
         functions.push((p.name.clone(), frames_vjp_function(&p.name).to_string()));
+        if p.kind == PhaseKind::Floating {
+            functions.push((p.name.clone(), loads_const(&p.name).to_string()));
+        }
     }
     for (i, (a, ra)) in functions.iter().enumerate() {
         if let Some((b, _)) = functions[..i].iter().find(|(_, rb)| rb == ra) {

@@ -1,44 +1,81 @@
 //! The recursion of a phase, run symbolically: the expression graph of its inverse dynamics.
 
+use nalgebra::Vector3;
+
 use crate::dynamics::Real;
 use crate::dynamics::plan::PhasePlan;
-use crate::dynamics::rnea::{Numbers, Output, State, Workspace, inverse_dynamics, kinematics};
+use crate::dynamics::rnea::{
+    Numbers, Output, State, Workspace, Wrench, inverse_dynamics, kinematics,
+};
 use crate::expr::{Expr, Graph, Id, Recording};
-use crate::model::{Model, Value};
+use crate::model::{Model, SegmentId, Value};
 use crate::spec::PhaseKind;
 
+/// The values of one measured load of a floating phase, as OpenSim's `ExternalForce` takes
+/// them, all in the ground frame: the force (x, y, z; N), its point of application (x, y, z;
+/// m) and a free torque (x, y, z; N m). Value `c` of load `i` is input [`InputRef::Load`]
+/// `(LOAD_VALUES * i + c)`.
+pub const LOAD_VALUES: usize = 9;
+
+/// The names of the values of a measured load, in order (`force_x` .. `torque_z`).
+pub const LOAD_VALUE_NAMES: [&str; LOAD_VALUES] = [
+    "force_x", "force_y", "force_z", "point_x", "point_y", "point_z", "torque_x", "torque_y",
+    "torque_z",
+];
+
 /// An input of a phase function. Input number `k` of the graph is, for `n` DOFs: `q[k]` for
-/// `k < n`, `qd[k - n]`, `qdd[k - 2n]`, then `sta` (`k = 3n`), then the cotangents of the
-/// outputs of a vector-Jacobian product (`bar[k - 3n - 1]`).
+/// `k < n`, `qd[k - n]`, `qdd[k - 2n]`, then `sta` (`k = 3n`), then the values of the measured
+/// loads of a floating phase (`Load(k - 3n - 1)`, `9 L` numbers for the model's largest load
+/// count `L` over its floating phases, see [`max_loads`]; none for a model without floating
+/// phases), then the cotangents of the outputs of a vector-Jacobian product
+/// (`bar[k - 3n - 1 - 9 L]`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum InputRef {
     Q(usize),
     Qd(usize),
     Qdd(usize),
     Sta,
+    /// Value `j % 9` (in the order of [`LOAD_VALUE_NAMES`]) of measured load `j / 9` of a
+    /// floating phase (its `j / 9`-th loaded segment).
+    Load(usize),
     Cotangent(usize),
+}
+
+/// The largest number of measured loads of the model's floating phases (0 without any).
+pub fn max_loads(model: &Model) -> usize {
+    model
+        .phases
+        .iter()
+        .filter(|p| p.kind == PhaseKind::Floating)
+        .map(|p| p.supports.len())
+        .max()
+        .unwrap_or(0)
 }
 
 impl InputRef {
     pub fn number(self, model: &Model) -> u32 {
         let n = model.dofs.len();
+        let loads = LOAD_VALUES * max_loads(model);
         (match self {
             InputRef::Q(d) => d,
             InputRef::Qd(d) => n + d,
             InputRef::Qdd(d) => 2 * n + d,
             InputRef::Sta => 3 * n,
-            InputRef::Cotangent(j) => 3 * n + 1 + j,
+            InputRef::Load(j) => 3 * n + 1 + j,
+            InputRef::Cotangent(j) => 3 * n + 1 + loads + j,
         }) as u32
     }
 
     pub fn of_number(model: &Model, k: u32) -> InputRef {
         let (n, k) = (model.dofs.len(), k as usize);
+        let loads = LOAD_VALUES * max_loads(model);
         match k / n.max(1) {
             0 => InputRef::Q(k),
             1 => InputRef::Qd(k - n),
             2 => InputRef::Qdd(k - 2 * n),
             _ if k == 3 * n => InputRef::Sta,
-            _ => InputRef::Cotangent(k - 3 * n - 1),
+            _ if k < 3 * n + 1 + loads => InputRef::Load(k - 3 * n - 1),
+            _ => InputRef::Cotangent(k - 3 * n - 1 - loads),
         }
     }
 }
@@ -77,6 +114,16 @@ pub struct PhaseGraph {
     pub graph: Graph,
     pub outputs: OutputIds,
     pub double_stance: bool,
+    /// A floating phase: the segments that take measured loads, in the order of its `loads`
+    /// (its inputs [`InputRef::Load`]); `None` for a stance phase.
+    pub loads: Option<Vec<SegmentId>>,
+}
+
+impl PhaseGraph {
+    /// Whether the phase is floating (and reads measured loads).
+    pub fn floating(&self) -> bool {
+        self.loads.is_some()
+    }
 }
 
 /// Why a model cannot be generated (yet).
@@ -93,6 +140,28 @@ struct Inputs {
     qd: Vec<Expr>,
     qdd: Vec<Expr>,
     sta: Expr,
+}
+
+/// The external wrenches of a floating phase, per segment: for each loaded segment (its
+/// `i`-th), `Wrench { force, moment: point x force + torque }` of the inputs `Load(9 i ..)`;
+/// constant zeros, which fold away, for every other segment.
+fn measured_loads(rec: &Recording, model: &Model, loaded: &[SegmentId]) -> Vec<Wrench<Expr>> {
+    let mut external = vec![Wrench::zero(); model.segments.len()];
+    let values: Vec<[Expr; LOAD_VALUES]> = (0..loaded.len())
+        .map(|i| {
+            std::array::from_fn(|c| rec.input(InputRef::Load(LOAD_VALUES * i + c).number(model)))
+        })
+        .collect();
+    Expr::section(|| "measured loads: moments about the ground origin".to_string());
+    for (&b, v) in loaded.iter().zip(&values) {
+        let force = Vector3::new(v[0], v[1], v[2]);
+        let point = Vector3::new(v[3], v[4], v[5]);
+        let torque = Vector3::new(v[6], v[7], v[8]);
+        let w = &mut external[b];
+        w.force += force;
+        w.moment += point.cross(&force) + torque;
+    }
+    external
 }
 
 fn inputs(rec: &Recording, model: &Model, double_stance: bool) -> Inputs {
@@ -133,6 +202,9 @@ pub fn record_phase(model: &Model, phase: usize) -> Result<PhaseGraph, RecordErr
     let Inputs { q, qd, qdd, sta } = inputs(&rec, model, double_stance);
     let nums = numbers(model)?;
     let plan = PhasePlan::new(model, phase);
+    let floating = model.phases[phase].kind == PhaseKind::Floating;
+    let loads = floating.then(|| plan.loaded.clone());
+    let external = loads.as_ref().map(|l| measured_loads(&rec, model, l));
     let mut ws = Workspace::new(model);
     let mut out: Output<Expr> = Output::new(model);
     let state = State {
@@ -140,7 +212,7 @@ pub fn record_phase(model: &Model, phase: usize) -> Result<PhaseGraph, RecordErr
         qd: &qd,
         qdd: &qdd,
         sta,
-        external: None,
+        external: external.as_deref(),
     };
     inverse_dynamics(model, &nums, &plan, &state, &mut ws, &mut out);
     let joints: Vec<usize> = model.joints().map(|(b, _)| b).collect();
@@ -161,6 +233,7 @@ pub fn record_phase(model: &Model, phase: usize) -> Result<PhaseGraph, RecordErr
         graph: rec.finish(),
         outputs,
         double_stance,
+        loads,
     })
 }
 
@@ -255,21 +328,32 @@ pub struct VjpGraph {
     pub q: Vec<Id>,
     pub qd: Vec<Id>,
     pub qdd: Vec<Id>,
+    /// Of a floating phase's function: the cotangents of its measured loads, per load its
+    /// [`LOAD_VALUES`] values (the inputs [`InputRef::Load`] in order); empty otherwise.
+    pub loads: Vec<Id>,
 }
 
 impl VjpGraph {
+    /// The cotangents of `q`, `qd`, `qdd`, then of the measured loads (if any).
     pub fn outputs(&self) -> Vec<Id> {
         self.q
             .iter()
             .chain(&self.qd)
             .chain(&self.qdd)
+            .chain(&self.loads)
             .copied()
             .collect()
     }
 
-    /// `x̄ = J^T bar` of the `outputs` of `graph` with respect to `q`, `qd` and, if `with_qdd`,
-    /// `qdd`.
-    fn of(model: &Model, mut graph: Graph, outputs: &[Id], with_qdd: bool) -> VjpGraph {
+    /// `x̄ = J^T bar` of the `outputs` of `graph` with respect to `q`, `qd`, if `with_qdd`
+    /// `qdd`, and the first `load_values` values of the measured loads.
+    fn of(
+        model: &Model,
+        mut graph: Graph,
+        outputs: &[Id],
+        with_qdd: bool,
+        load_values: usize,
+    ) -> VjpGraph {
         let seeds: Vec<Id> = (0..outputs.len())
             .map(|j| graph.input(InputRef::Cotangent(j).number(model)))
             .collect();
@@ -279,9 +363,11 @@ impl VjpGraph {
         let wrt: Vec<Id> = refs[..kinds]
             .iter()
             .flat_map(|f| (0..n).map(f))
+            .chain((0..load_values).map(InputRef::Load))
             .map(|r| graph.input(r.number(model)))
             .collect();
-        let bars = crate::expr::reverse::adjoints(&mut graph, outputs, &seeds, &wrt);
+        let mut bars = crate::expr::reverse::adjoints(&mut graph, outputs, &seeds, &wrt);
+        let loads = bars.split_off(kinds * n);
         let mut chunks = bars.chunks(n.max(1)).map(<[Id]>::to_vec);
         let (q, qd) = (
             chunks.next().unwrap_or_default(),
@@ -292,21 +378,24 @@ impl VjpGraph {
             q,
             qd,
             qdd: chunks.next().unwrap_or_default(),
+            loads,
         }
     }
 }
 
-/// The vector-Jacobian product of a phase function: cotangents of `q`, `qd`, `qdd` from
-/// cotangents of its outputs (in the order of [`OutputIds::all`]).
+/// The vector-Jacobian product of a phase function: cotangents of `q`, `qd`, `qdd` (and of a
+/// floating phase's measured loads) from cotangents of its outputs (in the order of
+/// [`OutputIds::all`]).
 pub fn record_phase_vjp(pg: &PhaseGraph, model: &Model) -> VjpGraph {
     let outputs: Vec<Id> = pg.outputs.all().collect();
-    VjpGraph::of(model, pg.graph.clone(), &outputs, true)
+    let load_values = pg.loads.as_ref().map_or(0, |l| LOAD_VALUES * l.len());
+    VjpGraph::of(model, pg.graph.clone(), &outputs, true, load_values)
 }
 
 /// The vector-Jacobian product of a frames function: cotangents of `q` and `qd` from
 /// cotangents of its outputs (in the order of [`FramesGraph::outputs`]).
 pub fn record_frames_vjp(fg: &FramesGraph, model: &Model) -> VjpGraph {
-    VjpGraph::of(model, fg.graph.clone(), &fg.outputs(), false)
+    VjpGraph::of(model, fg.graph.clone(), &fg.outputs(), false, 0)
 }
 
 /// The names of the values of the frames functions, in the order of [`FramesGraph::outputs`]:

@@ -1,10 +1,10 @@
 //! The body of one generated function: a `let` binding per live node of its graph, in id
 //! order, grouped in one block per section of the recursion.
 //!
-//! The inputs (`q`, `qd`, `qdd`, cotangents `bar`) are bound at the top, outside every block;
-//! sine and cosine of an angle are bound together, by one `S::sin_cos`, at the first of them;
-//! each block hands on, as a tuple, only the values later code reads. Keeping the nesting of
-//! `let` scopes shallow keeps debug builds (debug info) cheap.
+//! The inputs (`q`, `qd`, `qdd`, measured `loads`, cotangents `bar`) are bound at the top,
+//! outside every block; sine and cosine of an angle are bound together, by one `S::sin_cos`, at
+//! the first of them; each block hands on, as a tuple, only the values later code reads.
+//! Keeping the nesting of `let` scopes shallow keeps debug builds (debug info) cheap.
 
 use std::collections::HashMap;
 
@@ -13,7 +13,7 @@ use quote::{format_ident, quote};
 
 use super::SECTION_MARKER;
 use crate::emit::names;
-use crate::emit::record::InputRef;
+use crate::emit::record::{InputRef, LOAD_VALUE_NAMES, LOAD_VALUES};
 use crate::expr::analysis::live_nodes;
 use crate::expr::{Graph, Id, Node};
 use crate::model::Model;
@@ -110,6 +110,8 @@ struct Bindings<'a> {
     g: &'a Graph,
     /// Rust stems of the cotangent inputs (`bar[j]` is bound as `bar_<stem>`).
     bar_names: &'a [String],
+    /// Rust stems of the measured loads (`loads[i][c]` is bound as `load_<stem>_<value>`).
+    load_names: &'a [String],
     /// How each node written so far is referred to.
     operand: Vec<Option<Operand>>,
     /// Group 0 holds the inputs, then one group per section.
@@ -120,11 +122,12 @@ struct Bindings<'a> {
 }
 
 impl<'a> Bindings<'a> {
-    fn new(model: &'a Model, g: &'a Graph, bar_names: &'a [String], live: &[bool]) -> Self {
+    fn new(model: &'a Model, g: &'a Graph, names: InputNames<'a>, live: &[bool]) -> Self {
         Bindings {
             model,
             g,
-            bar_names,
+            bar_names: names.bar,
+            load_names: names.loads,
             operand: vec![None; g.len()],
             groups: vec![Group {
                 label: None,
@@ -189,8 +192,9 @@ impl<'a> Bindings<'a> {
             .push(binding);
     }
 
-    /// The binding of input number `k`: `let q_<dof> = q[dof::<DOF>];` (likewise `qd`, `qdd`)
-    /// or `let bar_<stem> = bar[j];`; none for `sta`, read as it is.
+    /// The binding of input number `k`: `let q_<dof> = q[dof::<DOF>];` (likewise `qd`, `qdd`),
+    /// `let load_<stem>_<value> = loads[i][load::<VALUE>];` or `let bar_<stem> = bar[j];`;
+    /// none for `sta`, read as it is.
     fn input(&mut self, id: Id, k: u32) -> Option<Binding> {
         let (array, prefix, d) = match InputRef::of_number(self.model, k) {
             InputRef::Sta => {
@@ -206,6 +210,24 @@ impl<'a> Bindings<'a> {
                 let index = Literal::usize_unsuffixed(j);
                 self.set(id, Operand::Bound(name.clone()));
                 return Some(Binding::single(id, name, quote!(bar[#index]), vec![]));
+            }
+            InputRef::Load(j) => {
+                let (i, c) = (j / LOAD_VALUES, j % LOAD_VALUES);
+                let stem = self
+                    .load_names
+                    .get(i)
+                    .map_or_else(|| format!("{i}"), Clone::clone);
+                let value = LOAD_VALUE_NAMES[c];
+                let name = format_ident!("load_{}_{}", stem, value);
+                let index = Literal::usize_unsuffixed(i);
+                let constant = format_ident!("{}", names::constant(value));
+                self.set(id, Operand::Bound(name.clone()));
+                return Some(Binding::single(
+                    id,
+                    name,
+                    quote!(loads[#index][load::#constant]),
+                    vec![],
+                ));
             }
             InputRef::Q(d) => (quote!(q), "q", d),
             InputRef::Qd(d) => (quote!(qd), "qd", d),
@@ -306,21 +328,31 @@ impl<'a> Bindings<'a> {
     }
 }
 
+/// What a function's array inputs other than `q`, `qd` and `qdd` are bound as.
+#[derive(Clone, Copy, Default)]
+pub(super) struct InputNames<'a> {
+    /// The cotangent inputs of a vector-Jacobian product (`bar[j]`, bound as `bar_<name>`,
+    /// names unique); empty for a forward function.
+    pub(super) bar: &'a [String],
+    /// The measured loads of a floating phase, per load (`loads[i][c]`, bound as
+    /// `load_<name>_<value>`, names unique); empty for other phases.
+    pub(super) loads: &'a [String],
+}
+
 /// One generated function's body: the statements, and how each node is read (a node not
 /// written reads as zero).
 ///
-/// `bar_names` names the cotangent inputs of a vector-Jacobian product (`bar[j]`, bound as
-/// `bar_<name>`, names unique); empty for a forward function. The labels of the sections are
+/// `names` names the cotangent inputs and the measured loads. The labels of the sections are
 /// appended to `labels`, which [`super::format()`] turns the markers into comments with.
 pub(super) fn function_body(
     model: &Model,
     g: &Graph,
     outputs: &[Id],
-    bar_names: &[String],
+    names: InputNames<'_>,
     labels: &mut Vec<String>,
 ) -> (Vec<TokenStream>, Vec<Operand>) {
     let live = live_nodes(g, outputs.iter().copied());
-    let mut bindings = Bindings::new(model, g, bar_names, &live);
+    let mut bindings = Bindings::new(model, g, names, &live);
     let mut sections = g.sections().iter().peekable();
     for (i, &is_live) in live.iter().enumerate() {
         while let Some((_, label)) = sections.next_if(|(start, _)| start.index() <= i) {

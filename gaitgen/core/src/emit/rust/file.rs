@@ -5,9 +5,10 @@
 use proc_macro2::{Ident, Literal, TokenStream};
 use quote::{format_ident, quote};
 
-use crate::emit::record::PhaseGraph;
+use crate::emit::record::{LOAD_VALUE_NAMES, LOAD_VALUES, PhaseGraph};
 use crate::emit::{Options, names};
 use crate::model::{DofOwner, JointKind, Model};
+use crate::spec::PhaseKind;
 
 /// `<S: Scalar>` for generic code, nothing for code written for one scalar type.
 pub(super) fn generic_param(options: &Options) -> TokenStream {
@@ -116,6 +117,7 @@ pub(super) fn index_modules(model: &Model) -> TokenStream {
             .collect()
     };
     let (joints, feet) = (named(joint_names(model)), named(model.foot_names()));
+    let load = load_module(model);
     quote! {
         /// DOF indices into `q`, `qd`, `qdd` and `Output::tau`.
         pub mod dof {
@@ -130,6 +132,46 @@ pub(super) fn index_modules(model: &Model) -> TokenStream {
         /// Foot indices into the ground-reaction fields of `Output`.
         pub mod foot {
             #(#feet)*
+        }
+
+        #load
+    }
+}
+
+/// Whether the model has a floating phase (whose functions read measured loads).
+fn has_floating(model: &Model) -> bool {
+    model.phases.iter().any(|p| p.kind == PhaseKind::Floating)
+}
+
+/// The module `load`, the indices into a measured load of a floating phase; nothing for a
+/// model without floating phases.
+fn load_module(model: &Model) -> TokenStream {
+    if !has_floating(model) {
+        return quote!();
+    }
+    let consts = LOAD_VALUE_NAMES.iter().enumerate().map(|(i, value)| {
+        let (what, axis) = value.split_once('_').expect("`<what>_<axis>`");
+        let what = match what {
+            "force" => "The force along",
+            "point" => "The force's point of application on",
+            _ => "The free torque about",
+        };
+        let unit = ["N", "m", "N m"][i / 3];
+        let doc = format!(
+            " {what} the ground's {} ({unit}).",
+            axis.to_ascii_uppercase()
+        );
+        index_const(value, &doc, Literal::usize_unsuffixed(i))
+    });
+    let values = Literal::usize_unsuffixed(LOAD_VALUES);
+    quote! {
+        /// Indices into a measured load of a floating phase (`loads[i]` of its function): the
+        /// force, its point of application and a free torque, all in the ground frame, as
+        /// OpenSim's `ExternalForce` takes them.
+        pub mod load {
+            #(#consts)*
+            /// The number of values of a load.
+            pub const VALUES: usize = #values;
         }
     }
 }
@@ -239,6 +281,7 @@ pub(super) fn phase_enum(model: &Model, phases: &[PhaseGraph]) -> TokenStream {
     let variants = variants(model);
     let docs = model.phases.iter().map(|p| format!(" `{}`", p.name));
     let doubles = phases.iter().map(|pg| pg.double_stance);
+    let floating = phase_enum_floating(model, phases);
     quote! {
         /// The gait phases.
         #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -265,6 +308,41 @@ pub(super) fn phase_enum(model: &Model, phases: &[PhaseGraph]) -> TokenStream {
             pub fn is_double_stance(self) -> bool {
                 [#(#doubles),*][self as usize]
             }
+
+            #floating
+        }
+    }
+}
+
+/// `Phase::is_floating` and `Phase::loads`, for a model with floating phases; else nothing.
+fn phase_enum_floating(model: &Model, phases: &[PhaseGraph]) -> TokenStream {
+    if !has_floating(model) {
+        return quote!();
+    }
+    let floating = phases.iter().map(PhaseGraph::floating);
+    let loads = model
+        .phases
+        .iter()
+        .zip(phases)
+        .map(|(p, pg)| match pg.loads {
+            Some(_) => {
+                let name = names::loads_const(&p.name);
+                quote!(&#name)
+            }
+            None => quote!(&[]),
+        });
+    quote! {
+        /// Whether the phase is floating: the anatomical root on the floating base, measured
+        /// loads as inputs of its function ([`inverse_dynamics`] evaluates it with zero loads).
+        pub fn is_floating(self) -> bool {
+            [#(#floating),*][self as usize]
+        }
+
+        /// The segments a floating phase's measured loads act on, in the order of its
+        /// `loads`; empty for a stance phase.
+        pub fn loads(self) -> &'static [&'static str] {
+            const LOADS: [&[&str]; PHASES] = [#(#loads),*];
+            LOADS[self as usize]
         }
     }
 }
@@ -278,18 +356,18 @@ fn variants(model: &Model) -> Vec<Ident> {
         .collect()
 }
 
-/// `match phase { Phase::<P> => <function of P>(<arguments of P>), .. }`, the function
-/// `name` gives for each phase.
+/// `match phase { Phase::<P> => <function of P>(<arguments of P>)<then of P>, .. }`, the
+/// function `name` gives for each phase; `args` gives the arguments and what follows the call.
 fn dispatch(
     model: &Model,
     phases: &[PhaseGraph],
     name: fn(&str) -> Ident,
-    args: impl Fn(&PhaseGraph) -> TokenStream,
+    args: impl Fn(&PhaseGraph) -> (TokenStream, TokenStream),
 ) -> TokenStream {
     let variants = variants(model);
     let calls = model.phases.iter().zip(phases).map(|(p, pg)| {
-        let (f, args) = (name(&p.name), args(pg));
-        quote!(#f(#args))
+        let (f, (args, then)) = (name(&p.name), args(pg));
+        quote!(#f(#args) #then)
     });
     quote! {
         match phase {
@@ -298,14 +376,29 @@ fn dispatch(
     }
 }
 
+/// Arguments of a call with nothing after it, for [`dispatch`].
+fn plain(args: TokenStream) -> (TokenStream, TokenStream) {
+    (args, quote!())
+}
+
 /// The arguments of a phase function that reads `sta` in double stance: `q, qd, qdd, sta`
-/// and then `rest`, or without `sta` in single stance.
+/// and then `rest`, without `sta` in single stance, with zero loads in a floating phase.
 fn with_sta(pg: &PhaseGraph, rest: TokenStream) -> TokenStream {
     if pg.double_stance {
         quote!(q, qd, qdd, sta #rest)
+    } else if let Some(loaded) = &pg.loads {
+        let len = Literal::usize_unsuffixed(loaded.len());
+        quote!(q, qd, qdd, &[[S::from_f64(0.0); 9]; #len] #rest)
     } else {
         quote!(q, qd, qdd #rest)
     }
+}
+
+/// The sentence on floating phases of a dispatcher's docs, for a model that has them.
+fn zero_loads_doc(model: &Model) -> Option<String> {
+    has_floating(model).then(|| {
+        " A floating phase is evaluated with zero measured loads (its base's `tau` is then the whole demand of the motion on the base); call the phase's own function to give the loads.".to_string()
+    })
 }
 
 /// `inverse_dynamics`, the phase functions by a `Phase`.
@@ -314,9 +407,13 @@ pub(super) fn inverse_dynamics(
     phases: &[PhaseGraph],
     generic: &TokenStream,
 ) -> TokenStream {
-    let body = dispatch(model, phases, names::function, |pg| with_sta(pg, quote!()));
+    let body = dispatch(model, phases, names::function, |pg| {
+        plain(with_sta(pg, quote!()))
+    });
+    let floating = zero_loads_doc(model).map(|d| quote!(#[doc = ""] #[doc = #d]));
     quote! {
         /// The inverse dynamics of any phase; `sta` is ignored in single stance.
+        #floating
         #[allow(unused_variables)]
         pub fn inverse_dynamics #generic(phase: Phase, q: &[S; DOFS], qd: &[S; DOFS], qdd: &[S; DOFS], sta: S) -> Output<S> {
             #body
@@ -325,13 +422,16 @@ pub(super) fn inverse_dynamics(
 }
 
 /// `Frame<S>` and `Frames<S>`, the frames of the root and the feet, with `FRAME_VALUES`,
-/// `Frames::values` and `frames`, the frames functions by a `Phase`.
+/// `Frames::values` ([`frame_values`]) and `frames`, the frames functions by a `Phase`.
 pub(super) fn frames(model: &Model, phases: &[PhaseGraph], generic: &TokenStream) -> TokenStream {
     let root_doc = format!(
         " The anatomical root, `{}`.",
         model.segments[model.root()].name
     );
-    let body = dispatch(model, phases, names::frames_function, |_| quote!(q, qd));
+    let body = dispatch(model, phases, names::frames_function, |_| {
+        plain(quote!(q, qd))
+    });
+    let values = frame_values();
     quote! {
         /// A segment frame in the ground frame of a phase (origin where the stance foot's rollover
         /// starts, axes X right, Y forward, Z up).
@@ -361,6 +461,13 @@ pub(super) fn frames(model: &Model, phases: &[PhaseGraph], generic: &TokenStream
             #body
         }
 
+        #values
+    }
+}
+
+/// `FRAME_VALUES` and `Frames::values`.
+fn frame_values() -> TokenStream {
+    quote! {
         /// The number of values of [`Frames::values`]: 18 per frame.
         pub const FRAME_VALUES: usize = 18 * (1 + FEET);
 
@@ -395,10 +502,15 @@ pub(super) fn cotangents(
     generic: &TokenStream,
 ) -> TokenStream {
     let vjp = dispatch(model, phases, names::vjp_function, |pg| {
-        with_sta(pg, quote!(, bar))
+        let then = if pg.floating() { quote!(.0) } else { quote!() };
+        (with_sta(pg, quote!(, bar)), then)
     });
     let frames_vjp = dispatch(model, phases, names::frames_vjp_function, |_| {
-        quote!(q, qd, bar)
+        plain(quote!(q, qd, bar))
+    });
+    let floating = zero_loads_doc(model).map(|d| {
+        let d = format!("{d} The cotangents of the loads are left out.");
+        quote!(#[doc = ""] #[doc = #d])
     });
     quote! {
         /// The cotangents of the inputs of a phase function (a vector-Jacobian product).
@@ -419,6 +531,7 @@ pub(super) fn cotangents(
         /// The vector-Jacobian product of [`inverse_dynamics`] in any phase: cotangents of `q`,
         /// `qd` and `qdd` from cotangents `bar` of the outputs (in the order of
         /// [`Output::values`]), `sta` held fixed.
+        #floating
         #[allow(unused_variables)]
         pub fn inverse_dynamics_vjp #generic(phase: Phase, q: &[S; DOFS], qd: &[S; DOFS], qdd: &[S; DOFS], sta: S, bar: &[S; OUTPUT_VALUES]) -> Cotangents<S> {
             #vjp

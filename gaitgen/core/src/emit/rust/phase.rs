@@ -1,15 +1,17 @@
 //! The functions of each phase, in a module of their own: the inverse dynamics, the frames,
-//! and the vector-Jacobian product of each.
+//! and the vector-Jacobian product of each; a floating phase's also the names of its loaded
+//! segments (`<PHASE>_LOADS`).
 
-use proc_macro2::TokenStream;
+use proc_macro2::{Literal, TokenStream};
 use quote::{format_ident, quote};
 
-use super::body::{Operand, function_body};
+use super::body::{InputNames, Operand, function_body};
 use crate::emit::names;
-use crate::emit::record::{FrameIds, FramesGraph, OutputIds, PhaseGraph, VjpGraph};
+use crate::emit::record::{FrameIds, FramesGraph, LOAD_VALUES, OutputIds, PhaseGraph, VjpGraph};
 use crate::expr::analysis::live_nodes;
 use crate::expr::{Graph, Id, OpCounts};
-use crate::model::Model;
+use crate::model::{Model, SegmentId};
+use crate::spec::PhaseKind;
 
 /// What the phase functions are written with, and the labels of the section markers they
 /// write (see [`super::format()`]).
@@ -56,9 +58,15 @@ impl<'a> PhaseWriter<'a> {
         ];
         let f = self.phase_fn(phase, graphs.phase, graphs.counts);
         let ff = self.frames_fn(phase, graphs.frames);
-        let v = self.phase_vjp_fn(phase, graphs.vjp, graphs.phase.double_stance);
+        let v = self.phase_vjp_fn(phase, graphs.vjp, graphs.phase);
         let fv = self.frames_vjp_fn(phase, graphs.frames_vjp);
+        let loads = graphs
+            .phase
+            .loads
+            .as_ref()
+            .map(|l| self.loads_const(phase, l));
         quote! {
+            #loads
             pub use #module::{#(#fns),*};
             mod #module {
                 use super::*;
@@ -70,35 +78,108 @@ impl<'a> PhaseWriter<'a> {
     }
 
     /// The statements of a function computing `outputs` of `g`, and how each node is read.
-    fn body(&mut self, g: &Graph, outputs: &[Id], bar_names: &[String]) -> Body {
-        let (stmts, operand) = function_body(self.model, g, outputs, bar_names, &mut self.labels);
+    fn body(&mut self, g: &Graph, outputs: &[Id], names: InputNames<'_>) -> Body {
+        let (stmts, operand) = function_body(self.model, g, outputs, names, &mut self.labels);
         Body { stmts, operand }
     }
 
-    /// `<phase>(q, qd, qdd[, sta]) -> Output<S>`, the inverse dynamics of a phase.
+    /// `pub const <PHASE>_LOADS: [&str; L]`, the segments a floating phase's `loads` act on.
+    fn loads_const(&self, phase: usize, loaded: &[SegmentId]) -> TokenStream {
+        let ph = &self.model.phases[phase];
+        let name = names::loads_const(&ph.name);
+        let segments = loaded.iter().map(|&b| self.model.segments[b].name.as_str());
+        let len = Literal::usize_unsuffixed(loaded.len());
+        let doc = format!(
+            " The segments the measured loads of phase `{}` act on, in the order of its `loads`.",
+            ph.name
+        );
+        quote! {
+            #[doc = #doc]
+            pub const #name: [&str; #len] = [#(#segments),*];
+        }
+    }
+
+    /// `<phase>(q, qd, qdd[, sta | , loads]) -> Output<S>`, the inverse dynamics of a phase.
     fn phase_fn(&mut self, phase: usize, pg: &PhaseGraph, counts: &OpCounts) -> TokenStream {
         let ph = &self.model.phases[phase];
         let name = names::function(&ph.name);
         let outputs: Vec<Id> = pg.outputs.all().collect();
-        let body = self.body(&pg.graph, &outputs, &[]);
+        let stems = self.load_stems(pg);
+        let inputs = InputNames {
+            bar: &[],
+            loads: &stems,
+        };
+        let body = self.body(&pg.graph, &outputs, inputs);
         let output = output_struct(&pg.outputs, &body.operand);
-        let docs = [
-            format!(" Inverse dynamics of phase `{}`.", ph.name),
-            self.stance_doc(phase, pg.double_stance),
-            counts_doc(counts),
-        ];
-        let sta = if pg.double_stance {
+        let mut docs = vec![format!(" Inverse dynamics of phase `{}`.", ph.name)];
+        match &pg.loads {
+            Some(loaded) => docs.extend(self.floating_docs(phase, loaded)),
+            None => docs.push(self.stance_doc(phase, pg.double_stance)),
+        }
+        docs.push(counts_doc(counts));
+        let extra = if pg.double_stance {
             quote!(, sta: S)
+        } else if let Some(loads) = loads_param(pg) {
+            quote!(, #loads)
         } else {
             quote!()
         };
         let generic = &self.generic;
         function(
             &docs,
-            quote!(#name #generic(q: &[S; DOFS], qd: &[S; DOFS], qdd: &[S; DOFS] #sta) -> Output<S>),
+            quote!(#name #generic(q: &[S; DOFS], qd: &[S; DOFS], qdd: &[S; DOFS] #extra) -> Output<S>),
             body.stmts,
             output,
         )
+    }
+
+    /// The Rust stems of a floating phase's loads (the segment names; with the load's index
+    /// for a segment loaded twice); empty for a stance phase.
+    fn load_stems(&self, pg: &PhaseGraph) -> Vec<String> {
+        let loaded = pg.loads.as_deref().unwrap_or_default();
+        loaded
+            .iter()
+            .enumerate()
+            .map(|(i, &b)| {
+                let name = &self.model.segments[b].name;
+                if loaded.iter().filter(|&&c| c == b).count() > 1 {
+                    format!("{name}_{i}")
+                } else {
+                    name.clone()
+                }
+            })
+            .collect()
+    }
+
+    /// The doc paragraphs of a floating phase's function: the base, the loads, the outputs.
+    fn floating_docs(&self, phase: usize, loaded: &[SegmentId]) -> Vec<String> {
+        let model = self.model;
+        let ph = &model.phases[phase];
+        let root = &model.segments[ph.stance].name;
+        let list = |names: Vec<String>| match names.len() {
+            0 => "none".to_string(),
+            _ => names.join(", "),
+        };
+        let quoted = |b: &SegmentId| format!("`{}`", model.segments[*b].name);
+        let base = model.floating.as_ref();
+        let base_dofs: Vec<String> = base.map_or_else(Vec::new, |f| {
+            f.dofs()
+                .map(|d| format!("`{}`", model.dofs[d].name))
+                .collect()
+        });
+        let base_name = base.map_or("floating base", |f| f.name.as_str());
+        let constant = names::loads_const(&ph.name);
+        vec![
+            format!(
+                " Floating base `{base_name}`: the kinematics and kinetics rooted at the anatomical root `{root}`, placed in the ground frame by the base's six DOFs, with measured external loads on {} (in the order of [`{constant}`]) instead of ground contact.",
+                list(loaded.iter().map(quoted).collect())
+            ),
+            " `loads[i]` is the load on segment `i` of that list, as OpenSim's `ExternalForce` takes it, all in the ground frame: the force (x, y, z; N), its point of application (x, y, z; m) and a free torque (x, y, z; N m), indexed by the constants of [`load`]. Its wrench is the force with the moment `point x force + torque` about the ground origin.".to_string(),
+            format!(
+                " The outputs: the `tau` of the base's DOFs ({}) are the residuals, what the base must add to the measured loads for the motion (forces along the ground X, Y, Z in N; moments about the root's origin on the rotation axes in N m; zero for consistent data); the rollover DOF's `tau` is 0; the ground reactions of a loaded foot are its measured load (centre of pressure and free moment from it), of the other feet zero.",
+                list(base_dofs)
+            ),
+        ]
     }
 
     /// The phase's stance in its function's docs: the stance foot, or the root and the share
@@ -123,14 +204,21 @@ impl<'a> PhaseWriter<'a> {
         let ph = &self.model.phases[phase];
         let name = names::frames_function(&ph.name);
         let stance = &self.model.segments[ph.stance].name;
+        let rooted = match (ph.kind, &self.model.floating) {
+            (PhaseKind::Floating, Some(base)) => format!(
+                "the kinematics rooted at `{stance}` through the floating base `{}`, in the ground frame",
+                base.name
+            ),
+            _ => format!("the kinematics rooted at `{stance}`, in its ground frame"),
+        };
         let docs = [
             format!(
-                " Frames of the anatomical root and of every foot in phase `{}`: the kinematics rooted at `{stance}`, in its ground frame.",
+                " Frames of the anatomical root and of every foot in phase `{}`: {rooted}.",
                 ph.name
             ),
             counts_doc(&counts_of(&fg.graph, fg.outputs())),
         ];
-        let body = self.body(&fg.graph, &fg.outputs(), &[]);
+        let body = self.body(&fg.graph, &fg.outputs(), InputNames::default());
         let root = frame_struct(&fg.root, &body.operand);
         let feet = fg.feet.iter().map(|f| frame_struct(f, &body.operand));
         let generic = &self.generic;
@@ -148,31 +236,52 @@ impl<'a> PhaseWriter<'a> {
     }
 
     /// `<phase>_vjp(q, qd, qdd[, sta], bar) -> Cotangents<S>`, the vector-Jacobian product of
-    /// a phase function.
-    fn phase_vjp_fn(&mut self, phase: usize, vg: &VjpGraph, double_stance: bool) -> TokenStream {
+    /// a phase function; of a floating phase `<phase>_vjp(q, qd, qdd, loads, bar) ->
+    /// (Cotangents<S>, [[S; 9]; L])`, with the cotangents of the loads.
+    fn phase_vjp_fn(&mut self, phase: usize, vg: &VjpGraph, pg: &PhaseGraph) -> TokenStream {
         let ph = &self.model.phases[phase];
         let name = names::vjp_function(&ph.name);
         let forward = names::function(&ph.name).to_string();
+        let what = if pg.floating() {
+            "the cotangents of `q`, `qd`, `qdd` and, second, of `loads` (in the layout of `loads`) for cotangents `bar` of its outputs (in the order of [`Output::values`])"
+        } else {
+            "the cotangents of `q`, `qd` and `qdd` for cotangents `bar` of its outputs (in the order of [`Output::values`]); `sta` is held fixed"
+        };
         let docs = [
-            format!(
-                " The vector-Jacobian product of [`{forward}`]: the cotangents of `q`, `qd` and `qdd` for cotangents `bar` of its outputs (in the order of [`Output::values`]); `sta` is held fixed."
-            ),
+            format!(" The vector-Jacobian product of [`{forward}`]: {what}."),
             counts_doc(&counts_of(&vg.graph, vg.outputs())),
         ];
         let stems = cotangent_stems(&self.output_names);
-        let body = self.body(&vg.graph, &vg.outputs(), &stems);
-        let [q, qd, qdd] = [&vg.q, &vg.qd, &vg.qdd].map(|ids| array_of(ids, &body.operand));
-        let sta = if double_stance {
-            quote!(sta: S,)
-        } else {
-            quote!()
+        let load_stems = self.load_stems(pg);
+        let inputs = InputNames {
+            bar: &stems,
+            loads: &load_stems,
         };
+        let body = self.body(&vg.graph, &vg.outputs(), inputs);
+        let [q, qd, qdd] = [&vg.q, &vg.qd, &vg.qdd].map(|ids| array_of(ids, &body.operand));
+        let cotangents = quote!(Cotangents { q: #q, qd: #qd, qdd: #qdd });
         let generic = &self.generic;
+        let (extra, returns, value) = if let Some(loads) = loads_param(pg) {
+            let len = Literal::usize_unsuffixed(vg.loads.len() / LOAD_VALUES);
+            let per_load = vg
+                .loads
+                .chunks(LOAD_VALUES)
+                .map(|c| array_of(c, &body.operand));
+            (
+                quote!(#loads,),
+                quote!((Cotangents<S>, [[S; 9]; #len])),
+                quote!((#cotangents, [#(#per_load),*])),
+            )
+        } else if pg.double_stance {
+            (quote!(sta: S,), quote!(Cotangents<S>), cotangents)
+        } else {
+            (quote!(), quote!(Cotangents<S>), cotangents)
+        };
         function(
             &docs,
-            quote!(#name #generic(q: &[S; DOFS], qd: &[S; DOFS], qdd: &[S; DOFS], #sta bar: &[S; OUTPUT_VALUES]) -> Cotangents<S>),
+            quote!(#name #generic(q: &[S; DOFS], qd: &[S; DOFS], qdd: &[S; DOFS], #extra bar: &[S; OUTPUT_VALUES]) -> #returns),
             body.stmts,
-            quote!(Cotangents { q: #q, qd: #qd, qdd: #qdd }),
+            value,
         )
     }
 
@@ -189,7 +298,11 @@ impl<'a> PhaseWriter<'a> {
             counts_doc(&counts_of(&vg.graph, vg.outputs())),
         ];
         let stems = cotangent_stems(&self.frame_names);
-        let body = self.body(&vg.graph, &vg.outputs(), &stems);
+        let inputs = InputNames {
+            bar: &stems,
+            loads: &[],
+        };
+        let body = self.body(&vg.graph, &vg.outputs(), inputs);
         let [q, qd] = [&vg.q, &vg.qd].map(|ids| array_of(ids, &body.operand));
         let generic = &self.generic;
         function(
@@ -199,6 +312,12 @@ impl<'a> PhaseWriter<'a> {
             quote!(FrameCotangents { q: #q, qd: #qd }),
         )
     }
+}
+
+/// `loads: &[[S; 9]; L]`, the measured-loads parameter of a floating phase's functions.
+fn loads_param(pg: &PhaseGraph) -> Option<TokenStream> {
+    let len = Literal::usize_unsuffixed(pg.loads.as_ref()?.len());
+    Some(quote!(loads: &[[S; 9]; #len]))
 }
 
 /// A function's statements and how its nodes are read.
