@@ -7,7 +7,8 @@
 
 fn main() {
     let models = ["pendulum", "double_pendulum", "every_axis", "floating_leg"].map(|name| {
-        gaitgen_core::Builder::new(format!("tests/models/{name}.toml")).out_file(format!("{name}.rs"))
+        gaitgen_core::Builder::new(format!("tests/models/{name}.toml"))
+            .out_file(format!("{name}.rs"))
     });
     let library_trig = gaitgen_core::Builder::new("generated-model/skeleton.toml")
         .out_file("salehi2017_library_trig.rs")
@@ -15,7 +16,30 @@ fn main() {
     let only_f64 = gaitgen_core::Builder::new("generated-model/skeleton.toml")
         .out_file("salehi2017_f64.rs")
         .concrete_scalar("f64");
-    for builder in models.into_iter().chain([library_trig, only_f64]) {
+    // The default skeleton with a floating base and phase, for the benchmark of the measured
+    // method (the fragment is shared with tests/floating.rs).
+    let floating_spec =
+        std::path::Path::new(&std::env::var("OUT_DIR").expect("cargo sets OUT_DIR"))
+            .join("salehi2017_floating.toml");
+    let composed = [
+        "generated-model/skeleton.toml",
+        "tests/models/floating_base.part",
+    ]
+    .iter()
+    .map(|p| {
+        println!("cargo::rerun-if-changed={p}");
+        std::fs::read_to_string(p).unwrap_or_else(|e| {
+            println!("cargo::error=cannot read {p}: {e}");
+            std::process::exit(1)
+        })
+    })
+    .collect::<String>();
+    if let Err(e) = std::fs::write(&floating_spec, composed) {
+        println!("cargo::error=cannot write {}: {e}", floating_spec.display());
+        std::process::exit(1);
+    }
+    let floating = gaitgen_core::Builder::new(&floating_spec).out_file("salehi2017_floating.rs");
+    for builder in models.into_iter().chain([library_trig, only_f64, floating]) {
         if let Err(e) = builder.generate() {
             e.report_to_cargo();
             std::process::exit(1);

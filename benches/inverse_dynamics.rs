@@ -16,6 +16,11 @@ mod only_f64 {
 }
 
 #[allow(dead_code)]
+mod floating {
+    include!(concat!(env!("OUT_DIR"), "/salehi2017_floating.rs"));
+}
+
+#[allow(dead_code)]
 mod library_trig {
     include!(concat!(env!("OUT_DIR"), "/salehi2017_library_trig.rs"));
 }
@@ -121,5 +126,63 @@ fn phases(c: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, phases);
+/// The measured method, one frame: the default skeleton with a floating base, measured loads
+/// on both feet (force, point of application, free torque), the reference against the
+/// generated floating function.
+fn measured(c: &mut Criterion) {
+    let text = format!(
+        "{}{}",
+        generated_model::SKELETON_TOML,
+        include_str!("../tests/models/floating_base.part")
+    );
+    let model = gaitgen::load_spec("floating", &text).unwrap_or_else(|e| panic!("{e}"));
+    let p = model.phase_id("floating").expect("a floating phase");
+    let mut solver = Reference::new(&model);
+    let f = |k: usize, a: f64| a * ((k as f64 + 1.0) * 0.37).sin();
+    let q: [f64; floating::DOFS] = std::array::from_fn(|k| f(k, 0.6));
+    let qd: [f64; floating::DOFS] = std::array::from_fn(|k| f(k + 7, 3.0));
+    let qdd: [f64; floating::DOFS] = std::array::from_fn(|k| f(k + 13, 20.0));
+    let loads = [
+        [12.0, 40.0, 500.0, 0.1, 0.3, 0.0, 0.0, 0.0, 2.0],
+        [-8.0, -30.0, 250.0, -0.1, -0.2, 0.0, 0.0, 0.0, -1.0],
+    ];
+    let mut external = vec![gaitgen::dynamics::Wrench::zero(); model.segments.len()];
+    for (segment, l) in floating::FLOATING_LOADS.iter().zip(&loads) {
+        let b = model.segment_id(segment).expect("a loaded segment");
+        let v = |i: usize| gaitgen::nalgebra::Vector3::new(l[i], l[i + 1], l[i + 2]);
+        external[b].force = v(0);
+        external[b].moment = v(3).cross(&v(0)) + v(6);
+    }
+    let mut group = c.benchmark_group("floating");
+    group.bench_function("reference", |b| {
+        b.iter(|| {
+            let input = Input {
+                q: black_box(&q),
+                qd: black_box(&qd),
+                qdd: black_box(&qdd),
+                sta: 0.0,
+                external: Some(black_box(&external)),
+            };
+            black_box(
+                solver
+                    .solve(p, &input)
+                    .map(|o| o.tau[1])
+                    .unwrap_or(f64::NAN),
+            )
+        })
+    });
+    group.bench_function("generated", |b| {
+        b.iter(|| {
+            black_box(floating::floating(
+                black_box(&q),
+                black_box(&qd),
+                black_box(&qdd),
+                black_box(&loads),
+            ))
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, phases, measured);
 criterion_main!(benches);

@@ -13,19 +13,8 @@ use gaitgen::spec::PhaseKind;
 use nalgebra::{Matrix3, Vector3};
 
 /// The default skeleton with a floating pelvis and a floating phase whose measured loads act
-/// on the feet.
-const FLOATING: &str = r#"
-[floating_base]
-name = "ground_pelvis"
-translations = ["pelvis_tx", "pelvis_ty", "pelvis_tz"]
-axes = "XYZ"
-rotations = ["pelvis_tilt", "pelvis_list", "pelvis_rotation"]
-
-[[phase]]
-name = "floating"
-kind = "floating"
-loads = ["right_foot", "left_foot"]
-"#;
+/// on the feet (appended to the default skeleton's text).
+const FLOATING: &str = include_str!("models/floating_base.part");
 
 fn floating_model() -> Model {
     let text = format!("{}{FLOATING}", generated_model::SKELETON_TOML);
