@@ -19,6 +19,7 @@
 pub mod cli;
 pub mod cycle;
 pub mod describe;
+pub mod measured;
 pub mod optimise;
 pub mod output;
 pub mod plot;

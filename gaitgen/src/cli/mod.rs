@@ -7,6 +7,7 @@ mod cycle;
 mod describe;
 mod fit;
 mod generate;
+mod id;
 mod inverse;
 mod predict;
 mod skeleton;
@@ -164,6 +165,60 @@ pub enum Command {
     /// Predict a walking cycle: least effort at a given speed and stride, physically
     /// consistent; writes the cycle file, its CSV and plots.
     Predict(PredictArgs),
+    /// Inverse dynamics of a measured trial (OpenSim .mot/.sto coordinates and ground
+    /// reactions) through the spec's floating phase: joint loads and residuals.
+    Id(IdArgs),
+}
+
+/// The options of `gaitgen id`.
+#[derive(Debug, clap::Args)]
+pub struct IdArgs {
+    /// The model: a spec with a floating base and a phase of kind `floating`.
+    #[arg(value_name = "SPEC.toml")]
+    pub spec: PathBuf,
+    /// The coordinates: an OpenSim .mot/.sto with `time` and a column per DOF (by name, or as
+    /// --coordinate-map says); `inDegrees=yes` for rotations in degrees.
+    #[arg(long, value_name = "TRIAL.mot")]
+    pub coordinates: PathBuf,
+    /// The measured loads: an OpenSim external-loads .mot (per set <prefix>ground_force_vx|vy|vz,
+    /// <prefix>ground_force_px|py|pz, optionally <prefix>ground_torque_x|y|z).
+    #[arg(long, value_name = "GRF.mot")]
+    pub grf: Option<PathBuf>,
+    /// Which force set acts on which segment (TOML `[[load]]` segment, force, point, torque:
+    /// column prefixes); without it, the floating phase's loaded segments take the set on their
+    /// side (`r_`/`right`, `l_`/`left`).
+    #[arg(long, value_name = "LOADS.toml")]
+    pub loads: Option<PathBuf>,
+    /// Columns whose names differ from the DOFs' (TOML `[columns]` "col" = { dof, sign, offset,
+    /// degrees }, `[fixed]` dof = value).
+    #[arg(long, value_name = "MAP.toml")]
+    pub coordinate_map: Option<PathBuf>,
+    /// The floating phase to run (default: the spec's only one).
+    #[arg(long, value_name = "NAME")]
+    pub phase: Option<String>,
+    /// Low-pass cut-off in Hz of coordinates and loads (zero-lag Butterworth), or `none`.
+    #[arg(long, value_name = "HZ|none", default_value = "6")]
+    pub cutoff: String,
+    /// The first frame's time (s).
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
+    pub from: Option<f64>,
+    /// The last frame's time (s).
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
+    pub to: Option<f64>,
+    /// The files' lab frame: `opensim` (X forward, Y up, Z right; the default for .mot/.sto) or
+    /// `gaitgen` (X right, Y forward, Z up).
+    #[arg(long, value_name = "opensim|gaitgen")]
+    pub frame: Option<String>,
+    /// `measured`: the loads as measured, the floating base's forces the residuals;
+    /// `distributed`: the total load the motion needs, shared between the loaded force sets in
+    /// the proportion of their measured vertical forces (no residuals).
+    #[arg(long, value_name = "measured|distributed", default_value = "measured")]
+    pub method: String,
+    /// The folder to write inverse_dynamics.sto, joint_loads.csv and residuals.csv into.
+    #[arg(short, long, value_name = "DIR", default_value = "gaitgen-id")]
+    pub output: PathBuf,
+    #[command(flatten)]
+    pub scale: Scale,
 }
 
 #[derive(Debug, clap::Args)]
@@ -347,5 +402,6 @@ pub fn run(cli: Cli, out: &mut dyn Write) -> Result<(), CliError> {
             samples,
         } => cycle::run(spec.as_deref(), cycle.as_deref(), &output, samples, out),
         Command::Predict(args) => predict::run(&args, out),
+        Command::Id(args) => id::run(&args, out),
     }
 }
