@@ -87,12 +87,42 @@ fn floating_state(
     ]
 }
 
+/// A random state of stance phase `p` (angles scaled to keep the pelvis away from gimbal
+/// lock), the stance phase's outputs, and the state with the floating base's coordinates set
+/// to the pose, velocity and acceleration of the root that the stance kinematics give.
+fn stance_and_floating(
+    model: &Model,
+    r: &mut Reference,
+    p: usize,
+    sta: f64,
+    rng: &mut Rng,
+) -> (Output<f64>, [Vec<f64>; 3]) {
+    let base = model.floating.as_ref().expect("a floating base");
+    let (mut q, mut qd, mut qdd) = random_state(model, rng);
+    for x in q.iter_mut() {
+        *x *= 0.4;
+    }
+    let stance = solve(r, p, (&q, &qd, &qdd), sta, None);
+    let m = r.workspace().motion[model.root()];
+    let g = Vector3::from(model.gravity);
+    let [fq, fqd, fqdd] = floating_state(
+        &base.rotation,
+        &m.rotation,
+        m.position,
+        [m.w, m.dw, m.v, m.a],
+        g,
+    );
+    for (k, d) in base.dofs().enumerate() {
+        (q[d], qd[d], qdd[d]) = (fq[k], fqd[k], fqdd[k]);
+    }
+    (stance, [q, qd, qdd])
+}
+
 #[test]
 fn measured_stance_reactions_leave_no_residual_and_the_same_joint_loads() {
     let model = floating_model();
     let base = model.floating.clone().expect("a floating base");
     let floating = model.phase_id("floating").unwrap();
-    let root = model.root();
     let g = Vector3::from(model.gravity);
     let weight = model.total_mass() * g.norm();
     let mut r = Reference::new(&model);
@@ -103,28 +133,12 @@ fn measured_stance_reactions_leave_no_residual_and_the_same_joint_loads() {
             continue;
         }
         for _ in 0..40 {
-            let (mut q, mut qd, mut qdd) = random_state(&model, &mut rng);
-            // Keep the pelvis's pitch and roll away from gimbal lock by bounded angles.
-            for x in q.iter_mut() {
-                *x *= 0.4;
-            }
             let sta = if phase.kind == PhaseKind::DoubleStance {
                 rng.uniform(0.0, 1.0)
             } else {
                 0.0
             };
-            let stance = solve(&mut r, p, (&q, &qd, &qdd), sta, None);
-            let m = r.workspace().motion[root];
-            let [fq, fqd, fqdd] = floating_state(
-                &base.rotation,
-                &m.rotation,
-                m.position,
-                [m.w, m.dw, m.v, m.a],
-                g,
-            );
-            for (k, d) in base.dofs().enumerate() {
-                (q[d], qd[d], qdd[d]) = (fq[k], fqd[k], fqdd[k]);
-            }
+            let (stance, [q, qd, qdd]) = stance_and_floating(&model, &mut r, p, sta, &mut rng);
             let mut external = vec![Wrench::zero(); model.segments.len()];
             for (i, foot) in model.rollover.feet.iter().enumerate() {
                 external[foot.segment] = Wrench {
@@ -331,7 +345,6 @@ fn gaitgen_inverse_runs_the_floating_phase_on_measured_loads() {
     use clap::Parser;
     let model = floating_model();
     let base = model.floating.clone().unwrap();
-    let root = model.root();
     let g = Vector3::from(model.gravity);
     let mut r = Reference::new(&model);
     let mut rng = Rng::new(13);
@@ -360,27 +373,12 @@ fn gaitgen_inverse_runs_the_floating_phase_on_measured_loads() {
         .collect();
     for frame in 0..20 {
         let p = stance_phases[frame % stance_phases.len()];
-        let (mut q, mut qd, mut qdd) = random_state(&model, &mut rng);
-        for x in q.iter_mut() {
-            *x *= 0.4;
-        }
         let sta = if model.phases[p].kind == PhaseKind::DoubleStance {
             0.4
         } else {
             0.0
         };
-        let stance = solve(&mut r, p, (&q, &qd, &qdd), sta, None);
-        let m = r.workspace().motion[root];
-        let [fq, fqd, fqdd] = floating_state(
-            &base.rotation,
-            &m.rotation,
-            m.position,
-            [m.w, m.dw, m.v, m.a],
-            g,
-        );
-        for (k, d) in base.dofs().enumerate() {
-            (q[d], qd[d], qdd[d]) = (fq[k], fqd[k], fqdd[k]);
-        }
+        let (stance, [q, qd, qdd]) = stance_and_floating(&model, &mut r, p, sta, &mut rng);
         let mut cells = vec![frame.to_string()];
         cells.extend(q.iter().chain(&qd).chain(&qdd).map(|x| format!("{x:?}")));
         for gr in &stance.ground {

@@ -255,63 +255,8 @@ fn f32_evaluates_the_same_model() {
     }
 }
 
-/// A forward-mode dual number: value and derivative.
-#[derive(Clone, Copy, Debug, PartialEq)]
-struct Dual(f64, f64);
+use common::dual::Dual;
 
-impl std::ops::Add for Dual {
-    type Output = Dual;
-    fn add(self, b: Dual) -> Dual {
-        Dual(self.0 + b.0, self.1 + b.1)
-    }
-}
-impl std::ops::Sub for Dual {
-    type Output = Dual;
-    fn sub(self, b: Dual) -> Dual {
-        Dual(self.0 - b.0, self.1 - b.1)
-    }
-}
-impl std::ops::Mul for Dual {
-    type Output = Dual;
-    fn mul(self, b: Dual) -> Dual {
-        Dual(self.0 * b.0, self.1 * b.0 + self.0 * b.1)
-    }
-}
-impl std::ops::Div for Dual {
-    type Output = Dual;
-    fn div(self, b: Dual) -> Dual {
-        Dual(self.0 / b.0, (self.1 * b.0 - self.0 * b.1) / (b.0 * b.0))
-    }
-}
-impl std::ops::Neg for Dual {
-    type Output = Dual;
-    fn neg(self) -> Dual {
-        Dual(-self.0, -self.1)
-    }
-}
-/// `Scalar` for the dual number in a generated module (the default model's and the test
-/// models'). Sine and cosine from the kernel the generated f64 code uses, so that the values
-/// agree to the bit.
-macro_rules! dual_scalar {
-    ($m:ident) => {
-        impl $m::Scalar for Dual {
-            fn from_f64(x: f64) -> Dual {
-                Dual(x, 0.0)
-            }
-            fn sin_cos(self) -> (Dual, Dual) {
-                let (s, c) = gaitgen::trig::sin_cos(self.0);
-                (Dual(s, c * self.1), Dual(c, -s * self.1))
-            }
-            fn div_if_loaded(num: Dual, den: Dual) -> Dual {
-                if den.0.abs() > $m::MIN_LOAD_FOR_COP {
-                    num / den
-                } else {
-                    Dual(0.0, 0.0)
-                }
-            }
-        }
-    };
-}
 dual_scalar!(generated_model);
 dual_scalar!(pendulum);
 dual_scalar!(double_pendulum);

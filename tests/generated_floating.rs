@@ -222,56 +222,9 @@ fn the_floating_frames_agree_with_the_reference_kinematics() {
     assert_eq!(f.root.position, [q[d], q[d + 1], q[d + 2]]);
 }
 
-/// A forward-mode dual number: value and derivative.
-#[derive(Clone, Copy, Debug, PartialEq)]
-struct Dual(f64, f64);
+use common::dual::Dual;
 
-impl std::ops::Add for Dual {
-    type Output = Dual;
-    fn add(self, b: Dual) -> Dual {
-        Dual(self.0 + b.0, self.1 + b.1)
-    }
-}
-impl std::ops::Sub for Dual {
-    type Output = Dual;
-    fn sub(self, b: Dual) -> Dual {
-        Dual(self.0 - b.0, self.1 - b.1)
-    }
-}
-impl std::ops::Mul for Dual {
-    type Output = Dual;
-    fn mul(self, b: Dual) -> Dual {
-        Dual(self.0 * b.0, self.1 * b.0 + self.0 * b.1)
-    }
-}
-impl std::ops::Div for Dual {
-    type Output = Dual;
-    fn div(self, b: Dual) -> Dual {
-        Dual(self.0 / b.0, (self.1 * b.0 - self.0 * b.1) / (b.0 * b.0))
-    }
-}
-impl std::ops::Neg for Dual {
-    type Output = Dual;
-    fn neg(self) -> Dual {
-        Dual(-self.0, -self.1)
-    }
-}
-impl floating_leg::Scalar for Dual {
-    fn from_f64(x: f64) -> Dual {
-        Dual(x, 0.0)
-    }
-    fn sin_cos(self) -> (Dual, Dual) {
-        let (s, c) = gaitgen::trig::sin_cos(self.0);
-        (Dual(s, c * self.1), Dual(c, -s * self.1))
-    }
-    fn div_if_loaded(num: Dual, den: Dual) -> Dual {
-        if den.0.abs() > floating_leg::MIN_LOAD_FOR_COP {
-            num / den
-        } else {
-            Dual(0.0, 0.0)
-        }
-    }
-}
+dual_scalar!(floating_leg);
 
 /// The vector-Jacobian product of the floating function against forward mode:
 /// `(J^T bar)_k = bar . (J e_k)` for every input `k` (each of `q`, `qd`, `qdd` and every value

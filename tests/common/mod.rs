@@ -2,6 +2,8 @@
 //! trajectories, and mechanical quantities computed from segment motions.
 #![allow(dead_code)]
 
+pub mod dual;
+
 use gaitgen::Model;
 use gaitgen::dynamics::{Input, Reference, Workspace};
 use nalgebra::Vector3;
