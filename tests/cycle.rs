@@ -8,6 +8,8 @@
 //! here with the rest.
 
 mod common;
+
+use gaitgen::cycle::description::MAX_COEFFICIENT;
 #[path = "common/counting.rs"]
 mod counting;
 
@@ -1043,14 +1045,14 @@ fn cycles_with_random_coefficients_read_back_equal() {
     let mut rng = Rng::new(51);
     for round in 0..20 {
         let mut cycle = random_cycle(&model, &mut rng, round % 2 == 0, 0..=6, 0.5);
-        // Numbers that stress the shortest round-trip form.
+        // Numbers that stress the shortest round-trip form (within the coefficients' range).
         let extremes = [
             1e-300,
             -5e-324,
             1.0 / 3.0,
             -0.0,
-            123456789.12345679,
-            f64::MAX,
+            9.876543210123457,
+            -MAX_COEFFICIENT,
             f64::MIN_POSITIVE,
             0.1 + 0.2,
         ];
@@ -1059,7 +1061,8 @@ fn cycles_with_random_coefficients_read_back_equal() {
         if s.order() > 0 {
             s.b[0] = extremes[(round + 3) % extremes.len()];
         }
-        cycle.period = rng.uniform(0.5, 2.0) * 10f64.powi(round as i32 % 3 - 1);
+        // Periods across the admissible range, [0.1, 100] s.
+        cycle.period = rng.uniform(1.0, 2.0) * 10f64.powi(round as i32 % 3 - 1);
         let text = cycle.to_toml(if round % 3 == 0 { "" } else { "header\n\nmore" });
         let (back, spans) = Cycle::from_toml("c.toml", &text).unwrap_or_else(|e| panic!("{e}"));
         assert_eq!(back, cycle, "{text}");
