@@ -26,18 +26,6 @@ mod every_axis {
 
 const STATES: usize = 1000;
 
-/// Largest error over the outputs, each relative to its own size but at least a thousandth of
-/// the largest output (so that values passing through zero are judged against the terms that
-/// cancel there).
-fn worst_error(generated: &[f64], reference: &[f64]) -> f64 {
-    let scale = reference.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-    generated
-        .iter()
-        .zip(reference)
-        .map(|(g, r)| (g - r).abs() / r.abs().max(1e-3 * scale).max(f64::MIN_POSITIVE))
-        .fold(0.0, f64::max)
-}
-
 /// Compares a generated module with the reference on random states of every phase.
 macro_rules! agrees_with_reference {
     ($module:ident, $model:expr) => {{

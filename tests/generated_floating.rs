@@ -6,7 +6,7 @@
 
 mod common;
 
-use common::{Rng, model, random_state};
+use common::{Rng, model, random_state, worst_error};
 use gaitgen::Model;
 use gaitgen::dynamics::columns::output_values;
 use gaitgen::dynamics::{Input, Reference, Wrench};
@@ -24,17 +24,6 @@ use floating_leg::{DOFS, FLOATING_LOADS, OUTPUT_VALUES, Phase, load};
 const LOADS: usize = FLOATING_LOADS.len();
 
 const STATES: usize = 1000;
-
-/// Largest error over the outputs, each relative to its own size but at least a thousandth of
-/// the largest output (as in `tests/generated.rs`).
-fn worst_error(generated: &[f64], reference: &[f64]) -> f64 {
-    let scale = reference.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-    generated
-        .iter()
-        .zip(reference)
-        .map(|(g, r)| (g - r).abs() / r.abs().max(1e-3 * scale).max(f64::MIN_POSITIVE))
-        .fold(0.0, f64::max)
-}
 
 fn floating_phase(model: &Model) -> usize {
     model

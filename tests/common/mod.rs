@@ -92,6 +92,18 @@ impl Trajectory {
     }
 }
 
+/// Largest error over the outputs, each relative to its own size but at least a thousandth of
+/// the largest output (so that values passing through zero are judged against the terms that
+/// cancel there).
+pub fn worst_error(generated: &[f64], reference: &[f64]) -> f64 {
+    let scale = reference.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    generated
+        .iter()
+        .zip(reference)
+        .map(|(g, r)| (g - r).abs() / r.abs().max(1e-3 * scale).max(f64::MIN_POSITIVE))
+        .fold(0.0, f64::max)
+}
+
 /// Runs a phase and returns a copy of the workspace (segment motions).
 pub fn solve(
     r: &mut Reference,

@@ -20,8 +20,7 @@ pub(super) fn run(
     scale: Scale,
     out: &mut dyn Write,
 ) -> Result<(), CliError> {
-    check_file(output, &[input, spec])
-        .map_err(|e| message(format!("{}: {}", e.path.display(), e.message)))?;
+    check_file(output, &[input, spec])?;
     let model = load(spec, scale)?;
     let p = match phase {
         Some(name) => Some(model.phase_id(name).ok_or_else(|| {

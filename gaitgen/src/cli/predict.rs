@@ -122,8 +122,8 @@ pub(super) fn run(args: &PredictArgs, out: &mut dyn Write) -> Result<(), CliErro
         }
     );
     crate::output::create_dir(&args.output)?;
+    crate::output::write_atomic(&path, result.cycle.to_toml(&header).as_bytes())?;
     if !feasible {
-        crate::output::write_atomic(&path, result.cycle.to_toml(&header).as_bytes())?;
         return Err(message(format!(
             "the prediction failed: it ended ({}) with a constraint violated by {violation:.3} \
              times its tolerance, so the point reached does not walk as asked; it was saved as {} \
@@ -133,7 +133,6 @@ pub(super) fn run(args: &PredictArgs, out: &mut dyn Write) -> Result<(), CliErro
             path.display()
         )));
     }
-    crate::output::write_atomic(&path, result.cycle.to_toml(&header).as_bytes())?;
     let motion = Motion::bind(&result.cycle, &model)
         .map_err(|_| message("the predicted cycle does not bind (a bug)".to_string()))?;
     let mut ev = Evaluator::new(&model, args.samples, motion.max_order());
