@@ -30,6 +30,28 @@
 //! phase floating: floating, loads [right_foot, left_foot];
 //! ```
 //!
+//! A general joint (OpenSim's; the TOML form's `[segment.joint]` with `frame`, `child_frame`
+//! and `[[segment.joint.step]]`s) is written with braces instead of `: AXES at ..`, its steps
+//! as `step { .. }` entries in order, with the TOML keys:
+//!
+//! ```text
+//! triangle_inequality: false,        // optional, as in the TOML form
+//!
+//! segment shank: thigh {
+//!     mass: 3.2, com: [0.0, -0.18, 0.0], inertia: [0.05, 0.01, 0.05],
+//!     joint knee {
+//!         dofs: [knee_angle],                                          // may be []
+//!         frame: { origin: [0.0, -0.4, 0.0], orientation: [0.0, 0.0, 0.05] },  // optional
+//!         child_frame: { origin: [0.0, 0.0, 0.0] },                        // optional
+//!         step { translate: [1.0, 0.0, 0.0], dof: knee_angle, spline: { x: [-2.0, 0.0, 0.2], y: [0.0, 0.001, 0.002] } },
+//!         step { translate: [0.0, 1.0, 0.0], dof: knee_angle, polynomial: [-0.4, 0.01], scale: 1.05 },
+//!         step { rotate: [0.0, 0.0, 1.0], dof: knee_angle },              // the identity
+//!         step { rotate: [1.0, 0.0, 0.0], value: 0.15 },                  // a constant
+//!         // step { rotate: [..], dof: .., linear: [slope, intercept] },
+//!     },
+//! }
+//! ```
+//!
 //! Only the syntax is checked here; what the skeleton means (known parents, axis letters,
 //! positive masses, ...) is checked by [`crate::model::Model::from_spec`] like for the TOML
 //! form. The spans of the spec index a table of token spans, so that the caller can put each
@@ -41,18 +63,22 @@
 use proc_macro2::{Span as TokenSpan, TokenStream, TokenTree};
 use syn::ext::IdentExt;
 use syn::parse::{End, ParseStream, Parser};
-use syn::{Error, Ident, LitFloat, LitInt, Result, Token, braced, bracketed, parenthesized, token};
+use syn::{
+    Error, Ident, LitBool, LitFloat, LitInt, Result, Token, braced, bracketed, parenthesized, token,
+};
 
 use crate::diagnostics::Span;
 use crate::spec::{
-    AnkleProfileSpec, BodySpec, FloatingBaseSpec, FootRolloverSpec, InertiaSpec, JointSpec,
-    PhaseKind, PhaseSpec, RolloverSpec, SegmentSpec, Spanned, Spec, Vec3,
+    AnkleProfileSpec, BodySpec, FloatingBaseSpec, FootRolloverSpec, FrameSpec, FunctionSpec,
+    GeneralJointSpec, InertiaSpec, JointSpec, PhaseKind, PhaseSpec, RolloverSpec, SegmentSpec,
+    Spanned, Spec, StepKindSpec, StepSpec, Vec3,
 };
 
 mod kw {
     syn::custom_keyword!(name);
     syn::custom_keyword!(gravity);
     syn::custom_keyword!(body);
+    syn::custom_keyword!(triangle_inequality);
     syn::custom_keyword!(segment);
     syn::custom_keyword!(rollover);
     syn::custom_keyword!(phase);
@@ -68,6 +94,7 @@ mod kw {
     syn::custom_keyword!(floating_base);
     syn::custom_keyword!(floating);
     syn::custom_keyword!(loads);
+    syn::custom_keyword!(step);
 }
 
 /// Reads the inline form of a skeleton. Returns the spec and a span table: every `Span` in the
@@ -425,12 +452,13 @@ fn key(input: ParseStream<'_>) -> Result<Ident> {
 // ---------------------------------------------------------------------------------------------
 // The document and its items.
 
-const SPEC_KEYS: &[&str] = &["name", "gravity", "body"];
+const SPEC_KEYS: &[&str] = &["name", "gravity", "body", "triangle_inequality"];
 
 fn document(cx: &mut Cx, input: ParseStream<'_>, whole: TokenSpan) -> Result<Spec> {
     let mut name = None;
     let mut gravity = None;
     let mut body = None;
+    let mut triangle_inequality = None;
     let mut segments = Vec::new();
     let mut rollover: Option<RolloverSpec> = None;
     let mut floating_base: Option<FloatingBaseSpec> = None;
@@ -488,7 +516,14 @@ fn document(cx: &mut Cx, input: ParseStream<'_>, whole: TokenSpan) -> Result<Spe
             }
         } else if input.peek(Ident::peek_any) && input.peek2(Token![:]) {
             name_written |= input.peek(kw::name);
-            let entry = header_entry(cx, input, &mut name, &mut gravity, &mut body);
+            let entry = header_entry(
+                cx,
+                input,
+                &mut name,
+                &mut gravity,
+                &mut body,
+                &mut triangle_inequality,
+            );
             if let Err(e) = entry {
                 cx.error(e);
                 skip_until(input, |s| s.peek(Token![,]) || at_item(s));
@@ -513,6 +548,7 @@ fn document(cx: &mut Cx, input: ParseStream<'_>, whole: TokenSpan) -> Result<Spe
             lookahead.peek(kw::name);
             lookahead.peek(kw::gravity);
             lookahead.peek(kw::body);
+            lookahead.peek(kw::triangle_inequality);
             lookahead.peek(kw::segment);
             lookahead.peek(kw::rollover);
             lookahead.peek(kw::floating_base);
@@ -543,19 +579,21 @@ fn document(cx: &mut Cx, input: ParseStream<'_>, whole: TokenSpan) -> Result<Spe
         rollover,
         floating_base,
         phases,
-        triangle_inequality: None,
+        triangle_inequality,
         span: cx.span(whole),
         incomplete: false,
     })
 }
 
-/// `name: NAME`, `gravity: [x, y, z]` or `body: { mass: .., height: .. }`.
+/// `name: NAME`, `gravity: [x, y, z]`, `body: { mass: .., height: .. }` or
+/// `triangle_inequality: false`.
 fn header_entry(
     cx: &mut Cx,
     input: ParseStream<'_>,
     name_slot: &mut Option<Spanned<String>>,
     gravity: &mut Option<Spanned<Vec3>>,
     body_slot: &mut Option<BodySpec>,
+    triangle_inequality: &mut Option<Spanned<bool>>,
 ) -> Result<()> {
     let key = key(input)?;
     match key.to_string().as_str() {
@@ -570,6 +608,16 @@ fn header_entry(
         "body" => {
             let b = body(cx, input, &key)?;
             set_once(cx, body_slot, b, &key, "the spec");
+        }
+        "triangle_inequality" => {
+            if !input.peek(LitBool) {
+                return Err(input.error(
+                    "`triangle_inequality` must be a boolean: `triangle_inequality: false` accepts inertias that break the triangle inequality, as OpenSim does",
+                ));
+            }
+            let b: LitBool = input.parse()?;
+            let b = Spanned::new(b.value, cx.span(b.span));
+            set_once(cx, triangle_inequality, b, &key, "the spec");
         }
         _ => {
             return Err(Error::new(
@@ -676,7 +724,7 @@ fn segment(cx: &mut Cx, input: ParseStream<'_>) -> Result<SegmentSpec> {
             "joint" => {
                 return Err(Error::new(
                     k.span(),
-                    "a joint is written without a colon: `joint NAME: AXES at [x, y, z] (dof, ...)`",
+                    "a joint is written without a colon: `joint NAME: AXES at [x, y, z] (dof, ...)`, or a general joint `joint NAME { dofs: [..], step { .. }, .. }`",
                 ));
             }
             _ => return Err(unknown_key(&k, what, SEGMENT_KEYS)),
@@ -715,9 +763,17 @@ fn segment(cx: &mut Cx, input: ParseStream<'_>) -> Result<SegmentSpec> {
     })
 }
 
-/// `NAME: AXES at [x, y, z] (dof, ...)`, after `joint`.
+/// `NAME: AXES at [x, y, z] (dof, ...)`, or a general joint `NAME { .. }`, after `joint`.
 fn joint(cx: &mut Cx, input: ParseStream<'_>) -> Result<JointSpec> {
-    let name = self::name(cx, input, "the joint's name")?;
+    let ident = name_ident(input, "the joint's name")?;
+    let name = cx.ident(&ident);
+    let lookahead = input.lookahead1();
+    if !lookahead.peek(Token![:]) {
+        if lookahead.peek(token::Brace) {
+            return general_joint(cx, input, &ident, name);
+        }
+        return Err(lookahead.error());
+    }
     input.parse::<Token![:]>()?;
     let axes = self::name(cx, input, "the joint's axes, e.g. `XYZ`")?;
     if !input.peek(kw::at) {
@@ -744,6 +800,287 @@ fn joint(cx: &mut Cx, input: ParseStream<'_>) -> Result<JointSpec> {
         dofs: Some(dofs),
         general: None,
     })
+}
+
+const GENERAL_JOINT_KEYS: &[&str] = &["dofs", "frame", "child_frame", "step"];
+
+/// A general joint, `NAME { dofs: [..], frame: { .. }, child_frame: { .. }, step { .. }, .. }`
+/// after `joint`: the keys of the TOML form's `[segment.joint]` with `[[segment.joint.step]]`s,
+/// each step an entry `step { .. }`, in order.
+fn general_joint(
+    cx: &mut Cx,
+    input: ParseStream<'_>,
+    ident: &Ident,
+    name: Spanned<String>,
+) -> Result<JointSpec> {
+    let content;
+    let braces = braced!(content in input);
+    let mut fields = Fields::new(ident.span(), format!("joint `{ident}`"));
+    let (mut dofs, mut frame_value, mut child_frame) = (None, None, None);
+    let mut steps = Vec::new();
+    // The first `step` keyword: the steps' span, as the TOML form's `step` key.
+    let mut first_step = None;
+    entries(cx, &content, |cx, input| {
+        if input.peek(kw::step) && !input.peek2(Token![:]) {
+            let keyword: Ident = input.call(Ident::parse_any)?;
+            fields.seen.push(keyword.to_string());
+            first_step.get_or_insert(keyword.span());
+            if let Some(s) = step(cx, input, &keyword, &ident.to_string())? {
+                steps.push(s);
+            }
+            return Ok(());
+        }
+        let k = fields.key(input)?;
+        let what = &fields.what;
+        match k.to_string().as_str() {
+            "dofs" => {
+                let v = bracketed_names(cx, input, "the joint's DOFs", "a DOF name")?;
+                set_once(cx, &mut dofs, v, &k, what);
+            }
+            "frame" => {
+                let v = frame(cx, input, &k)?;
+                set_once(cx, &mut frame_value, v, &k, what);
+            }
+            "child_frame" => {
+                let v = frame(cx, input, &k)?;
+                set_once(cx, &mut child_frame, v, &k, what);
+            }
+            "step" => {
+                return Err(Error::new(
+                    k.span(),
+                    "a step is written without a colon: `step { rotate: [x, y, z], dof: NAME }`",
+                ));
+            }
+            "axes" | "origin" => {
+                return Err(Error::new(
+                    k.span(),
+                    format!(
+                        "`{k}` in general {what}; a general joint places its child by `frame`, \
+                         its steps and `child_frame`: remove `axes` and `origin`, or write a \
+                         joint about the segment axes as `joint NAME: AXES at [x, y, z] (dof, ...)`"
+                    ),
+                ));
+            }
+            _ => return Err(unknown_key(&k, what, GENERAL_JOINT_KEYS)),
+        }
+        Ok(())
+    });
+    if dofs.is_none() && !fields.seen.iter().any(|s| s == "dofs") {
+        cx.error(missing(
+            fields.at,
+            &fields.what,
+            "dofs",
+            "the joint's DOFs, in order: `dofs: [knee_angle]` (`[]` for none)",
+        ));
+    }
+    let steps_span = cx.span(first_step.unwrap_or_else(|| braces.span.join()));
+    Ok(JointSpec {
+        span: name.span,
+        origin: Spanned::new([0.0; 3], name.span),
+        name,
+        axes: None,
+        dofs,
+        general: Some(GeneralJointSpec {
+            frame: frame_value,
+            child_frame,
+            steps,
+            span: steps_span,
+        }),
+    })
+}
+
+/// `{ origin: [x, y, z], orientation: [a, b, c] }` after `frame:` or `child_frame:`; both
+/// optional, zero when absent.
+fn frame(cx: &mut Cx, input: ParseStream<'_>, keyword: &Ident) -> Result<FrameSpec> {
+    if !input.peek(token::Brace) {
+        return Err(input.error(format!(
+            "expected `{{ origin: [x, y, z], orientation: [a, b, c] }}` after `{keyword}`"
+        )));
+    }
+    let content;
+    let braces = braced!(content in input);
+    let span = cx.span(braces.span.join());
+    let what = format!("`{keyword}`");
+    let (mut origin, mut orientation) = (None, None);
+    entries(cx, &content, |cx, input| {
+        let k = key(input)?;
+        match k.to_string().as_str() {
+            "origin" => {
+                let v = vec3(cx, input, "origin")?;
+                set_once(cx, &mut origin, v, &k, &what);
+            }
+            "orientation" => {
+                let v = vec3(cx, input, "orientation")?;
+                set_once(cx, &mut orientation, v, &k, &what);
+            }
+            _ => return Err(unknown_key(&k, &what, &["origin", "orientation"])),
+        }
+        Ok(())
+    });
+    let zero = || Spanned::new([0.0; 3], span);
+    Ok(FrameSpec {
+        origin: origin.unwrap_or_else(zero),
+        orientation: orientation.unwrap_or_else(zero),
+        span,
+    })
+}
+
+const STEP_KEYS: &[&str] = &[
+    "rotate",
+    "translate",
+    "dof",
+    "value",
+    "linear",
+    "polynomial",
+    "spline",
+    "scale",
+];
+
+/// `{ rotate: [x, y, z] or translate: [x, y, z], dof: NAME, linear: [..] or polynomial: [..]
+/// or spline: { x: [..], y: [..] }, scale: .. }` or `{ rotate: [..], value: .. }`, after
+/// `step`: the keys of the TOML form's `[[segment.joint.step]]`. `None` (reported) when it
+/// neither rotates nor translates, or does both.
+fn step(
+    cx: &mut Cx,
+    input: ParseStream<'_>,
+    keyword: &Ident,
+    joint: &str,
+) -> Result<Option<StepSpec>> {
+    if !input.peek(token::Brace) {
+        return Err(input.error(
+            "expected `{` and the fields of the step: `step { rotate: [x, y, z], dof: NAME }`",
+        ));
+    }
+    let content;
+    braced!(content in input);
+    let mut fields = Fields::new(keyword.span(), format!("a step of joint `{joint}`"));
+    let (mut rotate, mut translate) = (None, None);
+    let (mut dof, mut value, mut scale) = (None, None, None);
+    let mut function: Option<Spanned<FunctionSpec>> = None;
+    entries(cx, &content, |cx, input| {
+        let k = fields.key(input)?;
+        let what = &fields.what;
+        match k.to_string().as_str() {
+            "rotate" => {
+                let v = vec3(cx, input, "rotate")?;
+                set_once(cx, &mut rotate, (v, k.span()), &k, what);
+            }
+            "translate" => {
+                let v = vec3(cx, input, "translate")?;
+                set_once(cx, &mut translate, (v, k.span()), &k, what);
+            }
+            "dof" => {
+                let v = name(cx, input, "the name of the DOF the step moves by")?;
+                set_once(cx, &mut dof, v, &k, what);
+            }
+            "value" => {
+                let v = number(cx, input)?;
+                set_once(cx, &mut value, v, &k, what);
+            }
+            "scale" => {
+                let v = number(cx, input)?;
+                set_once(cx, &mut scale, v, &k, what);
+            }
+            f @ ("linear" | "polynomial" | "spline") => {
+                let v = match f {
+                    "linear" => {
+                        let (xs, span) = numbers(input, "`[slope, intercept]`")?;
+                        Spanned::new(FunctionSpec::Linear(xs), cx.span(span))
+                    }
+                    "polynomial" => {
+                        let (xs, span) = numbers(input, "a list of coefficients `[c0, c1, ...]`")?;
+                        Spanned::new(FunctionSpec::Polynomial(xs), cx.span(span))
+                    }
+                    _ => spline(cx, input, &k)?,
+                };
+                if function.is_some() {
+                    cx.error(Error::new(
+                        k.span(),
+                        format!(
+                            "{what} has two functions; give one of `linear`, `polynomial`, `spline`"
+                        ),
+                    ));
+                } else {
+                    function = Some(v);
+                }
+            }
+            _ => return Err(unknown_key(&k, what, STEP_KEYS)),
+        }
+        Ok(())
+    });
+    let (kind, axis) = match (rotate, translate) {
+        (Some((axis, _)), None) => (StepKindSpec::Rotate, axis),
+        (None, Some((axis, _))) => (StepKindSpec::Translate, axis),
+        (Some(_), Some((_, key))) => {
+            cx.error(Error::new(
+                key,
+                format!(
+                    "{} both rotates and translates; one step is one rotation or one \
+                     translation: split it in two",
+                    fields.what
+                ),
+            ));
+            return Ok(None);
+        }
+        (None, None) => {
+            if !fields
+                .seen
+                .iter()
+                .any(|s| s == "rotate" || s == "translate")
+            {
+                cx.error(missing(
+                    fields.at,
+                    &fields.what,
+                    "rotate",
+                    "a step is `rotate: [x, y, z]` (an axis) or `translate: [x, y, z]`",
+                ));
+            }
+            return Ok(None);
+        }
+    };
+    Ok(Some(StepSpec {
+        kind,
+        axis,
+        dof,
+        value,
+        function,
+        scale,
+        span: cx.span(keyword.span()),
+    }))
+}
+
+/// `{ x: [..], y: [..] }` after `spline:`: the knots and values of OpenSim's `SimmSpline`.
+fn spline(cx: &mut Cx, input: ParseStream<'_>, key: &Ident) -> Result<Spanned<FunctionSpec>> {
+    if !input.peek(token::Brace) {
+        return Err(input.error(
+            "expected the spline's knots and values in braces: `spline: { x: [..], y: [..] }`",
+        ));
+    }
+    let content;
+    let braces = braced!(content in input);
+    let span = cx.span(braces.span.join());
+    let mut fields = Fields::new(key.span(), "`spline`".to_string());
+    let (mut x, mut y) = (None, None);
+    entries(cx, &content, |cx, input| {
+        let k = fields.key(input)?;
+        let what = &fields.what;
+        match k.to_string().as_str() {
+            "x" => {
+                let v = coefficients(cx, input)?;
+                set_once(cx, &mut x, v, &k, what);
+            }
+            "y" => {
+                let v = coefficients(cx, input)?;
+                set_once(cx, &mut y, v, &k, what);
+            }
+            _ => return Err(unknown_key(&k, what, &["x", "y"])),
+        }
+        Ok(())
+    });
+    let hint = "a spline has knots `x` and values `y`, as many of each";
+    let x = fields.required(cx, x, "x", hint, || Spanned::new(Vec::new(), span));
+    let y = fields.required(cx, y, "y", hint, || Spanned::new(Vec::new(), span));
+    Ok(Spanned::new(FunctionSpec::Spline { x, y }, span))
 }
 
 const FLOATING_BASE_KEYS: &[&str] = &["translations", "axes", "rotations"];
@@ -1333,6 +1670,9 @@ phase left_single_stance: single_stance on left_foot, support [left_foot];
         if let Some(g) = &mut spec.gravity {
             f(&mut g.span);
         }
+        if let Some(t) = &mut spec.triangle_inequality {
+            f(&mut t.span);
+        }
         if let Some(b) = &mut spec.body {
             f(&mut b.span);
             f(&mut b.mass.span);
@@ -1356,6 +1696,34 @@ phase left_single_stance: single_stance on left_foot, support [left_foot];
                 f(&mut j.origin.span);
                 if let Some(d) = &mut j.dofs {
                     names(d, f);
+                }
+                if let Some(g) = &mut j.general {
+                    f(&mut g.span);
+                    for fr in [&mut g.frame, &mut g.child_frame].into_iter().flatten() {
+                        f(&mut fr.span);
+                        f(&mut fr.origin.span);
+                        f(&mut fr.orientation.span);
+                    }
+                    for st in &mut g.steps {
+                        f(&mut st.span);
+                        f(&mut st.axis.span);
+                        if let Some(d) = &mut st.dof {
+                            name(d, f);
+                        }
+                        if let Some(v) = &mut st.value {
+                            f(&mut v.span);
+                        }
+                        if let Some(s) = &mut st.scale {
+                            f(&mut s.span);
+                        }
+                        if let Some(func) = &mut st.function {
+                            f(&mut func.span);
+                            if let FunctionSpec::Spline { x, y } = &mut func.value {
+                                f(&mut x.span);
+                                f(&mut y.span);
+                            }
+                        }
+                    }
                 }
             }
         }
@@ -1438,13 +1806,66 @@ phase left_single_stance: single_stance on left_foot, support [left_foot];
                 b.height.value, b.mass.value
             );
         }
+        if let Some(t) = &spec.triangle_inequality {
+            out += &format!("triangle_inequality: {},\n", t.value);
+        }
         for s in &spec.segments {
             out += &format!("segment {}", s.name.value);
             if let Some(p) = &s.parent {
                 out += &format!(": {}", p.value);
             }
             out += " {\n";
-            if let Some(j) = &s.joint {
+            if let Some(j) = &s.joint
+                && let Some(g) = &j.general
+            {
+                out += &format!(
+                    "    joint {} {{\n        dofs: [{}],\n",
+                    j.name.value,
+                    names(&j.dofs.as_ref().unwrap().value)
+                );
+                for (key, fr) in [("child_frame", &g.child_frame), ("frame", &g.frame)] {
+                    if let Some(fr) = fr {
+                        out += &format!(
+                            "        {key}: {{ orientation: {}, origin: {} }},\n",
+                            v(&fr.orientation.value),
+                            v(&fr.origin.value)
+                        );
+                    }
+                }
+                for st in &g.steps {
+                    let mut entries = Vec::new();
+                    if let Some(sc) = &st.scale {
+                        entries.push(format!("scale: {:?}", sc.value));
+                    }
+                    match st.function.as_ref().map(|f| &f.value) {
+                        None => {}
+                        Some(FunctionSpec::Linear(c)) => {
+                            entries.push(format!("linear: {}", list(c)))
+                        }
+                        Some(FunctionSpec::Polynomial(c)) => {
+                            entries.push(format!("polynomial: {}", list(c)))
+                        }
+                        Some(FunctionSpec::Spline { x, y }) => entries.push(format!(
+                            "spline: {{ y: {}, x: {} }}",
+                            list(&y.value),
+                            list(&x.value)
+                        )),
+                    }
+                    if let Some(d) = &st.dof {
+                        entries.push(format!("dof: {}", d.value));
+                    }
+                    if let Some(val) = &st.value {
+                        entries.push(format!("value: {:?}", val.value));
+                    }
+                    let kind = match st.kind {
+                        StepKindSpec::Rotate => "rotate",
+                        StepKindSpec::Translate => "translate",
+                    };
+                    entries.push(format!("{kind}: {}", v(&st.axis.value)));
+                    out += &format!("        step {{ {} }},\n", entries.join(", "));
+                }
+                out += "    },\n";
+            } else if let Some(j) = &s.joint {
                 out += &format!(
                     "    joint {}: {} at {} ({}),\n",
                     j.name.value,
@@ -1600,6 +2021,15 @@ phase left_single_stance: single_stance on left_foot, support [left_foot];
             default,
             include_str!("../../../../tests/models/floating_leg.toml"),
             &floating,
+            // General joints: frames, every kind of step and function, scales, a root joint
+            // to the ground, `triangle_inequality = false` (gait23).
+            include_str!("../../../../tests/models/general_legs.toml"),
+            include_str!("../../../../tests/models/general_legs_poly.toml"),
+            include_str!("../../../../tests/opensim/specs/chain_custom.toml"),
+            include_str!("../../../../tests/opensim/specs/chain_joints_a.toml"),
+            include_str!("../../../../tests/opensim/specs/chain_joints_b.toml"),
+            include_str!("../../../../tests/opensim/specs/osim3_chain.toml"),
+            include_str!("../../../../tests/opensim/specs/gait23.toml"),
         ] {
             let toml = toml_spec(text);
             let inline = to_inline(&toml);
@@ -1829,7 +2259,7 @@ phase left_single_stance: single_stance on left_foot, support [left_foot];
         let e = errors(&SMALL.replace("segment base", "segmnt base"));
         assert!(
             e[0].starts_with(
-                "expected one of: `name`, `gravity`, `body`, `segment`, `rollover`, `floating_base`, `phase`"
+                "expected one of: `name`, `gravity`, `body`, `triangle_inequality`, `segment`, `rollover`, `floating_base`, `phase`"
             ),
             "{e:?}"
         );
@@ -1842,7 +2272,7 @@ phase left_single_stance: single_stance on left_foot, support [left_foot];
             e,
             [
                 "expected the model's name, an identifier",
-                "unknown key `colour` in the spec; the keys are name, gravity, body, and the items are segment, rollover, floating_base, phase",
+                "unknown key `colour` in the spec; the keys are name, gravity, body, triangle_inequality, and the items are segment, rollover, floating_base, phase",
             ]
         );
         let e = errors(&SMALL.replace("link: rocker", "link: rockr"));
@@ -2025,5 +2455,646 @@ phase left_single_stance: single_stance on left_foot, support [left_foot];
         ) {
             assert_eq!(t, "ZXZX");
         }
+    }
+
+    /// General joints in TOML: a root joint to the ground (a floating phase is rooted there),
+    /// frames with and without each key, translations and rotations by constants, the identity,
+    /// linear (scaled), polynomial and spline (scaled) functions, oblique axes, a translational
+    /// DOF, a joint of no DOFs, and an inertia that breaks the triangle inequality.
+    const GENERAL_TOML: &str = r#"
+name = "general_inline"
+gravity = [0.0, -9.80665, 0.0]
+triangle_inequality = false
+
+[[segment]]
+name = "pelvis"
+mass = 10.0
+com = [0.0, 0.02, 0.0]
+inertia = [0.1, 0.04, 0.05]
+
+[segment.joint]
+name = "ground_pelvis"
+dofs = ["pelvis_tx", "pelvis_ty", "pelvis_tz", "pelvis_tilt", "pelvis_list", "pelvis_rotation"]
+frame = { origin = [0.0, 0.9, 0.0] }
+
+[[segment.joint.step]]
+translate = [1, 0, 0]
+dof = "pelvis_tx"
+
+[[segment.joint.step]]
+translate = [0, 1, 0]
+dof = "pelvis_ty"
+
+[[segment.joint.step]]
+translate = [0, 0, 1]
+dof = "pelvis_tz"
+
+[[segment.joint.step]]
+rotate = [0, 0, 1]
+dof = "pelvis_tilt"
+
+[[segment.joint.step]]
+rotate = [1, 0, 0]
+dof = "pelvis_list"
+
+[[segment.joint.step]]
+rotate = [0, 1, 0]
+dof = "pelvis_rotation"
+
+[[segment]]
+name = "thigh"
+parent = "pelvis"
+mass = 8.0
+com = [0.0, -0.18, 0.0]
+inertia = [[0.12, 0.001, 0.0], [0.001, 0.02, 0.0], [0.0, 0.0, 0.11]]
+
+[segment.joint]
+name = "hip"
+dofs = ["hip_flexion", "hip_adduction"]
+frame = { origin = [0.08, -0.07, 0.0], orientation = [0.1, -0.2, 0.05] }
+child_frame = { orientation = [0.0, 0.05, 0.0] }
+
+[[segment.joint.step]]
+translate = [0, 1, 0]
+value = 0.01
+
+[[segment.joint.step]]
+translate = [1, 0, 0]
+dof = "hip_flexion"
+polynomial = [0.002, -0.001, 0.0005]
+
+[[segment.joint.step]]
+rotate = [0.0, 0.0, 1.0]
+dof = "hip_flexion"
+
+[[segment.joint.step]]
+rotate = [1.0, 0.1, -0.2]
+dof = "hip_adduction"
+linear = [0.8, 0.1]
+scale = -1
+
+[[segment]]
+name = "shank"
+parent = "thigh"
+mass = 3.4
+com = [0.0, -0.2, 0.01]
+inertia = [0.05, 0.005, 0.048]
+
+[segment.joint]
+name = "knee"
+dofs = ["knee_angle", "knee_slide"]
+frame = { origin = [0.0, -0.4, 0.0], orientation = [0.0, 0.0, 0.05] }
+
+[[segment.joint.step]]
+translate = [1.0, 0.0, 0.0]
+dof = "knee_angle"
+spline = { x = [-2.0, -1.0, 0.0, 0.2], y = [-0.003, 0.004, 0.001, -0.005] }
+scale = 1.05
+
+[[segment.joint.step]]
+translate = [0.2, 1.0, 0.1]
+dof = "knee_slide"
+
+[[segment.joint.step]]
+rotate = [0.0, 0.0, 1.0]
+dof = "knee_angle"
+
+[[segment]]
+name = "foot"
+parent = "shank"
+mass = 1.0
+com = [0.05, -0.03, 0.0]
+inertia = [0.001, 0.004, 0.004]
+
+[segment.joint]
+name = "ankle"
+dofs = []
+frame = { origin = [0.0, -0.43, 0.0] }
+
+[[segment.joint.step]]
+rotate = [1.0, 0.0, 0.0]
+value = 0.15
+
+[rollover]
+dof = "rollover"
+
+[[rollover.foot]]
+segment = "foot"
+rocker = { radius = 0.05, centre = [0.02, -0.03, 0.01] }
+
+[[phase]]
+name = "measured"
+kind = "floating"
+loads = ["foot"]
+
+[[phase]]
+name = "stance"
+kind = "single_stance"
+stance = "foot"
+support = ["foot"]
+"#;
+
+    /// `GENERAL_TOML` written by hand in the inline syntax.
+    const GENERAL_INLINE: &str = r#"
+name: general_inline,
+gravity: [0.0, -9.80665, 0.0],
+triangle_inequality: false,
+
+segment pelvis {
+    mass: 10.0,
+    com: [0.0, 0.02, 0.0],
+    inertia: [0.1, 0.04, 0.05],
+    joint ground_pelvis {
+        dofs: [pelvis_tx, pelvis_ty, pelvis_tz, pelvis_tilt, pelvis_list, pelvis_rotation],
+        frame: { origin: [0.0, 0.9, 0.0] },
+        step { translate: [1, 0, 0], dof: pelvis_tx },
+        step { translate: [0, 1, 0], dof: pelvis_ty },
+        step { translate: [0, 0, 1], dof: pelvis_tz },
+        step { rotate: [0, 0, 1], dof: pelvis_tilt },
+        step { rotate: [1, 0, 0], dof: pelvis_list },
+        step { rotate: [0, 1, 0], dof: pelvis_rotation },
+    },
+}
+segment thigh: pelvis {
+    mass: 8.0,
+    com: [0.0, -0.18, 0.0],
+    inertia: [[0.12, 0.001, 0.0], [0.001, 0.02, 0.0], [0.0, 0.0, 0.11]],
+    joint hip {
+        dofs: [hip_flexion, hip_adduction],
+        frame: { origin: [0.08, -0.07, 0.0], orientation: [0.1, -0.2, 0.05] },
+        child_frame: { orientation: [0.0, 0.05, 0.0] },
+        step { translate: [0, 1, 0], value: 0.01 },
+        step { translate: [1, 0, 0], dof: hip_flexion, polynomial: [0.002, -0.001, 0.0005] },
+        step { rotate: [0.0, 0.0, 1.0], dof: hip_flexion },
+        step { rotate: [1.0, 0.1, -0.2], dof: hip_adduction, linear: [0.8, 0.1], scale: -1 },
+    },
+}
+segment shank: thigh {
+    mass: 3.4,
+    com: [0.0, -0.2, 0.01],
+    inertia: [0.05, 0.005, 0.048],
+    joint knee {
+        dofs: [knee_angle, knee_slide],
+        frame: { origin: [0.0, -0.4, 0.0], orientation: [0.0, 0.0, 0.05] },
+        step {
+            translate: [1.0, 0.0, 0.0],
+            dof: knee_angle,
+            spline: { x: [-2.0, -1.0, 0.0, 0.2], y: [-0.003, 0.004, 0.001, -0.005] },
+            scale: 1.05,
+        },
+        step { translate: [0.2, 1.0, 0.1], dof: knee_slide },
+        step { rotate: [0.0, 0.0, 1.0], dof: knee_angle },
+    },
+}
+segment foot: shank {
+    mass: 1.0,
+    com: [0.05, -0.03, 0.0],
+    inertia: [0.001, 0.004, 0.004],
+    joint ankle {
+        dofs: [],
+        frame: { origin: [0.0, -0.43, 0.0] },
+        step { rotate: [1.0, 0.0, 0.0], value: 0.15 },
+    },
+}
+rollover rollover { foot: rocker { radius: 0.05, centre: [0.02, -0.03, 0.01] } }
+phase measured: floating, loads [foot];
+phase stance: single_stance on foot, support [foot];
+"#;
+
+    /// A validated model without the places of its segments (which differ between the forms).
+    fn model_without_spans(spec: &Spec) -> Model {
+        let mut m = Model::from_spec(spec).unwrap_or_else(|e| panic!("{e:?}"));
+        for s in &mut m.segments {
+            s.span = Span::default();
+        }
+        m
+    }
+
+    #[test]
+    fn general_joints_read_as_from_the_toml_text() {
+        let (inline, _) = parse_ok(GENERAL_INLINE);
+        let toml = toml_spec(GENERAL_TOML);
+        // Joint by joint first, for a readable failure; then the whole spec and the model.
+        let general = |s: &Spec| -> Vec<(JointSpec, GeneralJointSpec)> {
+            without_spans(s.clone())
+                .segments
+                .into_iter()
+                .filter_map(|s| s.joint)
+                .map(|j| (j.clone(), j.general.expect("a general joint")))
+                .collect()
+        };
+        let (a, b) = (general(&inline), general(&toml));
+        assert_eq!(a.len(), 4);
+        for ((ja, ga), (jb, gb)) in a.iter().zip(&b) {
+            let what = &jb.name.value;
+            assert_eq!(ja.dofs, jb.dofs, "{what}");
+            assert_eq!(ga.frame, gb.frame, "{what}");
+            assert_eq!(ga.child_frame, gb.child_frame, "{what}");
+            assert_eq!(ga.steps.len(), gb.steps.len(), "{what}");
+            for (k, (sa, sb)) in ga.steps.iter().zip(&gb.steps).enumerate() {
+                assert_eq!(sa, sb, "{what}, step {k}");
+            }
+        }
+        assert_eq!(
+            inline.triangle_inequality.as_ref().map(|t| t.value),
+            Some(false)
+        );
+        assert_eq!(without_spans(inline.clone()), without_spans(toml.clone()));
+        let (ma, mb) = (model_without_spans(&inline), model_without_spans(&toml));
+        assert_eq!(ma.general_joints.len(), 4);
+        assert_eq!(ma.splines.len(), 1);
+        assert_eq!(ma.dofs.len(), 1 + 6 + 2 + 2);
+        assert_eq!(ma, mb);
+        // `triangle_inequality: false` is read, not ignored: without it the pelvis is refused.
+        let (strict, _) = parse_ok(&GENERAL_INLINE.replace("triangle_inequality: false,", ""));
+        let e = Model::from_spec(&strict).expect_err("the pelvis breaks the triangle inequality");
+        assert!(
+            e.iter().any(|d| d.message.contains("triangle inequality")),
+            "{e:?}"
+        );
+        // And a change in the inline text is a change in the model.
+        let (other, _) = parse_ok(&GENERAL_INLINE.replace("scale: 1.05", "scale: 1.06"));
+        assert_ne!(model_without_spans(&other), mb);
+    }
+
+    /// The source text under index span `s` of a spec read from `text`.
+    fn token_at<'t>(text: &'t str, spec: &Spec, spans: &[TokenSpan], s: Span) -> &'t str {
+        located(text.trim_start(), spans[spec.span.start], spans[s.start])
+            .expect("the tests enable proc-macro2's span-locations")
+    }
+
+    /// The syntax errors of `text`, each with the source text under it.
+    fn errors_at(text: &str) -> Vec<(String, String)> {
+        let ts = TokenStream::from_str(text).expect("tokenizes");
+        let first = ts.clone().into_iter().next().unwrap().span();
+        let e = parse_inline(ts).expect_err("a syntax error");
+        e.into_iter()
+            .map(|e| {
+                let at = located(text.trim_start(), first, e.span())
+                    .expect("the tests enable proc-macro2's span-locations");
+                (e.to_string(), at.to_string())
+            })
+            .collect()
+    }
+
+    #[test]
+    fn general_joint_spans_point_at_their_tokens() {
+        let text = GENERAL_INLINE;
+        let (spec, spans) = parse_ok(text);
+        let at = |s: Span| token_at(text, &spec, &spans, s);
+        let knee = spec.segments[2].joint.as_ref().unwrap();
+        assert_eq!(at(knee.name.span), "knee");
+        assert_eq!(
+            at(knee.dofs.as_ref().unwrap().span),
+            "[knee_angle, knee_slide]"
+        );
+        let g = knee.general.as_ref().unwrap();
+        assert_eq!(at(g.span), "step");
+        let frame = g.frame.as_ref().unwrap();
+        assert_eq!(at(frame.origin.span), "[0.0, -0.4, 0.0]");
+        assert_eq!(at(frame.orientation.span), "[0.0, 0.0, 0.05]");
+        let spline = &g.steps[0];
+        assert_eq!(at(spline.axis.span), "[1.0, 0.0, 0.0]");
+        assert_eq!(at(spline.dof.as_ref().unwrap().span), "knee_angle");
+        assert_eq!(at(spline.scale.as_ref().unwrap().span), "1.05");
+        let Some(FunctionSpec::Spline { x, y }) = spline.function.as_ref().map(|f| &f.value) else {
+            panic!("{spline:?}")
+        };
+        assert_eq!(at(x.span), "[-2.0, -1.0, 0.0, 0.2]");
+        assert_eq!(at(y.span), "[-0.003, 0.004, 0.001, -0.005]");
+        let hip = spec.segments[1]
+            .joint
+            .as_ref()
+            .unwrap()
+            .general
+            .as_ref()
+            .unwrap();
+        assert_eq!(at(hip.steps[0].value.as_ref().unwrap().span), "0.01");
+        assert_eq!(
+            at(hip.steps[1].function.as_ref().unwrap().span),
+            "[0.002, -0.001, 0.0005]"
+        );
+        // The frame's missing origin stands at the frame, as the TOML form's.
+        let child = hip.child_frame.as_ref().unwrap();
+        assert_eq!(child.origin.span, child.span);
+        assert_eq!(at(child.span), "{ orientation: [0.0, 0.05, 0.0] }");
+        assert_eq!(at(spec.triangle_inequality.as_ref().unwrap().span), "false");
+    }
+
+    #[test]
+    fn general_joint_validation_errors_stand_under_their_tokens() {
+        // What the syntax allows but the model does not: the same messages as the TOML form,
+        // at the token.
+        let cases: &[(&str, &str, &str, &str)] = &[
+            (
+                "spline: { x: [-2.0, -1.0, 0.0, 0.2], y: [-0.003, 0.004, 0.001, -0.005] }",
+                "spline: { x: [-2.0, -1.0, 0.0, 0.2], y: [-0.003, 0.004, 0.001] }",
+                "the spline of a step of joint `knee` has 4 knots `x` but 3 values `y`",
+                "[-0.003, 0.004, 0.001]",
+            ),
+            (
+                "x: [-2.0, -1.0, 0.0, 0.2]",
+                "x: [-2.0, 0.0, -1.0, 0.2]",
+                "the knots of the spline of a step of joint `knee` do not increase at `x[2]`",
+                "[-2.0, 0.0, -1.0, 0.2]",
+            ),
+            (
+                "step { rotate: [0.0, 0.0, 1.0], dof: knee_angle }",
+                "step { rotate: [0.0, 0.0, 0.0], dof: knee_angle }",
+                "the axis of a step of joint `knee` is zero",
+                "[0.0, 0.0, 0.0]",
+            ),
+            (
+                "dof: knee_slide }",
+                "dof: knee_slid }",
+                "`knee_slid` is not a DOF of joint `knee`",
+                "knee_slid",
+            ),
+            (
+                "linear: [0.8, 0.1]",
+                "linear: [0.8, 0.1, 0.0]",
+                "`linear` of a step of joint `hip` has 3 numbers",
+                "[0.8, 0.1, 0.0]",
+            ),
+            (
+                "polynomial: [0.002, -0.001, 0.0005]",
+                "polynomial: []",
+                "`polynomial` of a step of joint `hip` has 0 coefficients",
+                "[]",
+            ),
+            (
+                "translate: [0, 1, 0], value: 0.01",
+                "translate: [0, 1, 0], value: 0.01, dof: hip_flexion",
+                "a step of joint `hip` has both `dof = \"hip_flexion\"` and `value`",
+                "0.01",
+            ),
+            (
+                "step { rotate: [1.0, 0.0, 0.0], value: 0.15 }",
+                "step { rotate: [1.0, 0.0, 0.0], linear: [1.0, 0.0] }",
+                "a step of joint `ankle` has a function but no `dof`",
+                "[1.0, 0.0]",
+            ),
+            (
+                "dofs: [knee_angle, knee_slide]",
+                "dofs: [knee_angle, knee_slide, knee_extra]",
+                "DOF `knee_extra` of joint `knee` moves no step",
+                "knee_extra",
+            ),
+            (
+                "orientation: [0.0, 0.0, 0.05] },\n        step {",
+                "orientation: [0.0, 0.0, 5e3] },\n        step {",
+                "joint `knee`",
+                "[0.0, 0.0, 5e3]",
+            ),
+        ];
+        for (from, to, message, token) in cases {
+            assert!(GENERAL_INLINE.contains(from), "{from}");
+            let text = GENERAL_INLINE.replacen(from, to, 1);
+            let (spec, spans) = parse_ok(&text);
+            let errors = Model::from_spec(&spec).expect_err(message);
+            let d = errors
+                .iter()
+                .find(|d| d.message.contains(message))
+                .unwrap_or_else(|| panic!("{message}: {errors:?}"));
+            let span = d.span.expect("a place");
+            assert_eq!(token_at(&text, &spec, &spans, span), *token, "{message}");
+        }
+        // The same message as the TOML form's for the same mistake.
+        let toml = toml_spec(&GENERAL_TOML.replace(
+            "y = [-0.003, 0.004, 0.001, -0.005]",
+            "y = [-0.003, 0.004, 0.001]",
+        ));
+        let (inline, _) = parse_ok(&GENERAL_INLINE.replace(
+            "y: [-0.003, 0.004, 0.001, -0.005]",
+            "y: [-0.003, 0.004, 0.001]",
+        ));
+        let text = |spec: &Spec| -> Vec<(String, Option<String>)> {
+            Model::from_spec(spec)
+                .expect_err("mismatched")
+                .into_iter()
+                .map(|d| (d.message, d.hint))
+                .collect()
+        };
+        assert_eq!(text(&inline), text(&toml));
+    }
+
+    #[test]
+    fn general_joint_syntax_errors_stand_under_their_tokens() {
+        let step = "step { rotate: [0.0, 0.0, 1.0], dof: knee_angle }";
+        let cases: &[(&str, &str, &[(&str, &str)])] = &[
+            (
+                step,
+                "step { rotate: [0.0, 0.0, 1.0], dof: knee_angle, colour: 1 }",
+                &[(
+                    "unknown key `colour` in a step of joint `knee`; the keys are rotate, translate, dof, value, linear, polynomial, spline, scale",
+                    "colour",
+                )],
+            ),
+            (
+                step,
+                "step { rotate: [0.0, 1.0], dof: knee_angle }",
+                &[(
+                    "`rotate` must have 3 components, found 2; write it as [x, y, z]",
+                    "[0.0, 1.0]",
+                )],
+            ),
+            (
+                step,
+                "step { rotate: Z, dof: knee_angle }",
+                &[("expected `[x, y, z]`", "Z")],
+            ),
+            (
+                step,
+                "step { rotate: [0.0, 0.0, 1.0], translate: [1.0, 0.0, 0.0], dof: knee_angle }",
+                &[(
+                    "a step of joint `knee` both rotates and translates; one step is one rotation or one translation: split it in two",
+                    "translate",
+                )],
+            ),
+            (
+                step,
+                "step { dof: knee_angle }",
+                &[(
+                    "a step of joint `knee` has no `rotate`; a step is `rotate: [x, y, z]` (an axis) or `translate: [x, y, z]`",
+                    "step",
+                )],
+            ),
+            (
+                step,
+                "step { rotate: [0.0, 0.0, 1.0], dof: knee_angle, linear: [1.0, 0.0], polynomial: [0.0, 1.0] }",
+                &[(
+                    "a step of joint `knee` has two functions; give one of `linear`, `polynomial`, `spline`",
+                    "polynomial",
+                )],
+            ),
+            (
+                step,
+                "step { rotate: [0.0, 0.0, 1.0], dof: knee_angle, cubic: [0.0, 1.0] }",
+                &[(
+                    "unknown key `cubic` in a step of joint `knee`; the keys are rotate, translate, dof, value, linear, polynomial, spline, scale",
+                    "cubic",
+                )],
+            ),
+            (
+                step,
+                "step { rotate: [0.0, 0.0, 1.0], dof: knee_angle, spline: [0.0, 1.0] }",
+                &[(
+                    "expected the spline's knots and values in braces: `spline: { x: [..], y: [..] }`",
+                    "[",
+                )],
+            ),
+            (
+                step,
+                "step { rotate: [0.0, 0.0, 1.0], dof: knee_angle, linear: { slope: 1.0 } }",
+                &[("expected `[slope, intercept]`", "{")],
+            ),
+            (
+                step,
+                "step { rotate: [0.0, 0.0, 1.0], dof: knee_angle, spline: { x: [0.0, 1.0], z: [0.0, 1.0] } }",
+                &[
+                    ("unknown key `z` in `spline`; the keys are x, y", "z"),
+                    (
+                        "`spline` has no `y`; a spline has knots `x` and values `y`, as many of each",
+                        "spline",
+                    ),
+                ],
+            ),
+            (
+                step,
+                "step { rotate: [0.0, 0.0, 1.0], dof: knee_angle, scale: 2, scale: 3 }",
+                &[(
+                    "duplicate `scale` in a step of joint `knee`; give it once",
+                    "scale",
+                )],
+            ),
+            (
+                step,
+                "step: { rotate: [0.0, 0.0, 1.0], dof: knee_angle }",
+                &[(
+                    "a step is written without a colon: `step { rotate: [x, y, z], dof: NAME }`",
+                    "step",
+                )],
+            ),
+            (
+                "dofs: [knee_angle, knee_slide],",
+                "axes: XYZ,",
+                &[
+                    (
+                        "`axes` in general joint `knee`; a general joint places its child by `frame`, its steps and `child_frame`: remove `axes` and `origin`, or write a joint about the segment axes as `joint NAME: AXES at [x, y, z] (dof, ...)`",
+                        "axes",
+                    ),
+                    (
+                        "joint `knee` has no `dofs`; the joint's DOFs, in order: `dofs: [knee_angle]` (`[]` for none)",
+                        "knee",
+                    ),
+                ],
+            ),
+            (
+                "dofs: [knee_angle, knee_slide],",
+                "dof: [knee_angle, knee_slide],",
+                &[
+                    (
+                        "unknown key `dof` in joint `knee`; the keys are dofs, frame, child_frame, step",
+                        "dof",
+                    ),
+                    (
+                        "joint `knee` has no `dofs`; the joint's DOFs, in order: `dofs: [knee_angle]` (`[]` for none)",
+                        "knee",
+                    ),
+                ],
+            ),
+            (
+                "frame: { origin: [0.0, -0.4, 0.0], orientation: [0.0, 0.0, 0.05] }",
+                "frame: { origin: [0.0, -0.4, 0.0], orientaton: [0.0, 0.0, 0.05] }",
+                &[(
+                    "unknown key `orientaton` in `frame`; the keys are origin, orientation",
+                    "orientaton",
+                )],
+            ),
+            (
+                "frame: { origin: [0.0, -0.4, 0.0], orientation: [0.0, 0.0, 0.05] }",
+                "frame: [0.0, -0.4, 0.0]",
+                &[(
+                    "expected `{ origin: [x, y, z], orientation: [a, b, c] }` after `frame`",
+                    "[",
+                )],
+            ),
+            (
+                "joint knee {",
+                "joint knee = {",
+                &[("expected `:` or curly braces", "=")],
+            ),
+            (
+                "triangle_inequality: false,",
+                "triangle_inequality: no,",
+                &[(
+                    "`triangle_inequality` must be a boolean: `triangle_inequality: false` accepts inertias that break the triangle inequality, as OpenSim does",
+                    "no",
+                )],
+            ),
+        ];
+        for (from, to, expected) in cases {
+            assert!(GENERAL_INLINE.contains(from), "{from}");
+            let text = GENERAL_INLINE.replacen(from, to, 1);
+            let got = errors_at(&text);
+            let expected: Vec<(String, String)> = expected
+                .iter()
+                .map(|(m, t)| (m.to_string(), t.to_string()))
+                .collect();
+            assert_eq!(got, expected, "{to}");
+        }
+        // Several mistakes at once, and reading goes on after each.
+        let text = GENERAL_INLINE
+            .replacen(step, "step { rotate: [0.0, 1.0], dof: knee_angle }", 1)
+            .replace("value: 0.15", "valu: 0.15")
+            .replace("mass: 3.4,", "mass: 3.4, colour: red,");
+        let got: Vec<String> = errors_at(&text).into_iter().map(|(_, at)| at).collect();
+        assert_eq!(got, ["colour", "[0.0, 1.0]", "valu"]);
+    }
+
+    #[test]
+    fn no_input_panics_the_general_joint_reader() {
+        // Every prefix of the text cut at a token, and every token dropped in turn: an error
+        // or a spec, never a panic.
+        let tokens: Vec<TokenTree> = TokenStream::from_str(GENERAL_INLINE)
+            .unwrap()
+            .into_iter()
+            .collect();
+        fn flatten(tokens: &[TokenTree], out: &mut Vec<String>) {
+            for t in tokens {
+                match t {
+                    TokenTree::Group(g) => {
+                        let (open, close) = match g.delimiter() {
+                            proc_macro2::Delimiter::Brace => ("{", "}"),
+                            proc_macro2::Delimiter::Bracket => ("[", "]"),
+                            proc_macro2::Delimiter::Parenthesis => ("(", ")"),
+                            proc_macro2::Delimiter::None => ("", ""),
+                        };
+                        out.push(open.to_string());
+                        let inner: Vec<TokenTree> = g.stream().into_iter().collect();
+                        flatten(&inner, out);
+                        out.push(close.to_string());
+                    }
+                    t => out.push(t.to_string()),
+                }
+            }
+        }
+        let mut words = Vec::new();
+        flatten(&tokens, &mut words);
+        let mut tried = 0;
+        for k in 0..words.len() {
+            let mut w = words.clone();
+            w.remove(k);
+            for text in [w.join(" "), words[..k].join(" ")] {
+                // Dropping a bracket leaves text that does not tokenize: not ours to read.
+                if let Ok(ts) = TokenStream::from_str(&text) {
+                    tried += 1;
+                    if let Ok((spec, _)) = parse_inline(ts) {
+                        let _ = Model::from_spec(&spec);
+                    }
+                }
+            }
+        }
+        assert!(tried > words.len() / 2, "{tried} of {}", words.len());
     }
 }
