@@ -2881,7 +2881,13 @@ phase stance: single_stance on foot, support [foot];
     #[test]
     fn general_joint_syntax_errors_stand_under_their_tokens() {
         let step = "step { rotate: [0.0, 0.0, 1.0], dof: knee_angle }";
-        let cases: &[(&str, &str, &[(&str, &str)])] = &[
+        // What is replaced, by what, and the errors: each message and the text under it.
+        type Case = (
+            &'static str,
+            &'static str,
+            &'static [(&'static str, &'static str)],
+        );
+        let cases: &[Case] = &[
             (
                 step,
                 "step { rotate: [0.0, 0.0, 1.0], dof: knee_angle, colour: 1 }",
