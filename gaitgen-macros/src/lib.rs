@@ -37,6 +37,9 @@
 //!             inertia: [0.03, 0.027, 0.004],
 //!             // joint NAME: AXES at ORIGIN-IN-PARENT (one DOF name per axis)
 //!             joint knee: X at [0.0, 0.04, -0.1] (knee_x),
+//!             // or a general (OpenSim) joint, the spec file's keys: joint NAME { dofs: [..],
+//!             //     frame: { origin: [..], orientation: [..] }, child_frame: { .. },
+//!             //     step { rotate: [x, y, z], dof: NAME, spline: { x: [..], y: [..] } }, .. }
 //!         }
 //!         rollover ankle {                       // the rollover DOF, then a profile per foot
 //!             lower: rocker { radius: 0.0, centre: [0.0, 0.03, -0.5] },
