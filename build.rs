@@ -30,7 +30,7 @@ fn main() {
             .join("salehi2017_floating.toml");
     let composed = [
         "generated-model/skeleton.toml",
-        "tests/models/floating_base.part",
+        "gaitgen/data/floating_base.toml",
     ]
     .iter()
     .map(|p| {

@@ -1,5 +1,5 @@
 //! The mass matrix, bias and forward dynamics of the default skeleton with a floating pelvis
-//! (`tests/models/floating_base.part` appended), one evaluation on the same state with measured
+//! (`gaitgen/data/floating_base.toml` appended), one evaluation on the same state with measured
 //! loads on both feet: the interpreted reference (`gaitgen::dynamics::Forward`) against the
 //! generated functions. Pinocchio's CRBA and ABA on the same model are timed by the C++ harness
 //! of `../shared/tools/pinref` (README, "Forward dynamics").
@@ -18,7 +18,7 @@ fn forward(c: &mut Criterion) {
     let text = format!(
         "{}{}",
         generated_model::SKELETON_TOML,
-        include_str!("../tests/models/floating_base.part")
+        include_str!("../gaitgen/data/floating_base.toml")
     );
     let model = gaitgen::load_spec("floating", &text).unwrap_or_else(|e| panic!("{e}"));
     let mut reference = Forward::new(&model).unwrap_or_else(|e| panic!("{e}"));

@@ -133,7 +133,7 @@ fn measured(c: &mut Criterion) {
     let text = format!(
         "{}{}",
         generated_model::SKELETON_TOML,
-        include_str!("../tests/models/floating_base.part")
+        include_str!("../gaitgen/data/floating_base.toml")
     );
     let model = gaitgen::load_spec("floating", &text).unwrap_or_else(|e| panic!("{e}"));
     let p = model.phase_id("floating").expect("a floating phase");

@@ -14,7 +14,7 @@ use nalgebra::{Matrix3, Vector3};
 
 /// The default skeleton with a floating pelvis and a floating phase whose measured loads act
 /// on the feet (appended to the default skeleton's text).
-const FLOATING: &str = include_str!("models/floating_base.part");
+const FLOATING: &str = include_str!("../gaitgen/data/floating_base.toml");
 
 fn solve(
     r: &mut Reference,

@@ -1,5 +1,5 @@
 //! The mass matrix, bias and forward dynamics of a floating phase, reference and generated,
-//! on the default skeleton with a floating pelvis (`tests/models/floating_base.part` appended)
+//! on the default skeleton with a floating pelvis (`gaitgen/data/floating_base.toml` appended)
 //! and on `tests/models/floating_leg.toml` (non-diagonal inertias, tilted gravity, ZXY base):
 //!
 //! * `M` against the inverse dynamics with unit accelerations, column by column;

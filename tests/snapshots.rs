@@ -38,7 +38,7 @@ fn floating_model_operation_counts() {
     let text = format!(
         "{}{}",
         generated_model::SKELETON_TOML,
-        include_str!("models/floating_base.part")
+        include_str!("../gaitgen/data/floating_base.toml")
     );
     let model = gaitgen::load_spec("default+floating", &text).unwrap_or_else(|e| panic!("{e}"));
     let generated = generate(&model, &Options::default()).unwrap();

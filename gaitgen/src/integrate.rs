@@ -27,8 +27,8 @@ pub enum Method {
     SemiImplicitEuler,
     /// The classical fourth-order Runge-Kutta on `(q, qd)`.
     Rk4,
-    /// `q1 = q0 + h/2 (qd0 + qd1)`, `qd1 = qd0 + h/2 (f0 + f1)`, solved for `qd1`'s
-    /// acceleration by Newton iterations with the exact Jacobian.
+    /// `q1 = q0 + h/2 (qd0 + qd1)`, `qd1 = qd0 + h/2 (f0 + f1)`, solved for `qd1` by Newton
+    /// iterations with the exact Jacobian, formed once a step unless the iterations stall.
     Trapezoidal,
 }
 
@@ -61,6 +61,8 @@ impl std::error::Error for IntegrateError {}
 /// update relative to its size.
 const NEWTON_ITERATIONS: usize = 20;
 const NEWTON_TOLERANCE: f64 = 1e-12;
+/// The implicit rule's iteration matrix is formed anew at least every this many steps.
+const REFORM_STEPS: usize = 50;
 
 /// A fixed-step integrator with its scratch space (allocated once).
 #[derive(Clone, Debug)]
@@ -72,6 +74,10 @@ pub struct Integrator {
     jq: Vec<f64>,
     jqd: Vec<f64>,
     matrix: Vec<f64>,
+    pivots: Vec<usize>,
+    /// Whether `matrix` holds a factored iteration matrix, and the steps since it was formed.
+    factored: bool,
+    age: usize,
 }
 
 impl Integrator {
@@ -87,6 +93,9 @@ impl Integrator {
             jq: vec![0.0; n * n],
             jqd: vec![0.0; n * n],
             matrix: vec![0.0; n * n],
+            pivots: vec![0; n],
+            factored: false,
+            age: 0,
         })
     }
 
@@ -202,6 +211,17 @@ impl Integrator {
             v[i] = qd[i] + h * f0[i];
         }
         let mut converged = false;
+        // Newton's iteration matrix is formed and factored once and kept, across steps too
+        // (the chord method of stiff solvers: each iteration is one evaluation and a
+        // back-substitution); it is formed anew at the current iterate when the iterations stop
+        // contracting fast, and after `REFORM_STEPS` steps. The converged step is the same to
+        // the tolerance.
+        if self.age >= REFORM_STEPS {
+            self.factored = false;
+        }
+        self.age += 1;
+        let mut factored = self.factored;
+        let mut last_update = f64::INFINITY;
         for _ in 0..NEWTON_ITERATIONS {
             for i in 0..n {
                 q1[i] = q[i] + 0.5 * h * (qd[i] + v[i]);
@@ -210,18 +230,24 @@ impl Integrator {
             for i in 0..n {
                 r[i] = v[i] - qd[i] - 0.5 * h * (f0[i] + f1[i]);
             }
-            system.jacobian(t + h, q1, v, &mut self.jq, &mut self.jqd);
-            for i in 0..n {
-                for j in 0..n {
-                    let identity = if i == j { 1.0 } else { 0.0 };
-                    self.matrix[i * n + j] =
-                        identity - 0.5 * h * (0.5 * h * self.jq[i * n + j] + self.jqd[i * n + j]);
+            if !factored {
+                system.jacobian(t + h, q1, v, &mut self.jq, &mut self.jqd);
+                for i in 0..n {
+                    for j in 0..n {
+                        let identity = if i == j { 1.0 } else { 0.0 };
+                        self.matrix[i * n + j] = identity
+                            - 0.5 * h * (0.5 * h * self.jq[i * n + j] + self.jqd[i * n + j]);
+                    }
                 }
+                if !lu_factor(&mut self.matrix, &mut self.pivots, n) {
+                    self.factored = false;
+                    return false;
+                }
+                factored = true;
+                self.age = 0;
             }
             dv.copy_from_slice(r);
-            if !solve(&mut self.matrix, dv, n) {
-                return false;
-            }
+            lu_solve(&self.matrix, &self.pivots, dv, n);
             let mut size = 0.0f64;
             let mut update = 0.0f64;
             for i in 0..n {
@@ -236,7 +262,12 @@ impl Integrator {
                 converged = true;
                 break;
             }
+            if update > 0.25 * last_update {
+                factored = false;
+            }
+            last_update = update;
         }
+        self.factored = factored && converged;
         for i in 0..n {
             q[i] += 0.5 * h * (qd[i] + v[i]);
         }
@@ -245,9 +276,9 @@ impl Integrator {
     }
 }
 
-/// Solves `a x = b` in place by Gaussian elimination with partial pivoting (`a` row-major
-/// `n x n`, destroyed); false for a singular matrix.
-fn solve(a: &mut [f64], b: &mut [f64], n: usize) -> bool {
+/// Factors `a` (row-major `n x n`) in place as `P a = L U` with partial pivoting, the row
+/// swaps in `pivots`; false for a singular matrix.
+fn lu_factor(a: &mut [f64], pivots: &mut [usize], n: usize) -> bool {
     for c in 0..n {
         let Some(p) = (c..n).max_by(|&i, &j| a[i * n + c].abs().total_cmp(&a[j * n + c].abs()))
         else {
@@ -256,18 +287,32 @@ fn solve(a: &mut [f64], b: &mut [f64], n: usize) -> bool {
         if a[p * n + c] == 0.0 || !a[p * n + c].is_finite() {
             return false;
         }
+        pivots[c] = p;
         if p != c {
             for j in 0..n {
                 a.swap(p * n + j, c * n + j);
             }
-            b.swap(p, c);
         }
         for i in c + 1..n {
             let l = a[i * n + c] / a[c * n + c];
-            for j in c..n {
+            a[i * n + c] = l;
+            for j in c + 1..n {
                 a[i * n + j] -= l * a[c * n + j];
             }
-            b[i] -= l * b[c];
+        }
+    }
+    true
+}
+
+/// Solves `a x = b` in place with the factors of [`lu_factor`].
+fn lu_solve(a: &[f64], pivots: &[usize], b: &mut [f64], n: usize) {
+    // The factors' rows were swapped whole, so the swaps apply to `b` first, in order.
+    for (c, &p) in pivots.iter().enumerate().take(n) {
+        b.swap(c, p);
+    }
+    for c in 0..n {
+        for i in c + 1..n {
+            b[i] -= a[i * n + c] * b[c];
         }
     }
     for c in (0..n).rev() {
@@ -277,7 +322,6 @@ fn solve(a: &mut [f64], b: &mut [f64], n: usize) -> bool {
         }
         b[c] = x / a[c * n + c];
     }
-    true
 }
 
 #[cfg(test)]

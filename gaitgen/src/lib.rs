@@ -11,6 +11,7 @@
 //! * [`optimise`]: objectives, constraints and the solver of gait prediction;
 //! * [`output`]: output paths checked before the work, files written atomically;
 //! * [`table`]: the CSV interface of the inverse dynamics;
+//! * [`track`]: forward dynamics that tracks a gait with full actuation (controllers, reference);
 //! * [`plot`]: line charts as SVG;
 //! * [`describe`]: the resolved model as JSON;
 //! * [`cli`]: the `gaitgen` command, one module per subcommand.
@@ -29,6 +30,7 @@ pub mod optimise;
 pub mod output;
 pub mod plot;
 pub mod table;
+pub mod track;
 
 pub use gaitgen_core::{
     BuildError, Builder, LoadError, Model, SpecErrors, anthropometry, diagnostics, dynamics, emit,

@@ -24,12 +24,12 @@ pub fn wrenches(model: &Model, phase: usize, loads: &[[f64; 9]]) -> Vec<Wrench<f
     external
 }
 
-/// The default skeleton with a floating pelvis (`tests/models/floating_base.part` appended).
+/// The default skeleton with a floating pelvis (`gaitgen/data/floating_base.toml` appended).
 pub fn default_floating() -> Model {
     let text = format!(
         "{}{}",
         generated_model::SKELETON_TOML,
-        include_str!("../models/floating_base.part")
+        include_str!("../../gaitgen/data/floating_base.toml")
     );
     gaitgen::load_spec("default+floating", &text).unwrap_or_else(|e| panic!("{e}"))
 }

@@ -12,6 +12,7 @@ mod import;
 mod inverse;
 mod predict;
 mod skeleton;
+mod track;
 
 use std::fmt;
 use std::io::Write;
@@ -182,6 +183,73 @@ pub enum Command {
     /// Inverse dynamics of a measured trial (OpenSim .mot/.sto or C3D coordinates and ground
     /// reactions) through the spec's floating phase: joint loads, residuals and plots.
     Id(IdArgs),
+    /// Forward dynamics of the floating phase tracking a gait cycle with every DOF actuated
+    /// (computed feedforward, PD with feedforward, or computed torque control): RMS errors as
+    /// seed 001's Table 4, the simulated states, plots.
+    Track(TrackArgs),
+}
+
+/// The options of `gaitgen track`.
+#[derive(clap::Args, Debug, Clone)]
+pub struct TrackArgs {
+    /// The model: a spec with a floating base, a phase of kind `floating` and the stance phases
+    /// the cycle runs through (default: the default model with a floating pelvis,
+    /// gaitgen/data/floating_base.toml appended).
+    #[arg(value_name = "SPEC.toml")]
+    pub spec: Option<PathBuf>,
+    /// The cycle to track (default: the embedded default cycle).
+    #[arg(long, value_name = "CYCLE.toml")]
+    pub reference: Option<PathBuf>,
+    /// `ff` (computed feedforward), `pd` (PD with feedforward, the seed's Table 1 gains) or
+    /// `ctc` (computed torque control).
+    #[arg(long, value_name = "ff|pd|ctc", default_value = "ctc")]
+    pub controller: String,
+    /// Computed torque control's proportional gain c_P (1/s²); c_D = 2 sqrt(c_P).
+    #[arg(
+        long,
+        value_name = "C",
+        default_value_t = 1e3,
+        allow_negative_numbers = true
+    )]
+    pub cp: f64,
+    /// PD's basic proportional gain k_p (Table 1 scales it per DOF by segment masses).
+    #[arg(
+        long,
+        value_name = "K",
+        default_value_t = 350.0,
+        allow_negative_numbers = true
+    )]
+    pub kp: f64,
+    /// PD's basic derivative gain k_D.
+    #[arg(
+        long,
+        value_name = "K",
+        default_value_t = 1.0,
+        allow_negative_numbers = true
+    )]
+    pub kd: f64,
+    /// The fixed time step in seconds.
+    #[arg(
+        long,
+        value_name = "S",
+        default_value_t = 1e-3,
+        allow_negative_numbers = true
+    )]
+    pub step: f64,
+    /// `trapezoidal` (implicit, Newton with exact Jacobians), `rk4` or `euler` (semi-implicit).
+    #[arg(long, value_name = "NAME", default_value = "trapezoidal")]
+    pub integrator: String,
+    /// Seconds to simulate (default: the whole cycle).
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
+    pub duration: Option<f64>,
+    /// Samples of the reference per cycle (interpolated to the step by quintic pieces).
+    #[arg(long, value_name = "N", default_value_t = 100)]
+    pub samples: usize,
+    /// The folder to write states.sto, tracking.csv and the plots into (created if needed).
+    #[arg(short, long, value_name = "DIR", default_value = "gaitgen-track")]
+    pub output: PathBuf,
+    #[command(flatten)]
+    pub scale: Scale,
 }
 
 /// The options of `gaitgen id`.
@@ -435,5 +503,6 @@ pub fn run(cli: Cli, out: &mut dyn Write) -> Result<(), CliError> {
         } => cycle::run(spec.as_deref(), cycle.as_deref(), &output, samples, out),
         Command::Predict(args) => predict::run(&args, out),
         Command::Id(args) => id::run(&args, out),
+        Command::Track(args) => track::run(&args, out),
     }
 }

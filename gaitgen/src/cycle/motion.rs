@@ -55,7 +55,8 @@ pub struct Motion {
     pub events: Events,
     /// The model's phase for each part of the cycle.
     pub phases: PhaseMap,
-    /// Per model DOF; `None` for the rollover DOF, which takes the stance foot's ground angle.
+    /// Per model DOF; `None` for the rollover DOF, which takes the stance foot's ground angle,
+    /// and for a floating base's DOFs the cycle leaves out (zero).
     pub dofs: Vec<Option<Track>>,
     /// The ground angles of the right and the left foot.
     pub ground: [Track; 2],
@@ -313,8 +314,11 @@ impl Motion {
                 sign: 1.0,
             });
         }
+        // A floating base is idle in the stance phases a cycle runs through: its DOFs may be
+        // left out (they stay at zero).
+        let base: Vec<DofId> = model.floating.iter().flat_map(|b| b.dofs()).collect();
         let missing: Vec<String> = (0..model.dofs.len())
-            .filter(|&d| d != model.rollover.dof && dofs[d].is_none())
+            .filter(|&d| d != model.rollover.dof && !base.contains(&d) && dofs[d].is_none())
             .filter(|&d| {
                 let name = &model.dofs[d].name;
                 let given_as_left = errors
@@ -429,7 +433,13 @@ impl Motion {
         for (d, track) in self.dofs.iter().enumerate() {
             let s = match track {
                 Some(track) => track.at(t),
-                None => self.ground[usize::from(!part.right_stance())].at(t),
+                None if d == self.rollover => self.ground[usize::from(!part.right_stance())].at(t),
+                // A floating base's DOF the cycle leaves out.
+                None => Sample {
+                    q: 0.0,
+                    qd: 0.0,
+                    qdd: 0.0,
+                },
             };
             (q[d], qd[d], qdd[d]) = (s.q, s.qd, s.qdd);
         }

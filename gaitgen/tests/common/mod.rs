@@ -31,10 +31,10 @@ pub fn default_spec() -> String {
 }
 
 /// The default skeleton with a floating pelvis and a floating phase whose measured loads act
-/// on the feet: `generated-model/skeleton.toml` and `tests/models/floating_base.part`.
+/// on the feet: `generated-model/skeleton.toml` and `gaitgen/data/floating_base.toml`.
 pub fn floating_spec_text() -> String {
     let skeleton = std::fs::read_to_string(root().join("generated-model/skeleton.toml")).unwrap();
-    let part = std::fs::read_to_string(root().join("tests/models/floating_base.part")).unwrap();
+    let part = std::fs::read_to_string(root().join("gaitgen/data/floating_base.toml")).unwrap();
     format!("{skeleton}\n{part}")
 }
 

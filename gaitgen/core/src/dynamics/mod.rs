@@ -28,4 +28,4 @@ pub use reference::{Input, InputError, Reference};
 pub use rnea::{
     BodyMotion, GroundReaction, LOAD_VALUES, Numbers, Output, Workspace, Wrench, measured_wrenches,
 };
-pub use scalar::{MIN_LOAD_FOR_COP, Real};
+pub use scalar::{Dual, MIN_LOAD_FOR_COP, Real};

@@ -2014,7 +2014,7 @@ phase left_single_stance: single_stance on left_foot, support [left_foot];
         let default = include_str!("../../../../generated-model/skeleton.toml");
         let floating = format!(
             "{default}\n{}",
-            include_str!("../../../../tests/models/floating_base.part")
+            include_str!("../../../data/floating_base.toml")
         );
         for text in [
             include_str!("../../../../tests/models/every_axis.toml"),

@@ -1,0 +1,329 @@
+//! `gaitgen track [SPEC] [--reference CYCLE.toml] [--controller ff|pd|ctc] [--cp C]
+//! [--kp K --kd K] [--step S] [--integrator trapezoidal|rk4|euler] [--duration S] [-o DIR]`:
+//! forward dynamics of the model's floating phase tracking a gait cycle with every DOF
+//! actuated ([`crate::track`]).
+//!
+//! Prints the RMS errors in the form of seed 001's Table 4, or where the run failed; writes the
+//! simulated coordinates (`states.sto`, OpenSim's storage format), every sample's coordinates
+//! and generalised forces against the reference (`tracking.csv`) and two plots. The output
+//! folder is checked before the work; every file is rendered before the first is written, each
+//! written atomically.
+
+use std::io::{IsTerminal, Write};
+use std::path::Path;
+
+use indicatif::{ProgressBar, ProgressStyle};
+
+use super::{CliError, TrackArgs, load, message, write_err};
+use crate::cycle::{DEFAULT_CYCLE_PATH, DEFAULT_CYCLE_TOML};
+use crate::integrate::Method;
+use crate::model::{Axis, DofOwner, JointKind, Model};
+use crate::output::{check_dir, create_dir, write_atomic};
+use crate::plot::{Chart, Series, stacked_svg};
+use crate::track::{
+    Controller, DEFAULT_FLOATING, InterpretedPlant, ReferenceMotion, TrackOptions, TrackRun,
+    default_floating_model, track,
+};
+use gaitgen_lab::storage::Storage;
+
+pub const STATES: &str = "states.sto";
+pub const TRACKING: &str = "tracking.csv";
+pub const COORDINATES_PLOT: &str = "coordinates.svg";
+pub const TORQUES_PLOT: &str = "torques.svg";
+
+/// Runs of at least this many steps get a progress bar (on a terminal).
+const PROGRESS_STEPS: usize = 2000;
+
+fn integrator(text: &str) -> Result<Method, CliError> {
+    match text {
+        "trapezoidal" => Ok(Method::Trapezoidal),
+        "rk4" => Ok(Method::Rk4),
+        "euler" => Ok(Method::SemiImplicitEuler),
+        other => Err(message(format!(
+            "--integrator `{other}`: give `trapezoidal`, `rk4` or `euler` (semi-implicit)"
+        ))),
+    }
+}
+
+fn positive(name: &str, x: f64) -> Result<f64, CliError> {
+    if x.is_finite() && x > 0.0 {
+        Ok(x)
+    } else {
+        Err(message(format!(
+            "{name} must be a positive finite number, not {x}"
+        )))
+    }
+}
+
+pub(super) fn run(args: &TrackArgs, out: &mut dyn Write) -> Result<(), CliError> {
+    let method = integrator(&args.integrator)?;
+    let step = positive("--step", args.step)?;
+    super::check_samples(args.samples, 2, 100_000)?;
+    let inputs: Vec<&Path> = args
+        .spec
+        .as_deref()
+        .into_iter()
+        .chain(args.reference.as_deref())
+        .collect();
+    check_dir(&args.output, &inputs)?;
+    let (model, model_name) = match &args.spec {
+        Some(spec) => (load(spec, args.scale)?, spec.display().to_string()),
+        None => (
+            default_floating_model().map_err(|e| message(e.to_string()))?,
+            DEFAULT_FLOATING.to_string(),
+        ),
+    };
+    let controller = match args.controller.as_str() {
+        "ff" => Controller::Feedforward,
+        "pd" => Controller::seed_pd(
+            &model,
+            positive("--kp", args.kp)?,
+            positive("--kd", args.kd)?,
+        ),
+        "ctc" => Controller::computed_torque(positive("--cp", args.cp)?),
+        other => {
+            return Err(message(format!(
+                "--controller `{other}`: give `ff` (computed feedforward), `pd` (PD with \
+                 feedforward) or `ctc` (computed torque control)"
+            )));
+        }
+    };
+    let (origin, text) = match &args.reference {
+        Some(path) => {
+            let shown = path.display().to_string();
+            if path.is_dir() {
+                return Err(message(format!(
+                    "{shown}: a folder; the reference is a cycle file (a trial's `gaitgen id` \
+                     output is not yet a reference)"
+                )));
+            }
+            let text = std::fs::read_to_string(path)
+                .map_err(|e| message(format!("cannot read {shown}: {e}")))?;
+            (shown, text)
+        }
+        None => (
+            DEFAULT_CYCLE_PATH.to_string(),
+            DEFAULT_CYCLE_TOML.to_string(),
+        ),
+    };
+    let (_, motion) = crate::cycle::load(&origin, &text, &model)?;
+    let mut plant =
+        InterpretedPlant::new(&model).map_err(|e| message(format!("{model_name}: {e}")))?;
+    let reference = ReferenceMotion::from_cycle(&model, &motion, args.samples)
+        .map_err(|e| message(format!("{origin}: {e}")))?;
+    let mut options = TrackOptions::new(&reference, step);
+    options.method = method;
+    if let Some(d) = args.duration {
+        options.duration = positive("--duration", d)?;
+    }
+    let steps = (options.duration / step) as usize;
+    let terminal = std::io::stderr().is_terminal();
+    let bar = (terminal && steps >= PROGRESS_STEPS).then(|| {
+        let bar = ProgressBar::new(1000);
+        if let Ok(style) = ProgressStyle::with_template("{bar:30} {percent}% simulated {eta}") {
+            bar.set_style(style);
+        }
+        bar
+    });
+    let run = track(
+        &model,
+        &mut plant,
+        &reference,
+        &controller,
+        &options,
+        |fraction| {
+            if let Some(bar) = &bar {
+                bar.set_position((fraction * 1000.0) as u64);
+            }
+        },
+    )
+    .map_err(|e| message(e.to_string()))?;
+    if let Some(bar) = &bar {
+        bar.finish_and_clear();
+    }
+    let files = [
+        (STATES, states(&model, &run)?),
+        (TRACKING, tracking_csv(&model, &run)),
+        (COORDINATES_PLOT, plot(&model, &run, false)?),
+        (TORQUES_PLOT, plot(&model, &run, true)?),
+    ];
+    create_dir(&args.output)?;
+    for (name, text) in &files {
+        write_atomic(&args.output.join(name), text.as_bytes())?;
+    }
+    let summary = summary(&model_name, &origin, &controller, &options, &run);
+    write!(out, "{summary}").map_err(write_err)?;
+    let paths: Vec<String> = files
+        .iter()
+        .map(|(name, _)| args.output.join(name).display().to_string())
+        .collect();
+    writeln!(out, "wrote {}", paths.join(", ")).map_err(write_err)
+}
+
+fn method_name(m: Method) -> &'static str {
+    match m {
+        Method::Trapezoidal => "trapezoidal",
+        Method::Rk4 => "rk4",
+        Method::SemiImplicitEuler => "semi-implicit Euler",
+    }
+}
+
+/// The report: what ran, then the Table 4 row or the failure.
+fn summary(
+    model: &str,
+    reference: &str,
+    controller: &Controller,
+    options: &TrackOptions,
+    run: &TrackRun,
+) -> String {
+    let mut s = format!(
+        "{model}, tracking {reference} with {controller}: {} steps of {} s, {}\n",
+        run.times.len() - 1,
+        options.step,
+        method_name(options.method),
+    );
+    let headers = crate::track::TrackErrors::HEADERS;
+    let widths: Vec<usize> = headers.iter().map(|h| h.len().max(9)).collect();
+    let mut line = String::from("RMS error  ");
+    for (h, w) in headers.iter().zip(&widths) {
+        line.push_str(&format!("  {h:>w$}"));
+    }
+    s.push_str(&line);
+    s.push('\n');
+    let mut line = String::from("           ");
+    for (v, w) in run.errors.values().iter().zip(&widths) {
+        line.push_str(&format!("  {:>w$}", format!("{v:.1e}")));
+    }
+    s.push_str(&line);
+    s.push('\n');
+    match &run.failure {
+        Some(f) => s.push_str(&format!(
+            "{f}; the errors are over the {:.3} s simulated\n",
+            f.time() - run.times[0]
+        )),
+        None => s.push_str(&format!(
+            "completed {:.3} s\n",
+            run.times[run.times.len() - 1] - run.times[0]
+        )),
+    }
+    s
+}
+
+/// The moved DOFs (all but the rollover's).
+fn moved(model: &Model) -> Vec<usize> {
+    (0..model.dofs.len())
+        .filter(|&d| model.dofs[d].owner != DofOwner::Rollover)
+        .collect()
+}
+
+fn states(model: &Model, run: &TrackRun) -> Result<String, CliError> {
+    let n = model.dofs.len();
+    let dofs = moved(model);
+    let labels = dofs.iter().map(|&d| model.dofs[d].name.clone()).collect();
+    let columns = dofs
+        .iter()
+        .map(|&d| (0..run.times.len()).map(|r| run.q[r * n + d]).collect())
+        .collect();
+    let mut storage = Storage::new("Coordinates", labels, run.times.clone(), columns)
+        .map_err(|e| message(format!("{STATES}: {e}")))?;
+    storage.in_degrees = Some(false);
+    storage.metadata.push((
+        "generator".to_string(),
+        format!("gaitgen track {}", env!("CARGO_PKG_VERSION")),
+    ));
+    storage
+        .to_text()
+        .map_err(|e| message(format!("{STATES}: {e}")))
+}
+
+/// `time`, then per DOF its coordinate, the reference's, the controller's generalised force
+/// and the reference's inverse dynamics.
+fn tracking_csv(model: &Model, run: &TrackRun) -> String {
+    let n = model.dofs.len();
+    let dofs = moved(model);
+    let mut s = String::from("time");
+    for &d in &dofs {
+        let name = &model.dofs[d].name;
+        s.push_str(&format!(
+            ",{name},{name}.reference,tau.{name},tau.{name}.reference"
+        ));
+    }
+    s.push('\n');
+    for (r, t) in run.times.iter().enumerate() {
+        s.push_str(&format!("{t}"));
+        for &d in &dofs {
+            let k = r * n + d;
+            s.push_str(&format!(
+                ",{},{},{},{}",
+                run.q[k], run.q_ref[k], run.tau[k], run.tau_ref[k]
+            ));
+        }
+        s.push('\n');
+    }
+    s
+}
+
+/// The sagittal DOFs (the base's forward and vertical translations and every X rotation), or
+/// their generalised forces, simulated against the reference.
+fn plot(model: &Model, run: &TrackRun, torques: bool) -> Result<String, CliError> {
+    let n = model.dofs.len();
+    let chosen: Vec<usize> = moved(model)
+        .into_iter()
+        .filter(|&d| match model.dofs[d].owner {
+            DofOwner::Floating { index } => index == 1 || index == 2 || index == 3,
+            DofOwner::Joint { axis, segment } => match model.segments[segment].joint.as_ref() {
+                Some(j) => match j.kind {
+                    JointKind::Rotation(axes) => axes.axes().get(axis) == Some(&Axis::X),
+                    JointKind::General { .. } => false,
+                },
+                None => false,
+            },
+            DofOwner::Rollover => false,
+        })
+        .collect();
+    let column = |values: &[f64], d: usize| -> Vec<f64> {
+        (0..run.times.len()).map(|r| values[r * n + d]).collect()
+    };
+    let (sim, reference) = if torques {
+        (&run.tau, &run.tau_ref)
+    } else {
+        (&run.q, &run.q_ref)
+    };
+    let data: Vec<(String, Vec<f64>, Vec<f64>)> = chosen
+        .iter()
+        .map(|&d| {
+            (
+                model.dofs[d].name.clone(),
+                column(sim, d),
+                column(reference, d),
+            )
+        })
+        .collect();
+    let unit = if torques {
+        "generalised force (N, Nm)"
+    } else {
+        "coordinate (m, rad)"
+    };
+    let charts: Vec<Chart<'_>> = data
+        .iter()
+        .map(|(name, s, r)| Chart {
+            title: name,
+            x_label: "time (s)",
+            y_label: unit,
+            x: &run.times,
+            series: vec![
+                Series {
+                    label: "simulated",
+                    y: s,
+                },
+                Series {
+                    label: "reference",
+                    y: r,
+                },
+            ],
+            markers: vec![],
+            bands: vec![],
+        })
+        .collect();
+    stacked_svg(&charts, 720, 200).map_err(|e| message(format!("the plot: {e}")))
+}

@@ -1,0 +1,72 @@
+//! Forward dynamics that tracks a gait (seed 001, section 5): every DOF actuated, the base's
+//! included, by a controller that follows a reference motion.
+//!
+//! * [`reference`]: the reference motion, sampled and interpolated to the step; from a gait
+//!   cycle through the stance kinematics;
+//! * [`controller`]: computed feedforward, PD with feedforward (the seed's Table 1 gains),
+//!   computed torque control;
+//! * [`plant`]: the floating phase's inverse and forward dynamics the controllers drive, the
+//!   interpreted one for any model with a floating base;
+//! * [`simulate`]: the closed loop integrated at a fixed step, and its errors in the form of
+//!   the seed's Table 4.
+
+pub mod controller;
+pub mod plant;
+pub mod reference;
+pub mod simulate;
+
+use std::fmt;
+
+pub use controller::Controller;
+pub use plant::{InterpretedPlant, Plant};
+pub use reference::ReferenceMotion;
+pub use simulate::{Failure, TrackErrors, TrackOptions, TrackRun, Tracking, track};
+
+use crate::anthropometry::{Sex, default_skeleton_toml};
+use crate::dynamics::ForwardError;
+use crate::{Model, SpecErrors};
+
+/// The floating base and floating phase appended to the default skeleton for tracking (and for
+/// the forward-dynamics tests and benchmarks): `gaitgen/data/floating_base.toml`.
+pub const FLOATING_BASE_TOML: &str = include_str!("../../data/floating_base.toml");
+
+/// The default skeleton (`gaitgen skeleton`: male, 75 kg, 1.75 m) with a floating pelvis and a
+/// floating phase beside its stance phases.
+pub fn default_floating_model() -> Result<Model, TrackError> {
+    let text = default_skeleton_toml(Sex::Male, 75.0, 1.75)
+        .map_err(|e| TrackError::Model(e.to_string()))?;
+    crate::load_spec(DEFAULT_FLOATING, &format!("{text}{FLOATING_BASE_TOML}"))
+        .map_err(|e: SpecErrors| TrackError::Model(e.to_string()))
+}
+
+/// How messages name [`default_floating_model`].
+pub const DEFAULT_FLOATING: &str = "the default model with a floating base";
+
+/// Why a tracking simulation cannot be set up.
+#[derive(Clone, Debug, PartialEq)]
+pub enum TrackError {
+    /// The model has no floating base and floating phase.
+    NoFloatingBase,
+    /// The model's forward dynamics are not available.
+    Forward(ForwardError),
+    /// The reference motion is unusable: why.
+    Reference(String),
+    /// The model could not be made: why.
+    Model(String),
+}
+
+impl fmt::Display for TrackError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            TrackError::NoFloatingBase => write!(
+                f,
+                "tracking needs a model with a `[floating_base]` and a `[[phase]]` of kind \
+                 `floating` (see gaitgen/data/floating_base.toml)"
+            ),
+            TrackError::Forward(e) => write!(f, "{e}"),
+            TrackError::Reference(why) | TrackError::Model(why) => write!(f, "{why}"),
+        }
+    }
+}
+
+impl std::error::Error for TrackError {}

@@ -1,0 +1,263 @@
+//! What a tracking simulation drives: a floating phase's inverse and forward dynamics with no
+//! external loads (the ground's push appears as the base's generalised forces, as with the
+//! pelvis as base body in seed 001's section 4), and the forward dynamics' directional
+//! derivative for the implicit integrator's Jacobian.
+//!
+//! [`InterpretedPlant`] runs any model with a floating base through the interpreted recursion
+//! (f64, and [`Dual`] for the derivatives); generated code implements the same trait in a few
+//! lines (see `benches/track.rs`).
+
+use super::TrackError;
+use crate::dynamics::crba::DofTree;
+use crate::dynamics::forward::{ForwardPlan, ForwardWorkspace, ltdl_solve};
+use crate::dynamics::plan::PhasePlan;
+use crate::dynamics::rnea::{State, inverse_dynamics};
+use crate::dynamics::{Dual, Numbers, Output, Workspace};
+use crate::model::{DofId, Model, Value};
+use crate::spec::PhaseKind;
+
+/// A floating phase's dynamics, no external loads. Slices have the model's DOF count.
+pub trait Plant {
+    /// The number of DOFs (the model's, the rollover's included).
+    fn dofs(&self) -> usize;
+    /// The DOFs the forward dynamics move (all but the rollover's).
+    fn moved(&self) -> &[DofId];
+    /// The generalised forces `tau = M qdd + C(q, qd)` (gravity in `C`).
+    fn inverse(&mut self, q: &[f64], qd: &[f64], qdd: &[f64], tau: &mut [f64]);
+    /// The accelerations `qdd = M^-1 (tau - C(q, qd))`.
+    fn forward(&mut self, q: &[f64], qd: &[f64], tau: &[f64], qdd: &mut [f64]);
+    /// The forward dynamics' derivative along `(dq, dqd, dtau)` at `(q, qd, tau)`, into `dqdd`
+    /// (exact: forward-mode duals through the recursion).
+    #[allow(clippy::too_many_arguments)]
+    fn forward_tangent(
+        &mut self,
+        q: &[f64],
+        qd: &[f64],
+        tau: &[f64],
+        dq: &[f64],
+        dqd: &[f64],
+        dtau: &[f64],
+        dqdd: &mut [f64],
+    );
+
+    /// The Jacobians `jq = d qdd / d q`, `jqd = d qdd / d qd` (row-major `n x n`, row: the
+    /// acceleration) of `qdd = M^-1 (tau(q, qd) - C(q, qd))` at `(q, qd)`, for generalised
+    /// forces whose own derivatives are diagonal: `d tau_i / d q_i = kq[i]`, `d tau_i / d qd_i
+    /// = kqd[i]`. By default a column per [`Plant::forward_tangent`].
+    #[allow(clippy::too_many_arguments)]
+    fn forward_jacobian(
+        &mut self,
+        q: &[f64],
+        qd: &[f64],
+        tau: &[f64],
+        kq: &[f64],
+        kqd: &[f64],
+        jq: &mut [f64],
+        jqd: &mut [f64],
+    ) {
+        let n = q.len();
+        jq.fill(0.0);
+        jqd.fill(0.0);
+        let moved = self.moved().to_vec();
+        let (mut sq, mut sqd, mut stau, mut column) =
+            (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        for (wrt, jac, k) in [(0, &mut *jq, kq), (1, &mut *jqd, kqd)] {
+            for &j in &moved {
+                sq.fill(0.0);
+                sqd.fill(0.0);
+                stau.fill(0.0);
+                [&mut sq, &mut sqd][wrt][j] = 1.0;
+                stau[j] = k[j];
+                self.forward_tangent(q, qd, tau, &sq, &sqd, &stau, &mut column);
+                for i in 0..n {
+                    jac[i * n + j] = column[i];
+                }
+            }
+        }
+    }
+}
+
+/// The floating phase of a model through the interpreted recursion.
+#[derive(Clone, Debug)]
+pub struct InterpretedPlant {
+    model: Model,
+    plan: PhasePlan,
+    tree: DofTree,
+    numbers: Numbers<f64>,
+    duals: Numbers<Dual>,
+    rnea: Workspace<f64>,
+    output: Output<f64>,
+    work: ForwardWorkspace<f64>,
+    dual_work: ForwardWorkspace<Dual>,
+    dual: [Vec<Dual>; 4],
+}
+
+impl InterpretedPlant {
+    /// The model's first floating phase; the model needs a floating base and letter-axis
+    /// joints (the mass matrix's reach).
+    pub fn new(model: &Model) -> Result<InterpretedPlant, TrackError> {
+        let phase = model
+            .phases
+            .iter()
+            .position(|p| p.kind == PhaseKind::Floating)
+            .ok_or(TrackError::NoFloatingBase)?;
+        if model.has_general_joints() {
+            return Err(TrackError::Forward(
+                crate::dynamics::ForwardError::GeneralJoints,
+            ));
+        }
+        let plan = PhasePlan::new(model, phase);
+        let tree = DofTree::of(model, &plan).ok_or(TrackError::NoFloatingBase)?;
+        let n = model.dofs.len();
+        Ok(InterpretedPlant {
+            numbers: Numbers::new(model, |v: Value| v.nominal(model)),
+            duals: Numbers::new(model, |v: Value| Dual::constant(v.nominal(model))),
+            rnea: Workspace::new(model),
+            output: Output::new(model),
+            work: ForwardWorkspace::new(model, &tree),
+            dual_work: ForwardWorkspace::new(model, &tree),
+            dual: std::array::from_fn(|_| vec![Dual::default(); n]),
+            model: model.clone(),
+            plan,
+            tree,
+        })
+    }
+
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+}
+
+impl Plant for InterpretedPlant {
+    fn dofs(&self) -> usize {
+        self.model.dofs.len()
+    }
+
+    fn moved(&self) -> &[DofId] {
+        &self.tree.order
+    }
+
+    fn inverse(&mut self, q: &[f64], qd: &[f64], qdd: &[f64], tau: &mut [f64]) {
+        let st = State {
+            q,
+            qd,
+            qdd,
+            sta: 0.0,
+            external: None,
+        };
+        inverse_dynamics(
+            &self.model,
+            &self.numbers,
+            &self.plan,
+            &st,
+            &mut self.rnea,
+            &mut self.output,
+        );
+        tau.copy_from_slice(&self.output.tau);
+    }
+
+    fn forward(&mut self, q: &[f64], qd: &[f64], tau: &[f64], qdd: &mut [f64]) {
+        let plan = ForwardPlan {
+            model: &self.model,
+            nums: &self.numbers,
+            plan: &self.plan,
+            tree: &self.tree,
+        };
+        plan.forward_dynamics(q, qd, tau, None, &mut self.work, qdd);
+    }
+
+    fn forward_tangent(
+        &mut self,
+        q: &[f64],
+        qd: &[f64],
+        tau: &[f64],
+        dq: &[f64],
+        dqd: &[f64],
+        dtau: &[f64],
+        dqdd: &mut [f64],
+    ) {
+        let [xq, xqd, xtau, out] = &mut self.dual;
+        for i in 0..q.len() {
+            xq[i] = Dual(q[i], dq[i]);
+            xqd[i] = Dual(qd[i], dqd[i]);
+            xtau[i] = Dual(tau[i], dtau[i]);
+        }
+        let plan = ForwardPlan {
+            model: &self.model,
+            nums: &self.duals,
+            plan: &self.plan,
+            tree: &self.tree,
+        };
+        plan.forward_dynamics(xq, xqd, xtau, None, &mut self.dual_work, out);
+        for (d, x) in dqdd.iter_mut().zip(out.iter()) {
+            *d = x.1;
+        }
+    }
+
+    /// `d qdd / d x = M^-1 (d tau / d x - d ID(q, qd, qdd) / d x)` with `qdd` held: one dual
+    /// inverse dynamics and one solve with the factors of `M` per column, instead of the
+    /// forward dynamics (mass matrix and factorisation) on duals.
+    fn forward_jacobian(
+        &mut self,
+        q: &[f64],
+        qd: &[f64],
+        tau: &[f64],
+        kq: &[f64],
+        kqd: &[f64],
+        jq: &mut [f64],
+        jqd: &mut [f64],
+    ) {
+        let n = q.len();
+        let mut qdd = std::mem::take(&mut self.dual[3]);
+        let mut f = vec![0.0; n];
+        // Leaves M's factors in the workspace.
+        self.forward(q, qd, tau, &mut f);
+        let [xq, xqd, xqdd, _] = &mut self.dual;
+        for i in 0..n {
+            xq[i] = Dual::constant(q[i]);
+            xqd[i] = Dual::constant(qd[i]);
+            xqdd[i] = Dual::constant(f[i]);
+        }
+        jq.fill(0.0);
+        jqd.fill(0.0);
+        let k = self.tree.len();
+        for (wrt, jac, gain) in [(0, &mut *jq, kq), (1, &mut *jqd, kqd)] {
+            for c in 0..k {
+                let j = self.tree.order[c];
+                if wrt == 0 {
+                    xq[j].1 = 1.0;
+                } else {
+                    xqd[j].1 = 1.0;
+                }
+                let st = State {
+                    q: xq,
+                    qd: xqd,
+                    qdd: xqdd,
+                    sta: Dual::constant(0.0),
+                    external: None,
+                };
+                inverse_dynamics(
+                    &self.model,
+                    &self.duals,
+                    &self.plan,
+                    &st,
+                    &mut self.dual_work.rnea,
+                    &mut self.dual_work.output,
+                );
+                xq[j].1 = 0.0;
+                xqd[j].1 = 0.0;
+                let x = &mut self.work.x;
+                for (i, &d) in self.tree.order.iter().enumerate() {
+                    let own = if d == j { gain[j] } else { 0.0 };
+                    x[i] = own - self.dual_work.output.tau[d].1;
+                }
+                ltdl_solve(&self.tree, &self.work.factors, &self.work.inv_d, x);
+                for (i, &d) in self.tree.order.iter().enumerate() {
+                    jac[d * n + j] = x[i];
+                }
+            }
+        }
+        qdd.fill(Dual::default());
+        self.dual[3] = qdd;
+    }
+}

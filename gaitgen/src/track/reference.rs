@@ -1,0 +1,391 @@
+//! The reference a tracking simulation follows: a motion of a floating-base model (coordinates,
+//! velocities and accelerations of every DOF, the base's included), sampled, and interpolated
+//! to any time by quintic Hermite pieces (each through both ends' value, velocity and
+//! acceleration, so the interpolant is twice continuously differentiable and exact at the
+//! samples).
+//!
+//! From a gait cycle: a cycle's stance phases root the kinematics at the stance foot, each in
+//! its own ground frame, so the pelvis pose comes from the stance kinematics and the ground
+//! frames are joined at the left heel strike by the step between them.
+
+use nalgebra::{Matrix3, Vector3};
+
+use super::TrackError;
+use crate::cycle::{CyclePhase, Motion};
+use crate::dynamics::joint::rotation_joint;
+use crate::dynamics::{Input, Reference};
+use crate::model::{AxisSeq, DofId, Model};
+use crate::spec::PhaseKind;
+
+/// A sampled motion of a model's DOFs: `q`, `qd`, `qdd` row-major, a row per sample.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ReferenceMotion {
+    dofs: usize,
+    /// Sample times, increasing.
+    pub times: Vec<f64>,
+    pub q: Vec<f64>,
+    pub qd: Vec<f64>,
+    pub qdd: Vec<f64>,
+}
+
+impl ReferenceMotion {
+    /// A motion from its samples (`times.len()` rows of `dofs` values each). The times must
+    /// increase and every value be finite.
+    pub fn new(
+        dofs: usize,
+        times: Vec<f64>,
+        q: Vec<f64>,
+        qd: Vec<f64>,
+        qdd: Vec<f64>,
+    ) -> Result<ReferenceMotion, TrackError> {
+        let rows = times.len();
+        if rows < 2 {
+            return Err(TrackError::Reference(format!(
+                "a reference needs at least 2 samples, not {rows}"
+            )));
+        }
+        for (name, v) in [("q", &q), ("qd", &qd), ("qdd", &qdd)] {
+            if v.len() != rows * dofs {
+                return Err(TrackError::Reference(format!(
+                    "{name} has {} values; {rows} samples of {dofs} DOFs are {}",
+                    v.len(),
+                    rows * dofs
+                )));
+            }
+            if let Some(k) = v.iter().position(|x| !x.is_finite()) {
+                return Err(TrackError::Reference(format!(
+                    "{name} of sample {} (DOF {}) is not finite",
+                    k / dofs,
+                    k % dofs
+                )));
+            }
+        }
+        if let Some(k) = times
+            .windows(2)
+            .position(|w| !(w[0].is_finite() && w[1].is_finite() && w[1] > w[0]))
+        {
+            return Err(TrackError::Reference(format!(
+                "the sample times must increase: sample {} at {} s, sample {} at {} s",
+                k,
+                times[k],
+                k + 1,
+                times[k + 1]
+            )));
+        }
+        Ok(ReferenceMotion {
+            dofs,
+            times,
+            q,
+            qd,
+            qdd,
+        })
+    }
+
+    /// A gait cycle of a model with a floating base (XYZ rotations) and its stance phases, as
+    /// the floating base's motion: `samples` intervals over one period. `motion` is the cycle
+    /// bound to the same model (the base's DOFs left out of the cycle, as the stance phases
+    /// leave them idle). The rollover DOF stays at zero.
+    pub fn from_cycle(
+        model: &Model,
+        motion: &Motion,
+        samples: usize,
+    ) -> Result<ReferenceMotion, TrackError> {
+        let base = model.floating.as_ref().ok_or(TrackError::NoFloatingBase)?;
+        if base.rotation != xyz() {
+            return Err(TrackError::Reference(format!(
+                "the floating base `{}` turns in the order {}; a cycle reference needs XYZ",
+                base.name, base.rotation
+            )));
+        }
+        if samples < 2 {
+            return Err(TrackError::Reference(format!(
+                "a cycle reference needs at least 2 sample intervals, not {samples}"
+            )));
+        }
+        let n = model.dofs.len();
+        let mut solver = Reference::new(model);
+        let period = motion.period;
+        let gravity = Vector3::from(model.gravity);
+        let (mut q, mut qd, mut qdd) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        // The root's pose, velocity and acceleration at `t` in the kinematics of `part`.
+        let mut root = |part: CyclePhase, t: f64| -> Result<RootState, TrackError> {
+            motion.state_in(part, t, &mut q, &mut qd, &mut qdd);
+            let phase = motion.phases.phase(part);
+            let sta = if model.phases[phase].kind == PhaseKind::DoubleStance {
+                motion.events.at(t / period).sta
+            } else {
+                0.0
+            };
+            let input = Input {
+                q: &q,
+                qd: &qd,
+                qdd: &qdd,
+                sta,
+                external: None,
+            };
+            solver
+                .solve(phase, &input)
+                .map_err(|e| TrackError::Reference(format!("the cycle at {t} s: {e}")))?;
+            let m = solver.workspace().motion[model.root()];
+            Ok(RootState {
+                joints: [q.clone(), qd.clone(), qdd.clone()],
+                rotation: m.rotation,
+                position: m.position,
+                motion: [m.w, m.dw, m.v, m.a],
+            })
+        };
+        // The step from the right foot's ground frame to the left foot's, at left heel strike.
+        let strike = motion.events.left_heel_strike * period;
+        let before = root(CyclePhase::RightSingleStance, strike)?;
+        let after = root(CyclePhase::LeftDoubleStance, strike)?;
+        let step = before.position - after.position;
+        let right_toe_off = motion.events.right_toe_off * period;
+        let gimbal = |t: f64| {
+            TrackError::Reference(format!(
+                "the pelvis is at gimbal lock of its XYZ angles at {t} s"
+            ))
+        };
+        // What the cycle leaves inconsistent at left heel strike (the base's coordinates and
+        // velocities placed from the right foot less those from the left; a few milliradians
+        // of pelvis orientation in the default cycle) is added to the left foot's placing and
+        // faded out over the double stance that follows, so the reference has no jump.
+        let mut after = after;
+        after.position += step;
+        let before = base_state(&base.rotation, &before, gravity).ok_or_else(|| gimbal(strike))?;
+        let after = base_state(&base.rotation, &after, gravity).ok_or_else(|| gimbal(strike))?;
+        let join: [[f64; 6]; 2] =
+            [0, 1].map(|o| std::array::from_fn(|i| before[o][i] - after[o][i]));
+        let mut times = Vec::with_capacity(samples + 1);
+        let (mut rq, mut rqd, mut rqdd) = (Vec::new(), Vec::new(), Vec::new());
+        for k in 0..=samples {
+            let t = period * k as f64 / samples as f64;
+            // The end of the cycle is in its last part, not the first of the next.
+            let part = motion.phase_at(t.min(period * (1.0 - 1e-12))).0;
+            let mut s = root(part, t)?;
+            if !part.right_stance() {
+                s.position += step;
+            }
+            let mut b = base_state(&base.rotation, &s, gravity).ok_or_else(|| gimbal(t))?;
+            if part == CyclePhase::LeftDoubleStance && t < right_toe_off {
+                fade(&mut b, &join, t - strike, right_toe_off - strike);
+            }
+            let [bq, bqd, bqdd] = b;
+            let [mut jq, mut jqd, mut jqdd] = s.joints;
+            for (i, d) in base.dofs().enumerate() {
+                (jq[d], jqd[d], jqdd[d]) = (bq[i], bqd[i], bqdd[i]);
+            }
+            let roll = model.rollover.dof;
+            (jq[roll], jqd[roll], jqdd[roll]) = (0.0, 0.0, 0.0);
+            times.push(t);
+            rq.extend(jq);
+            rqd.extend(jqd);
+            rqdd.extend(jqdd);
+        }
+        ReferenceMotion::new(n, times, rq, rqd, rqdd)
+    }
+
+    pub fn dofs(&self) -> usize {
+        self.dofs
+    }
+
+    pub fn start(&self) -> f64 {
+        self.times[0]
+    }
+
+    pub fn end(&self) -> f64 {
+        self.times[self.times.len() - 1]
+    }
+
+    /// Sample `k`'s coordinates, velocities and accelerations.
+    pub fn sample(&self, k: usize) -> [&[f64]; 3] {
+        let r = k * self.dofs..(k + 1) * self.dofs;
+        [&self.q[r.clone()], &self.qd[r.clone()], &self.qdd[r]]
+    }
+
+    /// The motion at `t` (clamped to the samples' span) into `q`, `qd`, `qdd`.
+    pub fn at(&self, t: f64, q: &mut [f64], qd: &mut [f64], qdd: &mut [f64]) {
+        let last = self.times.len() - 1;
+        let t = t.clamp(self.times[0], self.times[last]);
+        // The interval [k, k + 1] holding t.
+        let k = match self.times.partition_point(|&x| x <= t) {
+            0 => 0,
+            p => (p - 1).min(last - 1),
+        };
+        let h = self.times[k + 1] - self.times[k];
+        let s = (t - self.times[k]) / h;
+        let [b0, b1, b2, b3, b4, b5] = quintic_basis(s);
+        let [d0, d1, d2, d3, d4, d5] = quintic_basis_d1(s);
+        let [e0, e1, e2, e3, e4, e5] = quintic_basis_d2(s);
+        let [q0, v0, a0] = self.sample(k);
+        let [q1, v1, a1] = self.sample(k + 1);
+        let h2 = h * h;
+        for i in 0..self.dofs {
+            let (p0, m0, c0) = (q0[i], v0[i] * h, a0[i] * h2);
+            let (p1, m1, c1) = (q1[i], v1[i] * h, a1[i] * h2);
+            q[i] = b0 * p0 + b1 * m0 + b2 * c0 + b3 * p1 + b4 * m1 + b5 * c1;
+            qd[i] = (d0 * p0 + d1 * m0 + d2 * c0 + d3 * p1 + d4 * m1 + d5 * c1) / h;
+            qdd[i] = (e0 * p0 + e1 * m0 + e2 * c0 + e3 * p1 + e4 * m1 + e5 * c1) / h2;
+        }
+    }
+}
+
+/// The quintic Hermite basis on `[0, 1]` for `p0, m0, c0, p1, m1, c1` (value, first and second
+/// derivative at each end, the derivatives in units of the interval).
+fn quintic_basis(s: f64) -> [f64; 6] {
+    let (s2, s3) = (s * s, s * s * s);
+    let (s4, s5) = (s3 * s, s3 * s2);
+    [
+        1.0 - 10.0 * s3 + 15.0 * s4 - 6.0 * s5,
+        s - 6.0 * s3 + 8.0 * s4 - 3.0 * s5,
+        0.5 * s2 - 1.5 * s3 + 1.5 * s4 - 0.5 * s5,
+        10.0 * s3 - 15.0 * s4 + 6.0 * s5,
+        -4.0 * s3 + 7.0 * s4 - 3.0 * s5,
+        0.5 * s3 - s4 + 0.5 * s5,
+    ]
+}
+
+fn quintic_basis_d1(s: f64) -> [f64; 6] {
+    let (s2, s3, s4) = (s * s, s * s * s, s * s * s * s);
+    [
+        -30.0 * s2 + 60.0 * s3 - 30.0 * s4,
+        1.0 - 18.0 * s2 + 32.0 * s3 - 15.0 * s4,
+        s - 4.5 * s2 + 6.0 * s3 - 2.5 * s4,
+        30.0 * s2 - 60.0 * s3 + 30.0 * s4,
+        -12.0 * s2 + 28.0 * s3 - 15.0 * s4,
+        1.5 * s2 - 4.0 * s3 + 2.5 * s4,
+    ]
+}
+
+fn quintic_basis_d2(s: f64) -> [f64; 6] {
+    let (s2, s3) = (s * s, s * s * s);
+    [
+        -60.0 * s + 180.0 * s2 - 120.0 * s3,
+        -36.0 * s + 96.0 * s2 - 60.0 * s3,
+        1.0 - 9.0 * s + 18.0 * s2 - 10.0 * s3,
+        60.0 * s - 180.0 * s2 + 120.0 * s3,
+        -24.0 * s + 84.0 * s2 - 60.0 * s3,
+        3.0 * s - 12.0 * s2 + 10.0 * s3,
+    ]
+}
+
+/// Adds to base state `b`, `tau` seconds after the join, the join's offset `[dq, dqd]` (as a
+/// line, `dq + dqd tau`) times `1 - w`, `w` the quintic smooth step over `span` seconds, with
+/// the derivatives by the product rule: at the join the sum is the state before it (value and
+/// velocity), after `span` the state is untouched, and in between it is twice differentiable.
+fn fade(b: &mut [[f64; 6]; 3], join: &[[f64; 6]; 2], tau: f64, span: f64) {
+    let s = (tau / span).clamp(0.0, 1.0);
+    let g = 1.0 - s * s * s * (10.0 - 15.0 * s + 6.0 * s * s);
+    let g1 = -30.0 * s * s * (1.0 - s) * (1.0 - s) / span;
+    let g2 = -60.0 * s * (1.0 - s) * (1.0 - 2.0 * s) / (span * span);
+    for i in 0..6 {
+        let (c, c1) = (join[0][i] + join[1][i] * tau, join[1][i]);
+        b[0][i] += g * c;
+        b[1][i] += g * c1 + g1 * c;
+        b[2][i] += 2.0 * g1 * c1 + g2 * c;
+    }
+}
+
+fn xyz() -> AxisSeq {
+    AxisSeq::parse("XYZ").expect("XYZ is an axis sequence")
+}
+
+/// The root in one phase's kinematics: every DOF's state, and the root's rotation (ground <-
+/// root), position (ground frame), and angular velocity, angular acceleration, velocity and
+/// acceleration less gravity (root frame).
+struct RootState {
+    joints: [Vec<f64>; 3],
+    rotation: Matrix3<f64>,
+    position: Vector3<f64>,
+    motion: [Vector3<f64>; 4],
+}
+
+/// X-Y-Z angles of `R = R_X(a) R_Y(b) R_Z(c)`.
+pub fn xyz_angles(r: &Matrix3<f64>) -> [f64; 3] {
+    [
+        (-r[(1, 2)]).atan2(r[(2, 2)]),
+        r[(0, 2)].clamp(-1.0, 1.0).asin(),
+        (-r[(0, 1)]).atan2(r[(0, 0)]),
+    ]
+}
+
+/// The floating base's coordinates, velocities and accelerations (translations in the ground
+/// frame, then the rotation angles) that put the root where `s` says; `None` at gimbal lock.
+fn base_state(axes: &AxisSeq, s: &RootState, gravity: Vector3<f64>) -> Option<[[f64; 6]; 3]> {
+    let [w, dw, v, a] = s.motion;
+    let rotation = s.rotation;
+    let angles = xyz_angles(&rotation);
+    let at =
+        |qd: [f64; 3], qdd: [f64; 3]| rotation_joint(axes, Vector3::zeros(), &angles, &qd, &qdd);
+    let basis = Matrix3::from_columns(&at([0.0; 3], [0.0; 3]).axes);
+    let lu = basis.lu();
+    let rates = lu.solve(&(rotation * w))?;
+    let rates = [rates.x, rates.y, rates.z];
+    let bias = at(rates, [0.0; 3]).dw;
+    let accel = lu.solve(&(rotation * dw - bias))?;
+    let (p, pd, pdd) = (s.position, rotation * v, rotation * a + gravity);
+    Some([
+        [p.x, p.y, p.z, angles[0], angles[1], angles[2]],
+        [pd.x, pd.y, pd.z, rates[0], rates[1], rates[2]],
+        [pdd.x, pdd.y, pdd.z, accel.x, accel.y, accel.z],
+    ])
+}
+
+/// The DOFs of a model that are the base's translations (ground frame, metres).
+pub fn base_translations(model: &Model) -> Vec<DofId> {
+    model
+        .floating
+        .iter()
+        .flat_map(|b| b.first_dof..b.first_dof + 3)
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_quintic_pieces_reproduce_a_quintic_exactly() {
+        // A quintic through three samples: every piece is exact.
+        let f = |t: f64| {
+            [
+                1.0 - 2.0 * t + 0.5 * t.powi(3) - 0.7 * t.powi(5),
+                -2.0 + 1.5 * t * t - 3.5 * t.powi(4),
+                3.0 * t - 14.0 * t.powi(3),
+            ]
+        };
+        let times = vec![0.0, 0.4, 1.1];
+        let (mut q, mut qd, mut qdd) = (vec![], vec![], vec![]);
+        for &t in &times {
+            let [a, b, c] = f(t);
+            q.push(a);
+            qd.push(b);
+            qdd.push(c);
+        }
+        let r = ReferenceMotion::new(1, times, q, qd, qdd).unwrap();
+        for k in 0..=50 {
+            let t = 1.1 * k as f64 / 50.0;
+            let (mut a, mut b, mut c) = ([0.0], [0.0], [0.0]);
+            r.at(t, &mut a, &mut b, &mut c);
+            let [x, y, z] = f(t);
+            assert!((a[0] - x).abs() < 1e-13, "q at {t}");
+            assert!((b[0] - y).abs() < 1e-12, "qd at {t}");
+            assert!((c[0] - z).abs() < 1e-11, "qdd at {t}");
+        }
+    }
+
+    #[test]
+    fn bad_samples_are_refused_with_the_place() {
+        let e = ReferenceMotion::new(1, vec![0.0, 0.0], vec![0.0; 2], vec![0.0; 2], vec![0.0; 2])
+            .unwrap_err();
+        assert!(e.to_string().contains("must increase"), "{e}");
+        let e = ReferenceMotion::new(
+            2,
+            vec![0.0, 1.0],
+            vec![0.0, 0.0, f64::NAN, 0.0],
+            vec![0.0; 4],
+            vec![0.0; 4],
+        )
+        .unwrap_err();
+        assert!(e.to_string().contains("q of sample 1 (DOF 0)"), "{e}");
+    }
+}

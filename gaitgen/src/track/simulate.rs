@@ -1,0 +1,356 @@
+//! A tracking simulation: the plant's forward dynamics driven by a controller that follows a
+//! reference motion, integrated at a fixed step, with the errors in the form of seed 001's
+//! Table 4.
+
+use std::fmt;
+
+use super::controller::Controller;
+use super::plant::Plant;
+use super::reference::ReferenceMotion;
+use crate::integrate::{IntegrateError, Integrator, Method, System};
+use crate::model::{DofOwner, Model};
+
+/// How a simulation runs.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TrackOptions {
+    pub method: Method,
+    /// The fixed step (s).
+    pub step: f64,
+    /// Seconds simulated from the reference's start (at most its span).
+    pub duration: f64,
+    /// The simulation has lost the reference when a base translation is this far from it (m)
+    /// ...
+    pub lost_translation: f64,
+    /// ... or an angle this far (rad).
+    pub lost_angle: f64,
+}
+
+impl TrackOptions {
+    /// The trapezoidal rule at `step` over the whole reference; lost at 0.1 m or 0.5 rad.
+    pub fn new(reference: &ReferenceMotion, step: f64) -> TrackOptions {
+        TrackOptions {
+            method: Method::Trapezoidal,
+            step,
+            duration: reference.end() - reference.start(),
+            lost_translation: 0.1,
+            lost_angle: 0.5,
+        }
+    }
+}
+
+/// How a simulation ended early.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Failure {
+    /// The state left the finite numbers, or the implicit rule did not converge, in the step
+    /// from `time`.
+    Diverged { time: f64 },
+    /// DOF `dof` (named `name`) was `error` from the reference at `time`.
+    Lost {
+        time: f64,
+        dof: usize,
+        name: String,
+        error: f64,
+    },
+}
+
+impl Failure {
+    pub fn time(&self) -> f64 {
+        match self {
+            Failure::Diverged { time } | Failure::Lost { time, .. } => *time,
+        }
+    }
+}
+
+impl fmt::Display for Failure {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Failure::Diverged { time } => write!(f, "failed at t = {time:.3} s (diverged)"),
+            Failure::Lost {
+                time, name, error, ..
+            } => write!(
+                f,
+                "failed at t = {time:.3} s (lost the reference: {name} off by {error:.3})"
+            ),
+        }
+    }
+}
+
+/// Root-mean-square errors against the reference over the simulated samples, grouped as the
+/// seed's Table 4: the base's translations (m), every angle (rad), the base's generalised
+/// forces along its translations (the ground reaction's force, N) and about its rotations
+/// (its moment, Nm), and the joint torques (Nm).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct TrackErrors {
+    pub translation: f64,
+    pub angle: f64,
+    pub force: f64,
+    pub moment: f64,
+    pub torque: f64,
+}
+
+impl TrackErrors {
+    pub const HEADERS: [&'static str; 5] = [
+        "trans. coord. (m)",
+        "ang. coord. (rad)",
+        "react. forces (N)",
+        "react. mom. (Nm)",
+        "drive torq. (Nm)",
+    ];
+
+    pub fn values(&self) -> [f64; 5] {
+        [
+            self.translation,
+            self.angle,
+            self.force,
+            self.moment,
+            self.torque,
+        ]
+    }
+}
+
+/// The groups of [`TrackErrors`] a DOF belongs to: (coordinate group, force group), `None`
+/// for the rollover DOF. Coordinates: 0 translation, 1 angle; forces: 0 force, 1 moment, 2
+/// torque.
+fn groups(model: &Model, d: usize) -> Option<(usize, usize)> {
+    match model.dofs[d].owner {
+        DofOwner::Rollover => None,
+        DofOwner::Floating { index } if index < 3 => Some((0, 0)),
+        DofOwner::Floating { .. } => Some((1, 1)),
+        DofOwner::Joint { .. } => Some((1, 2)),
+    }
+}
+
+/// A simulation's record: a row of every DOF per sample (the start included).
+#[derive(Clone, Debug, PartialEq)]
+pub struct TrackRun {
+    pub times: Vec<f64>,
+    pub q: Vec<f64>,
+    pub q_ref: Vec<f64>,
+    /// The controller's generalised forces `Q_u`, and the reference's `Q_m`.
+    pub tau: Vec<f64>,
+    pub tau_ref: Vec<f64>,
+    pub errors: TrackErrors,
+    pub failure: Option<Failure>,
+}
+
+/// The closed loop: plant, controller and reference, as a second-order system.
+pub struct Tracking<'a, P: Plant> {
+    plant: &'a mut P,
+    reference: &'a ReferenceMotion,
+    controller: &'a Controller,
+    r: [Vec<f64>; 3],
+    tau_m: Vec<f64>,
+    tau_u: Vec<f64>,
+    a: Vec<f64>,
+    /// The controller's own derivatives, for the Jacobian.
+    seed: [Vec<f64>; 2],
+}
+
+impl<'a, P: Plant> Tracking<'a, P> {
+    pub fn new(
+        plant: &'a mut P,
+        reference: &'a ReferenceMotion,
+        controller: &'a Controller,
+    ) -> Tracking<'a, P> {
+        let n = plant.dofs();
+        let zeros = || vec![0.0; n];
+        Tracking {
+            plant,
+            reference,
+            controller,
+            r: [zeros(), zeros(), zeros()],
+            tau_m: zeros(),
+            tau_u: zeros(),
+            a: zeros(),
+            seed: [zeros(), zeros()],
+        }
+    }
+
+    /// The reference at `t` into `self.r` and its inverse dynamics `Q_m` into `self.tau_m`.
+    fn reference_at(&mut self, t: f64) {
+        let [q, qd, qdd] = &mut self.r;
+        self.reference.at(t, q, qd, qdd);
+        self.plant.inverse(q, qd, qdd, &mut self.tau_m);
+    }
+
+    /// The controller's `Q_u` at `(t, q, qd)` into `self.tau_u` (and, but for computed torque
+    /// control, `Q_m` into `self.tau_m`).
+    fn actuation(&mut self, t: f64, q: &[f64], qd: &[f64]) {
+        match self.controller {
+            Controller::Feedforward => {
+                self.reference_at(t);
+                self.tau_u.copy_from_slice(&self.tau_m);
+            }
+            Controller::Pd { kp, kd } => {
+                self.reference_at(t);
+                let [rq, rqd, _] = &self.r;
+                for i in 0..q.len() {
+                    self.tau_u[i] =
+                        self.tau_m[i] + kd[i] * (rqd[i] - qd[i]) + kp[i] * (rq[i] - q[i]);
+                }
+            }
+            Controller::ComputedTorque { cp, cd } => {
+                let [rq, rqd, rqdd] = &mut self.r;
+                self.reference.at(t, rq, rqd, rqdd);
+                for i in 0..q.len() {
+                    self.a[i] = rqdd[i] + cd * (rqd[i] - qd[i]) + cp * (rq[i] - q[i]);
+                }
+                self.plant.inverse(q, qd, &self.a, &mut self.tau_u);
+            }
+        }
+    }
+}
+
+impl<P: Plant> System for Tracking<'_, P> {
+    fn dofs(&self) -> usize {
+        self.plant.dofs()
+    }
+
+    fn acceleration(&mut self, t: f64, q: &[f64], qd: &[f64], qdd: &mut [f64]) {
+        self.actuation(t, q, qd);
+        self.plant.forward(q, qd, &self.tau_u, qdd);
+    }
+
+    /// Computed torque control: the closed loop's accelerations are the commanded ones
+    /// identically (`M^-1 (M a + C - C) = a` on the moved DOFs), so the Jacobians are `-C_P`
+    /// and `-C_D` exactly. Otherwise the plant's forward-dynamics Jacobian with the
+    /// controller's own derivatives (`-K_P`, `-K_D` for PD, none for feedforward).
+    fn jacobian(&mut self, t: f64, q: &[f64], qd: &[f64], dq: &mut [f64], dqd: &mut [f64]) {
+        let n = q.len();
+        dq.fill(0.0);
+        dqd.fill(0.0);
+        if let Controller::ComputedTorque { cp, cd } = self.controller {
+            for &d in self.plant.moved() {
+                dq[d * n + d] = -cp;
+                dqd[d * n + d] = -cd;
+            }
+            return;
+        }
+        self.actuation(t, q, qd);
+        let [kq, kqd] = &mut self.seed;
+        match self.controller {
+            Controller::Pd { kp, kd } => {
+                for i in 0..n {
+                    (kq[i], kqd[i]) = (-kp[i], -kd[i]);
+                }
+            }
+            _ => {
+                kq.fill(0.0);
+                kqd.fill(0.0);
+            }
+        }
+        self.plant
+            .forward_jacobian(q, qd, &self.tau_u, kq, kqd, dq, dqd);
+    }
+}
+
+/// Runs `controller` on `plant` along `reference` from the reference's start, recording every
+/// step, until the duration, a divergence or the loss of the reference. `progress(fraction)`
+/// is called after each step.
+pub fn track<P: Plant>(
+    model: &Model,
+    plant: &mut P,
+    reference: &ReferenceMotion,
+    controller: &Controller,
+    options: &TrackOptions,
+    mut progress: impl FnMut(f64),
+) -> Result<TrackRun, IntegrateError> {
+    let n = plant.dofs();
+    let span = reference.end() - reference.start();
+    let steps = ((options.duration.min(span) / options.step) + 1e-9).floor() as usize;
+    let mut integrator = Integrator::new(options.method, options.step, n)?;
+    let mut system = Tracking::new(plant, reference, controller);
+    let t0 = reference.start();
+    let (mut q, mut qd, mut qdd) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    reference.at(t0, &mut q, &mut qd, &mut qdd);
+    let mut run = TrackRun {
+        times: Vec::with_capacity(steps + 1),
+        q: Vec::with_capacity((steps + 1) * n),
+        q_ref: Vec::with_capacity((steps + 1) * n),
+        tau: Vec::with_capacity((steps + 1) * n),
+        tau_ref: Vec::with_capacity((steps + 1) * n),
+        errors: TrackErrors::default(),
+        failure: None,
+    };
+    let record =
+        |system: &mut Tracking<'_, P>, run: &mut TrackRun, t: f64, q: &[f64], qd: &[f64]| {
+            system.actuation(t, q, qd);
+            if matches!(controller, Controller::ComputedTorque { .. }) {
+                system.reference_at(t);
+            }
+            run.times.push(t);
+            run.q.extend_from_slice(q);
+            run.q_ref.extend_from_slice(&system.r[0]);
+            run.tau.extend_from_slice(&system.tau_u);
+            run.tau_ref.extend_from_slice(&system.tau_m);
+        };
+    record(&mut system, &mut run, t0, &q, &qd);
+    for k in 0..steps {
+        let t = t0 + k as f64 * options.step;
+        if let Err(e) = integrator.step(&mut system, t, &mut q, &mut qd) {
+            match e {
+                IntegrateError::Diverged { time } => {
+                    run.failure = Some(Failure::Diverged { time });
+                    break;
+                }
+                other => return Err(other),
+            }
+        }
+        let t1 = t + options.step;
+        record(&mut system, &mut run, t1, &q, &qd);
+        let row = run.times.len() - 1;
+        let lost = (0..n).find_map(|d| {
+            let (c, _) = groups(model, d)?;
+            let error = (run.q[row * n + d] - run.q_ref[row * n + d]).abs();
+            let limit = [options.lost_translation, options.lost_angle][c];
+            (error > limit).then_some((d, error))
+        });
+        if let Some((dof, error)) = lost {
+            run.failure = Some(Failure::Lost {
+                time: t1,
+                dof,
+                name: model.dofs[dof].name.clone(),
+                error,
+            });
+            break;
+        }
+        progress((k + 1) as f64 / steps as f64);
+    }
+    run.errors = errors(model, &run);
+    Ok(run)
+}
+
+/// The RMS errors of a run's samples, grouped as [`TrackErrors`].
+fn errors(model: &Model, run: &TrackRun) -> TrackErrors {
+    let n = model.dofs.len();
+    let mut sums = [0.0f64; 5];
+    let mut counts = [0usize; 5];
+    for row in 0..run.times.len() {
+        for d in 0..n {
+            let Some((c, f)) = groups(model, d) else {
+                continue;
+            };
+            let k = row * n + d;
+            let dq = run.q[k] - run.q_ref[k];
+            let dt = run.tau[k] - run.tau_ref[k];
+            sums[c] += dq * dq;
+            counts[c] += 1;
+            sums[2 + f] += dt * dt;
+            counts[2 + f] += 1;
+        }
+    }
+    let rms = |i: usize| {
+        if counts[i] == 0 {
+            0.0
+        } else {
+            (sums[i] / counts[i] as f64).sqrt()
+        }
+    };
+    TrackErrors {
+        translation: rms(0),
+        angle: rms(1),
+        force: rms(2),
+        moment: rms(3),
+        torque: rms(4),
+    }
+}
