@@ -2,7 +2,8 @@
 //! (`gaitgen/data/floating_base.toml` appended), one evaluation on the same state with measured
 //! loads on both feet: the interpreted reference (`gaitgen::dynamics::Forward`) against the
 //! generated functions. Pinocchio's CRBA and ABA on the same model are timed by the C++ harness
-//! of `../shared/tools/pinref` (README, "Forward dynamics").
+//! of `../shared/tools/pinref` (README, "Forward dynamics"). Then one step of each integrator,
+//! and one tracked gait cycle (`gaitgen::track`).
 
 use std::hint::black_box;
 
@@ -96,7 +97,7 @@ fn forward(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, forward, integrate);
+criterion_group!(benches, forward, integrate, tracking);
 criterion_main!(benches);
 
 // The tests' dual number and its `Scalar` impl, for the trapezoidal rule's Jacobians.
@@ -170,5 +171,104 @@ fn integrate(c: &mut Criterion) {
             })
         });
     }
+    group.finish();
+}
+
+/// The generated floating phase as a tracking plant: inverse and forward dynamics with no loads,
+/// the forward dynamics' tangent by dual numbers.
+struct GeneratedPlant {
+    moved: Vec<usize>,
+}
+
+impl gaitgen::track::Plant for GeneratedPlant {
+    fn dofs(&self) -> usize {
+        N
+    }
+    fn moved(&self) -> &[usize] {
+        &self.moved
+    }
+    fn inverse(&mut self, q: &[f64], qd: &[f64], qdd: &[f64], tau: &mut [f64]) {
+        let a = |x: &[f64]| -> [f64; N] { x.try_into().expect("N values") };
+        let out = floating::floating(&a(q), &a(qd), &a(qdd), &[[0.0; 9]; 2]);
+        tau.copy_from_slice(&out.tau);
+    }
+    fn forward(&mut self, q: &[f64], qd: &[f64], tau: &[f64], qdd: &mut [f64]) {
+        let a = |x: &[f64]| -> [f64; N] { x.try_into().expect("N values") };
+        qdd.copy_from_slice(&floating::floating_forward_dynamics(
+            &a(q),
+            &a(qd),
+            &a(tau),
+            &[[0.0; 9]; 2],
+        ));
+    }
+    fn forward_tangent(
+        &mut self,
+        q: &[f64],
+        qd: &[f64],
+        tau: &[f64],
+        dq: &[f64],
+        dqd: &[f64],
+        dtau: &[f64],
+        dqdd: &mut [f64],
+    ) {
+        let d = |x: &[f64], dx: &[f64]| -> [Dual; N] { std::array::from_fn(|i| Dual(x[i], dx[i])) };
+        let a = floating::floating_forward_dynamics(
+            &d(q, dq),
+            &d(qd, dqd),
+            &d(tau, dtau),
+            &[[Dual(0.0, 0.0); 9]; 2],
+        );
+        for (o, x) in dqdd.iter_mut().zip(a) {
+            *o = x.1;
+        }
+    }
+}
+
+/// One gait cycle (the default cycle, 1.1 s) tracked at 1 ms with every DOF actuated: computed
+/// torque control (c_P = 1e3) with the trapezoidal rule and with RK4, and PD with feedforward
+/// (trapezoidal, its Jacobians by duals), through the generated floating phase; computed
+/// torque control through the interpreted one.
+fn tracking(c: &mut Criterion) {
+    use gaitgen::integrate::Method;
+    use gaitgen::track::{
+        Controller, InterpretedPlant, ReferenceMotion, TrackOptions, default_floating_model, track,
+    };
+    let model = default_floating_model().unwrap_or_else(|e| panic!("{e}"));
+    let (_, motion) = gaitgen::cycle::default_cycle(&model).unwrap_or_else(|e| panic!("{e}"));
+    let reference =
+        ReferenceMotion::from_cycle(&model, &motion, 100).unwrap_or_else(|e| panic!("{e}"));
+    let moved: Vec<usize> = (0..N).filter(|&d| d != model.rollover.dof).collect();
+    let mut generated = GeneratedPlant { moved };
+    let mut interpreted = InterpretedPlant::new(&model).unwrap_or_else(|e| panic!("{e}"));
+    let ctc = Controller::computed_torque(1e3);
+    let pd = Controller::seed_pd(&model, 350.0, 1.0);
+    let options = |method| {
+        let mut o = TrackOptions::new(&reference, 1e-3);
+        o.method = method;
+        o
+    };
+    let mut group = c.benchmark_group("track");
+    group.sample_size(10);
+    let cases = [
+        ("ctc trapezoidal/generated", &ctc, Method::Trapezoidal),
+        ("ctc rk4/generated", &ctc, Method::Rk4),
+        ("pd trapezoidal/generated", &pd, Method::Trapezoidal),
+    ];
+    for (name, controller, method) in cases {
+        let o = options(method);
+        group.bench_function(format!("cycle at 1 ms, {name}"), |b| {
+            b.iter(|| {
+                let run = track(&model, &mut generated, &reference, controller, &o, |_| {});
+                black_box(run.map(|r| r.errors.angle).unwrap_or(f64::NAN))
+            })
+        });
+    }
+    let o = options(Method::Trapezoidal);
+    group.bench_function("cycle at 1 ms, ctc trapezoidal/interpreted", |b| {
+        b.iter(|| {
+            let run = track(&model, &mut interpreted, &reference, &ctc, &o, |_| {});
+            black_box(run.map(|r| r.errors.angle).unwrap_or(f64::NAN))
+        })
+    });
     group.finish();
 }

@@ -1,0 +1,137 @@
+//! `gaitgen track`: the report and the files of a run on the default model and cycle, a
+//! failing controller reported as a result, and bad input refused with what is wrong.
+
+mod common;
+
+use common::{default_spec, gaitgen, s, scratch_dir, text};
+use gaitgen_lab::storage::Storage;
+
+#[test]
+fn computed_torque_control_tracks_the_default_cycle_and_writes_its_files() {
+    let dir = scratch_dir("track-ctc");
+    let out_dir = dir.join("out");
+    let out = gaitgen(&[
+        "track",
+        "--controller",
+        "ctc",
+        "--step",
+        "0.01",
+        "-o",
+        s(&out_dir),
+    ]);
+    let report = text(&out.stdout);
+    assert!(out.status.success(), "{}{}", report, text(&out.stderr));
+    assert!(
+        report.contains("computed torque control (c_P = 1000"),
+        "{report}"
+    );
+    assert!(report.contains("RMS error"), "{report}");
+    assert!(report.contains("react. forces (N)"), "{report}");
+    assert!(report.contains("completed 1.100 s"), "{report}");
+    for name in [
+        "states.sto",
+        "tracking.csv",
+        "coordinates.svg",
+        "torques.svg",
+    ] {
+        assert!(out_dir.join(name).is_file(), "{name}");
+    }
+    // The simulated coordinates, OpenSim's storage format: 111 rows (the start and 110 steps)
+    // of the 30 moved DOFs, ending near the reference (the last row of tracking.csv).
+    let states = Storage::read_file(out_dir.join("states.sto")).unwrap();
+    assert_eq!(states.n_rows(), 111);
+    assert_eq!(states.labels().len(), 30);
+    assert_eq!(states.in_degrees, Some(false));
+    let csv = std::fs::read_to_string(out_dir.join("tracking.csv")).unwrap();
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let last: Vec<f64> = csv
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .map(|x| x.parse().unwrap())
+        .collect();
+    let tilt = header.iter().position(|h| *h == "pelvis_tilt").unwrap();
+    assert_eq!(header[tilt + 1], "pelvis_tilt.reference");
+    let simulated = states.column("pelvis_tilt").unwrap()[110];
+    assert_eq!(simulated, last[tilt]);
+    assert!(
+        (simulated - last[tilt + 1]).abs() < 1e-2,
+        "{simulated} against {}",
+        last[tilt + 1]
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_controller_that_loses_the_reference_is_reported_with_the_time() {
+    let dir = scratch_dir("track-ff");
+    let out = gaitgen(&[
+        "track",
+        "--controller",
+        "ff",
+        "--step",
+        "0.01",
+        "-o",
+        s(&dir.join("out")),
+    ]);
+    let report = text(&out.stdout);
+    assert!(out.status.success(), "{}{}", report, text(&out.stderr));
+    assert!(report.contains("failed at t = 0."), "{report}");
+    assert!(report.contains("lost the reference"), "{report}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn bad_arguments_say_what_is_wrong() {
+    let dir = scratch_dir("track-bad");
+    let out_dir = dir.join("out");
+    let o = s(&out_dir);
+    let bad_cycle = dir.join("bad_cycle.toml");
+    std::fs::write(&bad_cycle, "period = 1.1\n[dof.nonesuch]\na0 = 0.0\n").unwrap();
+    let spec = default_spec();
+    let file = dir.join("a_file");
+    std::fs::write(&file, "x").unwrap();
+    let cases: Vec<(Vec<&str>, &str)> = vec![
+        (vec!["--controller", "lqr", "-o", o], "--controller `lqr`"),
+        (
+            vec!["--step", "0", "-o", o],
+            "--step must be a positive finite number",
+        ),
+        (
+            vec!["--step=-1e-3", "-o", o],
+            "--step must be a positive finite number",
+        ),
+        (
+            vec!["--integrator", "leapfrog", "-o", o],
+            "--integrator `leapfrog`",
+        ),
+        (
+            vec!["--cp", "nan", "-o", o],
+            "--cp must be a positive finite number",
+        ),
+        (
+            vec!["--duration", "0", "-o", o],
+            "--duration must be a positive finite number",
+        ),
+        (vec!["--samples", "1", "-o", o], "--samples must be from 2"),
+        (vec!["--reference", s(&dir), "-o", o], "a folder"),
+        (
+            vec!["--reference", s(&bad_cycle), "-o", o],
+            "bad_cycle.toml",
+        ),
+        (vec!["-o", s(&file)], "a_file"),
+        (vec![&spec, "-o", o], "`[floating_base]`"),
+    ];
+    for (args, expected) in cases {
+        let mut all = vec!["track"];
+        all.extend(&args);
+        let out = gaitgen(&all);
+        let err = text(&out.stderr);
+        assert!(!out.status.success(), "{args:?} succeeded");
+        assert!(err.contains(expected), "{args:?}: {err}");
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+        assert!(!out_dir.exists(), "{args:?} wrote the output");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
