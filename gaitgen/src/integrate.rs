@@ -78,6 +78,9 @@ pub struct Integrator {
     /// Whether `matrix` holds a factored iteration matrix, and the steps since it was formed.
     factored: bool,
     age: usize,
+    /// The end time of the last converged implicit step (its state and accelerations are in
+    /// `k`).
+    last_time: Option<f64>,
 }
 
 impl Integrator {
@@ -96,6 +99,7 @@ impl Integrator {
             pivots: vec![0; n],
             factored: false,
             age: 0,
+            last_time: None,
         })
     }
 
@@ -202,10 +206,20 @@ impl Integrator {
         qd: &mut [f64],
     ) -> bool {
         let (h, n) = (self.h, self.n);
-        let [f0, v, q1, f1, r, dv, ..] = &mut self.k[..] else {
+        let [f0, v, q1, f1, r, dv, last_q, last_qd, last_f, ..] = &mut self.k[..] else {
             return false;
         };
-        system.acceleration(t, q, qd, f0);
+        // First same as last: a step that starts where the previous one converged takes the
+        // accelerations of its last iteration (a state within the tolerance of this one).
+        // (The times may differ in the last bits: `t0 + k h` against `t0 + (k - 1) h + h`.)
+        let same_time = self
+            .last_time
+            .is_some_and(|l| (l - t).abs() <= 4.0 * f64::EPSILON * t.abs().max(h));
+        if same_time && q == &last_q[..] && qd == &last_qd[..] {
+            f0.copy_from_slice(last_f);
+        } else {
+            system.acceleration(t, q, qd, f0);
+        }
         // Start from the explicit Euler guess.
         for i in 0..n {
             v[i] = qd[i] + h * f0[i];
@@ -272,6 +286,13 @@ impl Integrator {
             q[i] += 0.5 * h * (qd[i] + v[i]);
         }
         qd.copy_from_slice(v);
+        self.last_time = None;
+        if converged {
+            last_q.copy_from_slice(q);
+            last_qd.copy_from_slice(qd);
+            last_f.copy_from_slice(f1);
+            self.last_time = Some(t + h);
+        }
         converged
     }
 }

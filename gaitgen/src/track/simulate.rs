@@ -144,6 +144,9 @@ pub struct Tracking<'a, P: Plant> {
     a: Vec<f64>,
     /// The controller's own derivatives, for the Jacobian.
     seed: [Vec<f64>; 2],
+    /// The times `r` and `tau_m` hold (an implicit step evaluates one time several times).
+    r_at: Option<f64>,
+    tau_m_at: Option<f64>,
 }
 
 impl<'a, P: Plant> Tracking<'a, P> {
@@ -163,14 +166,28 @@ impl<'a, P: Plant> Tracking<'a, P> {
             tau_u: zeros(),
             a: zeros(),
             seed: [zeros(), zeros()],
+            r_at: None,
+            tau_m_at: None,
+        }
+    }
+
+    /// The reference at `t` into `self.r`.
+    fn motion_at(&mut self, t: f64) {
+        if self.r_at != Some(t) {
+            let [q, qd, qdd] = &mut self.r;
+            self.reference.at(t, q, qd, qdd);
+            self.r_at = Some(t);
         }
     }
 
     /// The reference at `t` into `self.r` and its inverse dynamics `Q_m` into `self.tau_m`.
     fn reference_at(&mut self, t: f64) {
-        let [q, qd, qdd] = &mut self.r;
-        self.reference.at(t, q, qd, qdd);
-        self.plant.inverse(q, qd, qdd, &mut self.tau_m);
+        self.motion_at(t);
+        if self.tau_m_at != Some(t) {
+            let [q, qd, qdd] = &self.r;
+            self.plant.inverse(q, qd, qdd, &mut self.tau_m);
+            self.tau_m_at = Some(t);
+        }
     }
 
     /// The controller's `Q_u` at `(t, q, qd)` into `self.tau_u` (and, but for computed torque
@@ -190,8 +207,8 @@ impl<'a, P: Plant> Tracking<'a, P> {
                 }
             }
             Controller::ComputedTorque { cp, cd } => {
-                let [rq, rqd, rqdd] = &mut self.r;
-                self.reference.at(t, rq, rqd, rqdd);
+                self.motion_at(t);
+                let [rq, rqd, rqdd] = &self.r;
                 for i in 0..q.len() {
                     self.a[i] = rqdd[i] + cd * (rqd[i] - qd[i]) + cp * (rq[i] - q[i]);
                 }
