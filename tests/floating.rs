@@ -6,11 +6,10 @@ mod common;
 
 use common::{Rng, Trajectory, default_floating, derivative, energy, random_state};
 use gaitgen::Model;
-use gaitgen::dynamics::joint::rotation_joint;
 use gaitgen::dynamics::{Input, Output, Reference, Wrench};
-use gaitgen::model::AxisSeq;
 use gaitgen::spec::PhaseKind;
-use nalgebra::{Matrix3, Vector3};
+use gaitgen::track::reference::base_coordinates;
+use nalgebra::Vector3;
 
 /// The default skeleton with a floating pelvis and a floating phase whose measured loads act
 /// on the feet (appended to the default skeleton's text).
@@ -35,54 +34,6 @@ fn solve(
         .clone()
 }
 
-/// X-Y-Z angles of `R = R_X(a) R_Y(b) R_Z(c)`.
-fn xyz_angles(r: &Matrix3<f64>) -> [f64; 3] {
-    [
-        (-r[(1, 2)]).atan2(r[(2, 2)]),
-        r[(0, 2)].clamp(-1.0, 1.0).asin(),
-        (-r[(0, 1)]).atan2(r[(0, 0)]),
-    ]
-}
-
-/// The floating base's coordinates, velocities and accelerations that put the root where the
-/// stance kinematics put it: position, rotation, angular velocity and acceleration (root
-/// frame), velocity and acceleration less gravity (root frame).
-fn floating_state(
-    axes: &AxisSeq,
-    rotation: &Matrix3<f64>,
-    position: Vector3<f64>,
-    [w, dw, v, a]: [Vector3<f64>; 4],
-    gravity: Vector3<f64>,
-) -> [[f64; 6]; 3] {
-    let angles = xyz_angles(rotation);
-    let at =
-        |qd: [f64; 3], qdd: [f64; 3]| rotation_joint(axes, Vector3::zeros(), &angles, &qd, &qdd);
-    let jm = at([0.0; 3], [0.0; 3]);
-    assert!(
-        (jm.rotation - rotation).norm() < 1e-12,
-        "the angles rebuild R"
-    );
-    let basis = Matrix3::from_columns(&jm.axes);
-    let rates = basis
-        .lu()
-        .solve(&(rotation * w))
-        .expect("away from gimbal lock");
-    let rates = [rates.x, rates.y, rates.z];
-    let bias = at(rates, [0.0; 3]).dw;
-    let accel = basis
-        .lu()
-        .solve(&(rotation * dw - bias))
-        .expect("away from gimbal lock");
-    let (pd, pdd) = (rotation * v, rotation * a + gravity);
-    [
-        [
-            position.x, position.y, position.z, angles[0], angles[1], angles[2],
-        ],
-        [pd.x, pd.y, pd.z, rates[0], rates[1], rates[2]],
-        [pdd.x, pdd.y, pdd.z, accel.x, accel.y, accel.z],
-    ]
-}
-
 /// A random state of stance phase `p` (angles scaled to keep the pelvis away from gimbal
 /// lock), the stance phase's outputs, and the state with the floating base's coordinates set
 /// to the pose, velocity and acceleration of the root that the stance kinematics give.
@@ -101,13 +52,14 @@ fn stance_and_floating(
     let stance = solve(r, p, (&q, &qd, &qdd), sta, None);
     let m = r.workspace().motion[model.root()];
     let g = Vector3::from(model.gravity);
-    let [fq, fqd, fqdd] = floating_state(
+    let [fq, fqd, fqdd] = base_coordinates(
         &base.rotation,
         &m.rotation,
         m.position,
         [m.w, m.dw, m.v, m.a],
         g,
-    );
+    )
+    .expect("away from gimbal lock");
     for (k, d) in base.dofs().enumerate() {
         (q[d], qd[d], qdd[d]) = (fq[k], fqd[k], fqdd[k]);
     }

@@ -1,10 +1,42 @@
 //! A forward-mode dual number for the tests that run generated code on it, and the `Scalar`
 //! impl for it in a generated module (`dual_scalar!(module)`).
 
-/// The library's forward-mode dual number (value and derivative), which the interpreted
-/// recursion runs on too.
-pub use gaitgen::dynamics::Dual;
+/// A forward-mode dual number: value and derivative. The library has the same number
+/// (`gaitgen::dynamics::Dual`, for the interpreted recursion); this one is the tests' own so
+/// that they may implement `generated_model::Scalar`, a trait of another crate, for it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Dual(pub f64, pub f64);
 
+impl std::ops::Add for Dual {
+    type Output = Dual;
+    fn add(self, b: Dual) -> Dual {
+        Dual(self.0 + b.0, self.1 + b.1)
+    }
+}
+impl std::ops::Sub for Dual {
+    type Output = Dual;
+    fn sub(self, b: Dual) -> Dual {
+        Dual(self.0 - b.0, self.1 - b.1)
+    }
+}
+impl std::ops::Mul for Dual {
+    type Output = Dual;
+    fn mul(self, b: Dual) -> Dual {
+        Dual(self.0 * b.0, self.1 * b.0 + self.0 * b.1)
+    }
+}
+impl std::ops::Div for Dual {
+    type Output = Dual;
+    fn div(self, b: Dual) -> Dual {
+        Dual(self.0 / b.0, (self.1 * b.0 - self.0 * b.1) / (b.0 * b.0))
+    }
+}
+impl std::ops::Neg for Dual {
+    type Output = Dual;
+    fn neg(self) -> Dual {
+        Dual(-self.0, -self.1)
+    }
+}
 /// `Scalar` for the dual number in a generated module (the default model's and the test
 /// models'). Sine and cosine from the kernel the generated f64 code uses, so that the values
 /// agree to the bit.

@@ -308,21 +308,36 @@ pub fn xyz_angles(r: &Matrix3<f64>) -> [f64; 3] {
     ]
 }
 
-/// The floating base's coordinates, velocities and accelerations (translations in the ground
-/// frame, then the rotation angles) that put the root where `s` says; `None` at gimbal lock.
 fn base_state(axes: &AxisSeq, s: &RootState, gravity: Vector3<f64>) -> Option<[[f64; 6]; 3]> {
-    let [w, dw, v, a] = s.motion;
-    let rotation = s.rotation;
+    base_coordinates(axes, &s.rotation, s.position, s.motion, gravity)
+}
+
+/// The floating base's coordinates, velocities and accelerations (translations in the ground
+/// frame, then the XYZ rotation angles) that put the root at `position` with `rotation`
+/// (ground <- root), angular velocity `w` and acceleration `dw`, velocity `v` and
+/// acceleration less gravity `a` (all four in the root frame, as the recursion's
+/// `BodyMotion` has them); `None` at gimbal lock, or if `rotation` is not a rotation.
+pub fn base_coordinates(
+    axes: &AxisSeq,
+    rotation: &Matrix3<f64>,
+    position: Vector3<f64>,
+    [w, dw, v, a]: [Vector3<f64>; 4],
+    gravity: Vector3<f64>,
+) -> Option<[[f64; 6]; 3]> {
+    let rotation = *rotation;
     let angles = xyz_angles(&rotation);
     let at =
         |qd: [f64; 3], qdd: [f64; 3]| rotation_joint(axes, Vector3::zeros(), &angles, &qd, &qdd);
-    let basis = Matrix3::from_columns(&at([0.0; 3], [0.0; 3]).axes);
-    let lu = basis.lu();
+    let still = at([0.0; 3], [0.0; 3]);
+    if (still.rotation - rotation).norm() > 1e-9 {
+        return None;
+    }
+    let lu = Matrix3::from_columns(&still.axes).lu();
     let rates = lu.solve(&(rotation * w))?;
     let rates = [rates.x, rates.y, rates.z];
     let bias = at(rates, [0.0; 3]).dw;
     let accel = lu.solve(&(rotation * dw - bias))?;
-    let (p, pd, pdd) = (s.position, rotation * v, rotation * a + gravity);
+    let (p, pd, pdd) = (position, rotation * v, rotation * a + gravity);
     Some([
         [p.x, p.y, p.z, angles[0], angles[1], angles[2]],
         [pd.x, pd.y, pd.z, rates[0], rates[1], rates[2]],
