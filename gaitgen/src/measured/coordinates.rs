@@ -580,15 +580,17 @@ pub fn map_coordinates(
             sources[t0 + 1].clone(),
             sources[t0 + 2].clone(),
         ];
+        let model_frame = super::model_frame(model);
         for i in 0..rows {
-            let g = frame.to_gaitgen([file[0][i], file[1][i], file[2][i]]);
+            let g = super::to_model(frame, model_frame, [file[0][i], file[1][i], file[2][i]]);
             for k in 0..3 {
                 q[t0 + k][i] = g[k];
             }
         }
-        let order = frame.to_gaitgen([0usize, 1, 2].map(|k| k as f64));
+        // Which file component each DOF took (1-based, so that a sign flip shows).
+        let order = super::to_model(frame, model_frame, [1.0, 2.0, 3.0]);
         for k in 0..3 {
-            sources[t0 + k] = src[order[k] as usize].clone();
+            sources[t0 + k] = src[order[k].abs() as usize - 1].clone();
         }
     }
     for (dof, values) in model.dofs.iter().zip(q.iter_mut()) {

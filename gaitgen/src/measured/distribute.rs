@@ -14,8 +14,11 @@
 //! (single stance) it takes all of `W*`. With none (flight, or no foot on a plate) no load is
 //! applied and the residuals stay. The residuals of the distributed loads vanish by
 //! construction; the summary reports the correction `|d|` and how far the shared forces are
-//! from the measured ones.
+//! from the measured ones. For a model in OpenSim's frame (Y up, an imported model) the same
+//! rule runs on the vectors seen in gaitgen's axes, so "vertical" is the model's Y and the
+//! ground plane its y = 0.
 
+use super::Frame;
 use super::loads::LoadSeries;
 use crate::dynamics::Wrench;
 use crate::nalgebra::{Matrix6, Vector3, Vector6};
@@ -43,19 +46,28 @@ pub struct Sharing {
     pub force_change: f64,
 }
 
-/// The wrench of each set at frame `f` (in the order of `series`) sharing `total`.
-pub fn share(total: &Wrench<f64>, series: &[LoadSeries], f: usize) -> (Vec<Wrench<f64>>, Sharing) {
-    let fz: Vec<f64> = series.iter().map(|s| s.force[2][f]).collect();
-    let loaded: f64 = fz.iter().filter(|&&z| z > LOADED).sum();
-    let (big_f, big_m) = (total.force, total.moment);
-    if loaded <= 0.0 || big_f.z.abs() <= 1e-9 {
-        return (vec![Wrench::zero(); series.len()], Sharing::default());
-    }
+/// The wrench of each set at frame `f` (in the order of `series`) sharing `total`; the
+/// vectors are in the model's ground frame `frame` ([`super::model_frame`]).
+pub fn share(
+    total: &Wrench<f64>,
+    series: &[LoadSeries],
+    f: usize,
+    frame: Frame,
+) -> (Vec<Wrench<f64>>, Sharing) {
+    // In gaitgen's axes (Z up); a proper rotation, so cross products are kept.
+    let view = |v: Vector3<f64>| Vector3::from(frame.to_gaitgen([v.x, v.y, v.z]));
+    let back = |v: Vector3<f64>| Vector3::from(frame.from_gaitgen([v.x, v.y, v.z]));
     let at = |s: &LoadSeries| {
         let force = Vector3::new(s.force[0][f], s.force[1][f], s.force[2][f]);
         let moment = Vector3::new(s.moment[0][f], s.moment[1][f], s.moment[2][f]);
-        (force, moment)
+        (view(force), view(moment))
     };
+    let fz: Vec<f64> = series.iter().map(|s| at(s).0.z).collect();
+    let loaded: f64 = fz.iter().filter(|&&z| z > LOADED).sum();
+    let (big_f, big_m) = (view(total.force), view(total.moment));
+    if loaded <= 0.0 || big_f.z.abs() <= 1e-9 {
+        return (vec![Wrench::zero(); series.len()], Sharing::default());
+    }
     let shares: Vec<f64> = fz
         .iter()
         .map(|&z| if z > LOADED { z / loaded } else { 0.0 })
@@ -92,8 +104,8 @@ pub fn share(total: &Wrench<f64>, series: &[LoadSeries], f: usize) -> (Vec<Wrenc
             change = change.max((force - at(s).0).norm());
             let p = Vector3::new(c[0] + d[0], c[1] + d[1], 0.0);
             Wrench {
-                force,
-                moment: p.cross(&force) + Vector3::new(0.0, 0.0, k * free),
+                force: back(force),
+                moment: back(p.cross(&force) + Vector3::new(0.0, 0.0, k * free)),
             }
         })
         .collect();

@@ -465,7 +465,8 @@ pub fn assign_from_file(
     Ok(out)
 }
 
-/// One set's load over the GRF file's rows, in gaitgen's frame: force (N), moment about the
+/// One set's load over the GRF file's rows, in the model's ground frame (gaitgen's, or
+/// OpenSim's for an imported model: [`super::model_frame`]): force (N), moment about the
 /// ground origin (Nm).
 #[derive(Clone, Debug)]
 pub struct LoadSeries {
@@ -475,11 +476,13 @@ pub struct LoadSeries {
     pub moment: [Vec<f64>; 3],
 }
 
-/// The wrench of each assigned set at every row of `signals`.
+/// The wrench of each assigned set at every row of `signals`, whose vectors are in `frame`,
+/// in the model's ground frame `model`.
 pub fn load_series(
     assignments: &[Assignment],
     signals: &Signals,
     frame: Frame,
+    model: Frame,
 ) -> Result<Vec<LoadSeries>, IdError> {
     let rows = signals.time.len();
     let mut out = Vec::new();
@@ -519,9 +522,9 @@ pub fn load_series(
                 }
                 _ => [0.0; 3],
             };
-            let [fx, fy, fz] = frame.to_gaitgen(fv);
-            let [px, py, pz] = frame.to_gaitgen(pv);
-            let [tx, ty, tz] = frame.to_gaitgen(tv);
+            let [fx, fy, fz] = super::to_model(frame, model, fv);
+            let [px, py, pz] = super::to_model(frame, model, pv);
+            let [tx, ty, tz] = super::to_model(frame, model, tv);
             let m = [
                 py * fz - pz * fy + tx,
                 pz * fx - px * fz + ty,

@@ -184,6 +184,57 @@ impl Frame {
     }
 }
 
+/// The frame of the model's own ground, told by its gravity: straight down OpenSim's -Y (as
+/// `gaitgen import` keeps an OpenSim model's ground and gravity), [`Frame::OpenSim`]; any
+/// other gravity, [`Frame::Gaitgen`] (X right, Y forward, Z up).
+pub fn model_frame(model: &Model) -> Frame {
+    let [x, y, z] = model.gravity;
+    if x == 0.0 && z == 0.0 && y < 0.0 {
+        Frame::OpenSim
+    } else {
+        Frame::Gaitgen
+    }
+}
+
+/// The index (0, 1, 2) of the model's vertical axis, in its ground frame (Y for a model in
+/// OpenSim's frame, else Z).
+pub fn up_axis(model: &Model) -> usize {
+    match model_frame(model) {
+        Frame::OpenSim => 1,
+        _ => 2,
+    }
+}
+
+/// A vector of the files' `frame` in the ground frame `model` (the model's,
+/// [`model_frame`]): to gaitgen's, then from gaitgen's to the model's. For an imported
+/// OpenSim model and OpenSim's files this is the identity.
+pub fn to_model(frame: Frame, model: Frame, v: [f64; 3]) -> [f64; 3] {
+    model.from_gaitgen(frame.to_gaitgen(v))
+}
+
+/// The six DOFs whose generalised forces are the residuals, forces first: the floating base's
+/// (its three translations, then its three rotations), or, for a model whose root has a
+/// general joint to the ground of three translational and three rotational DOFs (an
+/// imported OpenSim model's `ground_pelvis`), that joint's translational DOFs in order, then
+/// its rotational ones. `None` when the model has neither.
+pub fn residual_dofs(model: &Model) -> Option<[usize; 6]> {
+    if let Some(b) = &model.floating {
+        return Some(std::array::from_fn(|k| b.first_dof + k));
+    }
+    let joint = model.segments[model.root()].joint.as_ref()?;
+    if !matches!(joint.kind, crate::model::JointKind::General { .. }) {
+        return None;
+    }
+    let (forces, moments): (Vec<usize>, Vec<usize>) =
+        joint.dofs().partition(|&d| model.is_translational(d));
+    if forces.len() != 3 || moments.len() != 3 {
+        return None;
+    }
+    Some(std::array::from_fn(|k| {
+        if k < 3 { forces[k] } else { moments[k - 3] }
+    }))
+}
+
 /// How the measured loads are used.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Method {
@@ -351,6 +402,16 @@ pub fn run_with_progress(
             }
         }
     };
+    if model_frame(model) == Frame::OpenSim && frame != Frame::OpenSim {
+        return fail(format!(
+            "--frame {}: the model {} is in OpenSim's frame (its gravity is along -Y, as \
+             `gaitgen import` keeps an OpenSim model's ground), so its coordinates, e.g. the \
+             pelvis translations, are OpenSim's and the loads must be too: give the files in \
+             OpenSim's frame with --frame opensim (the default for .mot / .sto)",
+            frame.name(),
+            request.spec
+        ));
+    }
     let coordinates = coordinates::map_coordinates(model, &trial, map.as_ref(), frame)?;
     let kinematics = process::kinematics(&coordinates, &trial, request.cutoff)?;
     let rows = solve::select_rows(&trial, request.from, request.to)?;
@@ -434,8 +495,9 @@ pub fn run_with_progress(
                 };
                 (grf, assignments)
             };
-            let series = loads::load_series(&assignments, &grf, frame)?;
+            let series = loads::load_series(&assignments, &grf, frame, model_frame(model))?;
             let rate = grf.rate()?;
+            let up = up_axis(model);
             let from_loads = strikes.source.is_empty();
             for s in &series {
                 loads_used.push((
@@ -444,7 +506,7 @@ pub fn run_with_progress(
                     grf.origin.clone(),
                 ));
                 let contacts =
-                    detect_contacts(&s.force[2], rate, grf.time[0], &ContactOptions::default())
+                    detect_contacts(&s.force[up], rate, grf.time[0], &ContactOptions::default())
                         .map_err(|e| {
                             IdError::Message(format!("{}: set `{}`: {e}", grf.origin, s.name))
                         })?;
@@ -495,6 +557,7 @@ pub fn run_with_progress(
         rate: kinematics.rate,
         cutoff: request.cutoff,
         frame,
+        model_frame: model_frame(model),
         in_degrees: coordinates.in_degrees,
         loads: loads_used,
         unused: coordinates.unused.clone(),

@@ -107,6 +107,11 @@ pub fn render(
     for d in peak_dofs(model) {
         let name = &model.dofs[d].name;
         let key = name.replace("right_", "").replace("left_", "");
+        // OpenSim's side suffixes (`hip_flexion_r`).
+        let key = match key.strip_suffix("_r").or_else(|| key.strip_suffix("_l")) {
+            Some(k) => k.to_string(),
+            None => key,
+        };
         let values: Vec<f64> = results.tau.iter().map(|t| t[d] / mass).collect();
         let label = side(name).map_or(name.clone(), |r| side_name(r).to_string());
         let Some(y) = over(&values, side(name).unwrap_or(true))? else {

@@ -57,6 +57,18 @@ fn csv(header: &[String], rows: impl Iterator<Item = Vec<f64>>) -> String {
 
 /// The residual columns' names: forces, moments (by the base's axis letters).
 pub fn residual_names(model: &Model) -> [String; 6] {
+    if model.floating.is_none()
+        && let Some(dofs) = super::residual_dofs(model)
+    {
+        // The root's general joint (an imported OpenSim model's): by its DOFs.
+        return std::array::from_fn(|k| {
+            format!(
+                "{}_{}",
+                if k < 3 { "F" } else { "M" },
+                model.dofs[dofs[k]].name
+            )
+        });
+    }
     let axes: Vec<char> = model.floating.as_ref().map_or(vec!['x', 'y', 'z'], |b| {
         b.rotation
             .axes()
@@ -73,6 +85,12 @@ pub fn residual_names(model: &Model) -> [String; 6] {
         m(1),
         m(2),
     ]
+}
+
+/// The residual DOFs ([`super::residual_dofs`]); a model with neither a floating base nor a
+/// six-DOF general root joint reports its first six DOFs.
+fn residual_dofs(model: &Model) -> [usize; 6] {
+    super::residual_dofs(model).unwrap_or(std::array::from_fn(|k| k.min(model.dofs.len() - 1)))
 }
 
 /// Body weight (N): total mass times the magnitude of gravity.
@@ -131,11 +149,12 @@ pub fn render(model: &Model, results: &Results) -> Result<Files, IdError> {
     if height.is_some() {
         header.extend(names[3..].iter().map(|n| format!("{n}_percent_bw_height")));
     }
-    let base = model.floating.as_ref().map_or(0, |b| b.first_dof);
+    let dofs = residual_dofs(model);
     let residuals = csv(
         &header,
         (0..results.time.len()).map(|f| {
-            let r = &results.tau[f][base..base + 6];
+            let r: [f64; 6] = dofs.map(|d| results.tau[f][d]);
+            let r = &r[..];
             let mut row = vec![results.time[f]];
             row.extend_from_slice(r);
             row.extend(r[..3].iter().map(|x| 100.0 * x / weight));
@@ -172,6 +191,8 @@ pub struct Summary {
     pub rate: f64,
     pub cutoff: Option<f64>,
     pub frame: Frame,
+    /// The model's own ground frame ([`super::model_frame`]).
+    pub model_frame: Frame,
     pub in_degrees: bool,
     /// (segment, set, GRF file).
     pub loads: Vec<(String, String, String)>,
@@ -223,8 +244,8 @@ pub fn sharing_figures(results: &Results) -> Option<SharingFigures> {
     })
 }
 
-/// The sagittal DOFs (`_x` of the hips, knees, ankles) if the model has them, else every joint
-/// DOF.
+/// The sagittal DOFs (`_x` of the hips, knees, ankles; OpenSim's `hip_flexion_*`,
+/// `knee_angle_*`, `ankle_angle_*`) if the model has them, else every joint DOF.
 pub fn peak_dofs(model: &Model) -> Vec<usize> {
     let joint_dofs: Vec<usize> = model.joints().flat_map(|(_, j)| j.dofs()).collect();
     let sagittal: Vec<usize> = joint_dofs
@@ -232,7 +253,10 @@ pub fn peak_dofs(model: &Model) -> Vec<usize> {
         .copied()
         .filter(|&d| {
             let n = &model.dofs[d].name;
-            n.ends_with("_x") && ["hip", "knee", "ankle"].iter().any(|j| n.contains(j))
+            (n.ends_with("_x") && ["hip", "knee", "ankle"].iter().any(|j| n.contains(j)))
+                || ["hip_flexion", "knee_angle", "ankle_angle"]
+                    .iter()
+                    .any(|j| n.starts_with(j))
         })
         .collect();
     if sagittal.is_empty() {
@@ -268,7 +292,7 @@ pub fn peaks(model: &Model, results: &Results) -> Vec<Peak> {
 }
 
 pub fn residual_rms(model: &Model, results: &Results) -> [f64; 6] {
-    let base = model.floating.as_ref().map_or(0, |b| b.first_dof);
+    let dofs = residual_dofs(model);
     let weight = body_weight(model);
     let height = model.body.as_ref().map(|b| b.height);
     let frames = results.tau.len().max(1) as f64;
@@ -276,7 +300,7 @@ pub fn residual_rms(model: &Model, results: &Results) -> [f64; 6] {
         let rms = (results
             .tau
             .iter()
-            .map(|t| t[base + k] * t[base + k])
+            .map(|t| t[dofs[k]] * t[dofs[k]])
             .sum::<f64>()
             / frames)
             .sqrt();
@@ -319,8 +343,18 @@ impl std::fmt::Display for Summary {
             )?,
             None => writeln!(f, "cut-off: none (no filtering)")?,
         }
-        match self.frame {
-            Frame::OpenSim => writeln!(
+        let degrees = if self.in_degrees {
+            "degrees"
+        } else {
+            "radians"
+        };
+        match (self.model_frame, self.frame) {
+            (Frame::OpenSim, Frame::OpenSim) => writeln!(
+                f,
+                "frame: opensim, the model's own (its ground and gravity are OpenSim's, as \
+                 imported): loads read as they are; rotations in {degrees}"
+            )?,
+            (_, Frame::OpenSim) => writeln!(
                 f,
                 "frame: opensim (loads and floating translations as gaitgen (x, y, z) = \
                  OpenSim (z, x, y)); rotations in {}",
@@ -330,7 +364,7 @@ impl std::fmt::Display for Summary {
                     "radians"
                 }
             )?,
-            Frame::Walking { .. } => writeln!(
+            (_, Frame::Walking { .. }) => writeln!(
                 f,
                 "frame: {} (a Z-up lab, walking along {}; loads and points as gaitgen (x, y, z) \
                  = lab {})",
@@ -343,7 +377,7 @@ impl std::fmt::Display for Summary {
                     _ => "(-x, -y, z)",
                 }
             )?,
-            Frame::Gaitgen => writeln!(
+            (_, Frame::Gaitgen) => writeln!(
                 f,
                 "frame: gaitgen (read as it is); rotations in {}",
                 if self.in_degrees {

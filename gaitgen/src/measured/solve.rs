@@ -107,7 +107,8 @@ pub fn solve_frames(
         joint_moment: Vec::with_capacity(rows.len()),
         sharing: Vec::new(),
     };
-    let base = model.floating.as_ref().map_or(0, |b| b.first_dof);
+    let residuals = super::residual_dofs(model);
+    let frame = super::model_frame(model);
     let root = model.root();
     let (mut q, mut qd, mut qdd) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
     let mut external = vec![Wrench::zero(); model.segments.len()];
@@ -145,7 +146,10 @@ pub fn solve_frames(
                             },
                         )
                         .map_err(|e| IdError::Message(format!("{}: {e}", place())))?;
-                    Ok(std::array::from_fn(|k| out.tau[base + k]))
+                    Ok(match residuals {
+                        Some(dofs) => dofs.map(|d| out.tau[d]),
+                        None => std::array::from_fn(|k| out.tau[k]),
+                    })
                 };
                 let r0 = residual(None)?;
                 let mut unit = [[0.0; 6]; 6];
@@ -165,7 +169,7 @@ pub fn solve_frames(
                         place()
                     ));
                 };
-                let (shared, sharing) = share(&total, loads, f);
+                let (shared, sharing) = share(&total, loads, f, frame);
                 for (s, w) in loads.iter().zip(shared) {
                     external[s.segment].force += w.force;
                     external[s.segment].moment += w.moment;
