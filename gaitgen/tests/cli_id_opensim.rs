@@ -89,8 +89,10 @@ fn agreement(got: &Storage, want: &Storage) -> (f64, String, f64) {
 }
 
 /// Asked for: OpenSim's and gaitgen's generalised forces equal to 1e-9 relative. Measured:
-/// 1.0e-10 (5.2e-11 six frames from either end aside); the tool writes 8 decimals (5e-9 N m
-/// of the largest 175 N m: 3e-11) and its splines' own error on the trial is 5.1e-11.
+/// 1.0e-10, at the last frame, where gaitgen's one-sided differences amplify the inputs' last
+/// digit (against the exact kinematics 1.0e-10 there, 5.9e-12 inside); 5.2e-11 six frames
+/// from either end aside, the tool's splines' own error (5.1e-11 against the exact
+/// kinematics) and its 8 written decimals (5e-9 N m of the largest 175 N m: 3e-11).
 const TOLERANCE: f64 = 1e-9;
 
 #[test]

@@ -34,6 +34,12 @@ output names) rather than two differentiators against each other. Numbers
 are written as the shortest text that reads back to the same double, so
 OpenSim and gaitgen start from identical inputs.
 
+`make_trial.py --sines DIR` writes the same files (and id_exact.sto, the
+solver's with the exact kinematics) into DIR, not committed, for
+a motion of two harmonics of a 1 Hz stride instead: there the tool's splines
+and gaitgen's differences differ, which measures what the differentiators
+contribute (tests/opensim/README.md, "The trial").
+
 Deterministic: fixed seed, fixed model; running it again rewrites the same
 files (id_tool.sto as OpenSim writes it). Nothing in CI runs this.
 """
@@ -90,7 +96,13 @@ def read_sto(path):
 
 
 def main():
-    os.makedirs(OUT, exist_ok=True)
+    out = OUT
+    sines = len(sys.argv) == 3 and sys.argv[1] == "--sines"
+    if sines:
+        out = os.path.abspath(sys.argv[2])
+    elif len(sys.argv) != 1:
+        sys.exit("usage: make_trial.py [--sines DIR]")
+    os.makedirs(out, exist_ok=True)
     rng = np.random.default_rng(SEED)
     model = osim.Model(MODEL)
     state = model.initSystem()
@@ -113,14 +125,34 @@ def main():
             b = 1.2  # walking forward at 1.2 m/s
         coef.append((a, b, c))
     q_file = np.array([[a + b * (t - 0.5) + c * (t - 0.5) ** 2 for (a, b, c) in coef] for t in times])
-    write_mot(os.path.join(OUT, "coordinates.mot"), "coordinates", ["time"] + names, times_text,
+    qd_file = np.array([[b + 2.0 * c * (t - 0.5) for (a, b, c) in coef] for t in times])
+    qdd_file = np.array([[2.0 * c for (a, b, c) in coef] for _ in times])
+    if sines:
+        # the same centres, plus two harmonics of a 1 Hz stride instead of the quadratic
+        # (pelvis_tx keeps its 1.2 m/s)
+        wave = np.random.default_rng(SEED + 1)
+        w = 2.0 * math.pi
+        q_file, qd_file, qdd_file = (np.zeros((N, len(names))) for _ in range(3))
+        for k, name in enumerate(names):
+            a, b, _ = coef[k]
+            amp = AMPLITUDE.get(name, 10.0)
+            lin = b if name == "pelvis_tx" else 0.0
+            p1, p2 = wave.uniform(0.0, w, 2)
+            for i, t in enumerate(times):
+                q_file[i, k] = (a + lin * (t - 0.5) + 0.5 * amp * math.sin(w * t + p1)
+                                + 0.25 * amp * math.sin(2 * w * t + p2))
+                qd_file[i, k] = (lin + 0.5 * amp * w * math.cos(w * t + p1)
+                                 + 0.5 * amp * w * math.cos(2 * w * t + p2))
+                qdd_file[i, k] = (-0.5 * amp * w * w * math.sin(w * t + p1)
+                                  - amp * w * w * math.sin(2 * w * t + p2))
+    write_mot(os.path.join(out, "coordinates.mot"), "coordinates", ["time"] + names, times_text,
               q_file, True)
 
     # exact kinematics in OpenSim's units (rad, m), from the values as written
     to_si = np.array([math.pi / 180.0 if r else 1.0 for r in rotational])
     q = q_file * to_si
-    qd = np.array([[b + 2.0 * c * (t - 0.5) for (a, b, c) in coef] for t in times]) * to_si
-    qdd = np.array([[2.0 * c for (a, b, c) in coef] for _ in times]) * to_si
+    qd = qd_file * to_si
+    qdd = qdd_file * to_si
 
     # state index of each coordinate's q and u (CustomJoints: u = qdot)
     qi, ui = [], []
@@ -163,7 +195,7 @@ def main():
             torque = [0.5 * math.sin(w), 6.0 * math.sin(w + 0.3), -0.8 * math.cos(w)]
             row += force + point + torque
         grf_rows.append([float(num(x)) for x in row])
-    grf_path = os.path.join(OUT, "grf.mot")
+    grf_path = os.path.join(out, "grf.mot")
     write_mot(grf_path, "grf", grf_labels, times_text, grf_rows, False)
 
     # the ExternalLoads, as OpenSim writes them
@@ -181,7 +213,7 @@ def main():
         ef.set_torque_identifier(tid)
         ef.set_data_source_name("grf")
         loads.cloneAndAppend(ef)
-    xml_path = os.path.join(OUT, "grf_loads.xml")
+    xml_path = os.path.join(out, "grf_loads.xml")
     loads.printToXML(xml_path)
 
     # OpenSim's inverse dynamics tool on the three files, no filtering
@@ -190,7 +222,7 @@ def main():
         tool = osim.InverseDynamicsTool()
         tool.setName("gait23_trial")
         tool.setModelFileName(MODEL)
-        tool.setCoordinatesFileName(os.path.join(OUT, "coordinates.mot"))
+        tool.setCoordinatesFileName(os.path.join(out, "coordinates.mot"))
         tool.setExternalLoadsFileName(xml_path)
         tool.setLowpassCutoffFrequency(-1.0)
         tool.setStartTime(times[0])
@@ -201,10 +233,10 @@ def main():
         tool.setExcludedForces(excluded)
         if not tool.run():
             sys.exit("InverseDynamicsTool failed")
-        shutil.copy(os.path.join(scratch, "id_tool.sto"), os.path.join(OUT, "id_tool.sto"))
+        shutil.copy(os.path.join(scratch, "id_tool.sto"), os.path.join(out, "id_tool.sto"))
     finally:
         shutil.rmtree(scratch, ignore_errors=True)
-    tool_labels, tool_data = read_sto(os.path.join(OUT, "id_tool.sto"))
+    tool_labels, tool_data = read_sto(os.path.join(out, "id_tool.sto"))
 
     # InverseDynamicsSolver with the exact kinematics and the same loads
     loaded = osim.Model(MODEL)
@@ -229,6 +261,12 @@ def main():
     labels = [n + ("_moment" if r else "_force") for n, r in zip(names, rotational)]
     # in the tool's column order
     order = [labels.index(l) for l in tool_labels[1:]]
+    if sines:
+        with open(os.path.join(out, "id_exact.sto"), "w", newline="\n") as f:
+            f.write(f"Inverse Dynamics\nversion=1\nnRows={N}\nnColumns={len(tool_labels)}\n")
+            f.write("inDegrees=no\nendheader\n" + "\t".join(tool_labels) + "\n")
+            for t, row in zip(times_text, exact[:, order]):
+                f.write("\t".join([t] + [num(x) for x in row]) + "\n")
 
     # how far the tool is from the exact kinematics (per frame, relative to
     # the larger of 1 and the frame's largest generalized force)
@@ -238,7 +276,7 @@ def main():
     print(f"tool vs exact kinematics: max {(diff.max(axis=1) / scale).max():.2e} relative "
           f"(interior, 5 frames from the ends aside: {(diff[5:-5].max(axis=1) / scale[5:-5]).max():.2e}); "
           f"largest |tau| {np.abs(exact).max():.1f}")
-    print(f"wrote {OUT}: " + ", ".join(sorted(os.listdir(OUT))))
+    print(f"wrote {out}: " + ", ".join(sorted(os.listdir(out))))
 
 
 if __name__ == "__main__":
