@@ -75,6 +75,8 @@ pub struct Integrator {
     jqd: Vec<f64>,
     matrix: Vec<f64>,
     pivots: Vec<usize>,
+    /// Per column of the factors, whether it has entries below and above the diagonal.
+    columns: Vec<[bool; 2]>,
     /// Whether `matrix` holds a factored iteration matrix, and the steps since it was formed.
     factored: bool,
     age: usize,
@@ -97,6 +99,7 @@ impl Integrator {
             jqd: vec![0.0; n * n],
             matrix: vec![0.0; n * n],
             pivots: vec![0; n],
+            columns: vec![[true; 2]; n],
             factored: false,
             age: 0,
             last_time: None,
@@ -257,11 +260,12 @@ impl Integrator {
                     self.factored = false;
                     return false;
                 }
+                off_diagonal(&self.matrix, n, &mut self.columns);
                 factored = true;
                 self.age = 0;
             }
             dv.copy_from_slice(r);
-            lu_solve(&self.matrix, &self.pivots, dv, n);
+            lu_solve(&self.matrix, &self.pivots, &self.columns, dv, n);
             let mut size = 0.0f64;
             let mut update = 0.0f64;
             for i in 0..n {
@@ -325,23 +329,39 @@ fn lu_factor(a: &mut [f64], pivots: &mut [usize], n: usize) -> bool {
     true
 }
 
-/// Solves `a x = b` in place with the factors of [`lu_factor`].
-fn lu_solve(a: &[f64], pivots: &[usize], b: &mut [f64], n: usize) {
+/// Which columns of the factors have entries off the diagonal: `[below in L, above in U]`.
+fn off_diagonal(a: &[f64], n: usize, columns: &mut [[bool; 2]]) {
+    for (c, flags) in columns.iter_mut().enumerate().take(n) {
+        *flags = [
+            (c + 1..n).any(|i| a[i * n + c] != 0.0),
+            (0..c).any(|i| a[i * n + c] != 0.0),
+        ];
+    }
+}
+
+/// Solves `a x = b` in place with the factors of [`lu_factor`], column by column, skipping the
+/// columns [`off_diagonal`] found empty (a tracking controller's matrix is often diagonal).
+fn lu_solve(a: &[f64], pivots: &[usize], columns: &[[bool; 2]], b: &mut [f64], n: usize) {
     // The factors' rows were swapped whole, so the swaps apply to `b` first, in order.
     for (c, &p) in pivots.iter().enumerate().take(n) {
         b.swap(c, p);
     }
     for c in 0..n {
-        for i in c + 1..n {
-            b[i] -= a[i * n + c] * b[c];
+        if columns[c][0] {
+            let x = b[c];
+            for i in c + 1..n {
+                b[i] -= a[i * n + c] * x;
+            }
         }
     }
     for c in (0..n).rev() {
-        let mut x = b[c];
-        for j in c + 1..n {
-            x -= a[c * n + j] * b[j];
+        let x = b[c] / a[c * n + c];
+        b[c] = x;
+        if columns[c][1] {
+            for i in 0..c {
+                b[i] -= a[i * n + c] * x;
+            }
         }
-        b[c] = x / a[c * n + c];
     }
 }
 
@@ -351,6 +371,52 @@ mod tests {
     //! `T = 4 sqrt(l/g) K(sin(q0/2))` (the complete elliptic integral by the
     //! arithmetic-geometric mean), its energy drift per method and step, and divergence.
     use super::*;
+
+    #[test]
+    fn the_factors_solve_dense_pivoted_and_diagonal_systems() {
+        let n = 6;
+        // Zeros on the first two diagonal entries: the factorisation must pivot (condition
+        // number 44).
+        let dense: Vec<f64> = (0..n * n)
+            .map(|k| {
+                let (i, j) = ((k / n) as f64, (k % n) as f64);
+                if k / n == k % n && k / n < 2 {
+                    0.0
+                } else {
+                    1.0 / (1.0 + i + 2.0 * j) + 0.1 * ((k / n * (k % n) + 3 * (k / n)) % 5) as f64
+                }
+            })
+            .collect();
+        let diagonal: Vec<f64> = (0..n * n)
+            .map(|k| {
+                if k % (n + 1) == 0 {
+                    1.0 + k as f64
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        for a in [dense, diagonal] {
+            let x: Vec<f64> = (0..n).map(|i| (i as f64 + 1.0).sin()).collect();
+            let mut b: Vec<f64> = (0..n)
+                .map(|i| (0..n).map(|j| a[i * n + j] * x[j]).sum())
+                .collect();
+            let (mut f, mut pivots, mut columns) = (a.clone(), vec![0; n], vec![[true; 2]; n]);
+            assert!(lu_factor(&mut f, &mut pivots, n));
+            off_diagonal(&f, n, &mut columns);
+            lu_solve(&f, &pivots, &columns, &mut b, n);
+            for i in 0..n {
+                assert!(
+                    (b[i] - x[i]).abs() < 1e-12,
+                    "{i}: {} against {}",
+                    b[i],
+                    x[i]
+                );
+            }
+        }
+        let mut singular = vec![0.0; n * n];
+        assert!(!lu_factor(&mut singular, &mut vec![0; n], n));
+    }
 
     struct Pendulum {
         w2: f64,

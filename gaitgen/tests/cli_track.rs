@@ -135,3 +135,66 @@ fn bad_arguments_say_what_is_wrong() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_run_s_states_are_a_trial_reference_for_the_next() {
+    // states.sto is written as `gaitgen id` reads coordinates (the base's translations in
+    // OpenSim's frame): tracked again at 1 ms, the first run's motion is followed as closely as
+    // the cycle was.
+    let dir = scratch_dir("track-trial");
+    let first = dir.join("first");
+    let out = gaitgen(&["track", "--step", "0.005", "-o", s(&first)]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let states = first.join("states.sto");
+    let second = dir.join("second");
+    let out = gaitgen(&[
+        "track",
+        "--reference",
+        s(&states),
+        "--cutoff",
+        "none",
+        "-o",
+        s(&second),
+    ]);
+    let report = text(&out.stdout);
+    assert!(out.status.success(), "{report}{}", text(&out.stderr));
+    assert!(report.contains("completed 1.100 s"), "{report}");
+    let errors: Vec<f64> = report
+        .lines()
+        .nth(2)
+        .unwrap()
+        .split_whitespace()
+        .map(|x| x.parse().unwrap())
+        .collect();
+    assert!(errors[0] < 1e-6 && errors[1] < 1e-5, "{report}");
+    // A trial that lacks a DOF's column is refused, naming it.
+    let text_of = std::fs::read_to_string(&states).unwrap();
+    let cut: String = text_of
+        .lines()
+        .map(|l| {
+            let cells: Vec<&str> = l.split('\t').collect();
+            if cells.len() > 2 {
+                let mut kept = cells.clone();
+                kept.remove(2);
+                kept.join("\t")
+            } else {
+                l.replace("nColumns=31", "nColumns=30")
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
+    let lacking = dir.join("lacking.mot");
+    std::fs::write(&lacking, cut).unwrap();
+    let out = gaitgen(&[
+        "track",
+        "--reference",
+        s(&lacking),
+        "-o",
+        s(&dir.join("third")),
+    ]);
+    let err = text(&out.stderr);
+    assert!(!out.status.success());
+    assert!(err.contains("pelvis_ty"), "{err}");
+    assert!(!dir.join("third").exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}

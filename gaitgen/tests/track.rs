@@ -357,3 +357,64 @@ fn computed_torque_control_at_1_ms_tracks_closely() {
     assert!(e.translation < 1e-6 && e.angle < 1e-5, "{e:?}");
     assert!(e.force < 0.1 && e.moment < 0.05 && e.torque < 0.01, "{e:?}");
 }
+
+#[test]
+fn a_trial_reference_is_read_as_gaitgen_id_reads_coordinates() {
+    // The cycle reference at 1 kHz written as an OpenSim coordinates file (the base's
+    // translations in OpenSim's frame), read back as a trial: the coordinates equal, the
+    // velocities and accelerations from sixth-order differences close to the exact ones.
+    use gaitgen::measured::{Frame, model_frame, to_model};
+    use gaitgen_lab::storage::Storage;
+    let (model, cycle) = setup(1100);
+    let (_, motion) = default_cycle(&model).unwrap();
+    let strike = motion.events.left_heel_strike * motion.period;
+    let n = model.dofs.len();
+    let dofs: Vec<usize> = (0..n).filter(|&d| d != model.rollover.dof).collect();
+    let rows = cycle.times.len();
+    let [b, _, _] = base_translations(&model);
+    let value = |r: usize, d: usize| {
+        let q = cycle.sample(r)[0];
+        if (b..b + 3).contains(&d) {
+            to_model(
+                model_frame(&model),
+                Frame::OpenSim,
+                [q[b], q[b + 1], q[b + 2]],
+            )[d - b]
+        } else {
+            q[d]
+        }
+    };
+    let columns: Vec<Vec<f64>> = dofs
+        .iter()
+        .map(|&d| (0..rows).map(|r| value(r, d)).collect())
+        .collect();
+    let labels = dofs.iter().map(|&d| model.dofs[d].name.clone()).collect();
+    let mut storage = Storage::new("Coordinates", labels, cycle.times.clone(), columns).unwrap();
+    storage.in_degrees = Some(false);
+    let dir = std::env::temp_dir().join(format!("gaitgen-track-trial-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("coordinates.mot");
+    std::fs::write(&path, storage.to_text().unwrap()).unwrap();
+    let trial = ReferenceMotion::from_trial(&model, &path, None).unwrap_or_else(|e| panic!("{e}"));
+    let _ = std::fs::remove_dir_all(&dir);
+    assert_eq!(trial.times.len(), rows);
+    let mut worst = [0.0f64; 3];
+    for r in 5..rows - 5 {
+        let (a, b) = (trial.sample(r), cycle.sample(r));
+        for &d in &dofs {
+            // The reference's acceleration jumps at left heel strike (the cycle's inconsistency
+            // there is faded out in coordinates and velocities, not accelerations): the
+            // differences' stencil of 3 ms either side does not hold across it.
+            let across = (trial.times[r] - strike).abs() < 0.004;
+            for k in 0..3 {
+                if k > 0 && across {
+                    continue;
+                }
+                worst[k] = worst[k].max((a[k][d] - b[k][d]).abs() / (1.0 + b[k][d].abs()));
+            }
+        }
+    }
+    assert!(worst[0] < 1e-14, "coordinates {:e}", worst[0]);
+    assert!(worst[1] < 1e-6, "velocities {:e}", worst[1]);
+    assert!(worst[2] < 1e-3, "accelerations {:e}", worst[2]);
+}

@@ -25,7 +25,7 @@ fn cli_error(e: IdError) -> CliError {
 }
 
 /// `none`, or a frequency in Hz.
-fn parse_cutoff(text: &str) -> Result<Option<f64>, CliError> {
+pub(super) fn parse_cutoff(text: &str) -> Result<Option<f64>, CliError> {
     if text.trim().eq_ignore_ascii_case("none") {
         return Ok(None);
     }

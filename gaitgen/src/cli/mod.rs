@@ -197,9 +197,14 @@ pub struct TrackArgs {
     /// gaitgen/data/floating_base.toml appended).
     #[arg(value_name = "SPEC.toml")]
     pub spec: Option<PathBuf>,
-    /// The cycle to track (default: the embedded default cycle).
-    #[arg(long, value_name = "CYCLE.toml")]
+    /// The motion to track: a cycle file, or a trial's coordinates (OpenSim .mot / .sto, a
+    /// column per DOF, as `gaitgen id` reads them; `states.sto` of an earlier run) (default:
+    /// the embedded default cycle).
+    #[arg(long, value_name = "CYCLE.toml|TRIAL.mot")]
     pub reference: Option<PathBuf>,
+    /// A trial reference's low-pass cut-off in Hz (zero-lag Butterworth), or `none`.
+    #[arg(long, value_name = "HZ|none", default_value = "6")]
+    pub cutoff: String,
     /// `ff` (computed feedforward), `pd` (PD with feedforward, the seed's Table 1 gains) or
     /// `ctc` (computed torque control).
     #[arg(long, value_name = "ff|pd|ctc", default_value = "ctc")]

@@ -1,10 +1,12 @@
-//! `gaitgen track [SPEC] [--reference CYCLE.toml] [--controller ff|pd|ctc] [--cp C]
+//! `gaitgen track [SPEC] [--reference CYCLE.toml|TRIAL.mot] [--controller ff|pd|ctc] [--cp C]
 //! [--kp K --kd K] [--step S] [--integrator trapezoidal|rk4|euler] [--duration S] [-o DIR]`:
 //! forward dynamics of the model's floating phase tracking a gait cycle with every DOF
 //! actuated ([`crate::track`]).
 //!
-//! Prints the RMS errors in the form of seed 001's Table 4, or where the run failed; writes the
-//! simulated coordinates (`states.sto`, OpenSim's storage format), every sample's coordinates
+//! The reference is a cycle file, or a trial's coordinates (`.mot` / `.sto`, read, filtered
+//! and differentiated as `gaitgen id` does). Prints the RMS errors in the form of seed 001's
+//! Table 4, or where the run failed; writes the simulated coordinates (`states.sto`, OpenSim's
+//! storage format, the base's translations in OpenSim's frame as `gaitgen id` reads them), every sample's coordinates
 //! and generalised forces against the reference (`tracking.csv`) and two plots. The output
 //! folder is checked before the work; every file is rendered before the first is written, each
 //! written atomically.
@@ -17,6 +19,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use super::{CliError, TrackArgs, load, message, write_err};
 use crate::cycle::{DEFAULT_CYCLE_PATH, DEFAULT_CYCLE_TOML};
 use crate::integrate::Method;
+use crate::measured::{Frame, model_frame, to_model};
 use crate::model::{Axis, DofOwner, JointKind, Model};
 use crate::output::{check_dir, create_dir, write_atomic};
 use crate::plot::{Chart, Series, stacked_svg};
@@ -88,29 +91,41 @@ pub(super) fn run(args: &TrackArgs, out: &mut dyn Write) -> Result<(), CliError>
             )));
         }
     };
-    let (origin, text) = match &args.reference {
-        Some(path) => {
-            let shown = path.display().to_string();
-            if path.is_dir() {
-                return Err(message(format!(
-                    "{shown}: a folder; the reference is a cycle file (a trial's `gaitgen id` \
-                     output is not yet a reference)"
-                )));
-            }
-            let text = std::fs::read_to_string(path)
-                .map_err(|e| message(format!("cannot read {shown}: {e}")))?;
-            (shown, text)
-        }
-        None => (
-            DEFAULT_CYCLE_PATH.to_string(),
-            DEFAULT_CYCLE_TOML.to_string(),
-        ),
-    };
-    let (_, motion) = crate::cycle::load(&origin, &text, &model)?;
+    let cutoff = super::id::parse_cutoff(&args.cutoff)?;
     let mut plant =
         InterpretedPlant::new(&model).map_err(|e| message(format!("{model_name}: {e}")))?;
-    let reference = ReferenceMotion::from_cycle(&model, &motion, args.samples)
-        .map_err(|e| message(format!("{origin}: {e}")))?;
+    let (origin, reference) = match &args.reference {
+        Some(path) if is_storage(path) => {
+            let shown = path.display().to_string();
+            let reference = ReferenceMotion::from_trial(&model, path, cutoff)
+                .map_err(|e| message(e.to_string()))?;
+            (shown, reference)
+        }
+        other => {
+            let (origin, text) = match other {
+                Some(path) => {
+                    let shown = path.display().to_string();
+                    if path.is_dir() {
+                        return Err(message(format!(
+                            "{shown}: a folder; the reference is a cycle file (.toml) or a \
+                             trial's coordinates (.mot or .sto)"
+                        )));
+                    }
+                    let text = std::fs::read_to_string(path)
+                        .map_err(|e| message(format!("cannot read {shown}: {e}")))?;
+                    (shown, text)
+                }
+                None => (
+                    DEFAULT_CYCLE_PATH.to_string(),
+                    DEFAULT_CYCLE_TOML.to_string(),
+                ),
+            };
+            let (_, motion) = crate::cycle::load(&origin, &text, &model)?;
+            let reference = ReferenceMotion::from_cycle(&model, &motion, args.samples)
+                .map_err(|e| message(format!("{origin}: {e}")))?;
+            (origin, reference)
+        }
+    };
     let mut options = TrackOptions::new(&reference, step);
     options.method = method;
     if let Some(d) = args.duration {
@@ -158,6 +173,13 @@ pub(super) fn run(args: &TrackArgs, out: &mut dyn Write) -> Result<(), CliError>
         .map(|(name, _)| args.output.join(name).display().to_string())
         .collect();
     writeln!(out, "wrote {}", paths.join(", ")).map_err(write_err)
+}
+
+/// A trial's coordinates (OpenSim storage) rather than a cycle file.
+fn is_storage(path: &Path) -> bool {
+    path.extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("mot") || e.eq_ignore_ascii_case("sto"))
 }
 
 fn method_name(m: Method) -> &'static str {
@@ -220,9 +242,21 @@ fn states(model: &Model, run: &TrackRun) -> Result<String, CliError> {
     let n = model.dofs.len();
     let dofs = moved(model);
     let labels = dofs.iter().map(|&d| model.dofs[d].name.clone()).collect();
+    // The base's translations in OpenSim's frame, as `gaitgen id` and `--reference` read them.
+    let frame = model_frame(model);
+    let base = model.floating.as_ref().map(|b| b.first_dof);
+    let value = |r: usize, d: usize| -> f64 {
+        match base {
+            Some(b) if (b..b + 3).contains(&d) => {
+                let q = &run.q[r * n + b..r * n + b + 3];
+                to_model(frame, Frame::OpenSim, [q[0], q[1], q[2]])[d - b]
+            }
+            _ => run.q[r * n + d],
+        }
+    };
     let columns = dofs
         .iter()
-        .map(|&d| (0..run.times.len()).map(|r| run.q[r * n + d]).collect())
+        .map(|&d| (0..run.times.len()).map(|r| value(r, d)).collect())
         .collect();
     let mut storage = Storage::new("Coordinates", labels, run.times.clone(), columns)
         .map_err(|e| message(format!("{STATES}: {e}")))?;

@@ -184,6 +184,40 @@ impl ReferenceMotion {
         ReferenceMotion::new(n, times, rq, rqd, rqdd)
     }
 
+    /// A measured trial's coordinates as `gaitgen id` reads them: an OpenSim `.mot` / `.sto`
+    /// with `time` and a column per DOF by name (`inDegrees=yes` for degrees; the floating
+    /// base's translations in OpenSim's frame, X forward, Y up, Z right, turned into the
+    /// model's), low-passed at `cutoff` Hz (zero-lag Butterworth; `None`: not filtered) and
+    /// differentiated by sixth-order differences. The rollover DOF stays at zero.
+    pub fn from_trial(
+        model: &Model,
+        path: &std::path::Path,
+        cutoff: Option<f64>,
+    ) -> Result<ReferenceMotion, TrackError> {
+        use crate::measured::{Frame, coordinates, process, trial::Signals};
+        let error = |e: crate::measured::IdError| TrackError::Reference(e.to_string());
+        let signals = Signals::read_storage(path).map_err(error)?;
+        let mapped =
+            coordinates::map_coordinates(model, &signals, None, Frame::OpenSim).map_err(error)?;
+        let k = process::kinematics(&mapped, &signals, cutoff).map_err(error)?;
+        let n = model.dofs.len();
+        let rows = k.time.len();
+        let row_major = |v: &[Vec<f64>]| -> Vec<f64> {
+            (0..rows)
+                .flat_map(|r| (0..n).map(move |d| (d, r)))
+                .map(|(d, r)| v[d][r])
+                .collect()
+        };
+        ReferenceMotion::new(
+            n,
+            k.time.clone(),
+            row_major(&k.q),
+            row_major(&k.qd),
+            row_major(&k.qdd),
+        )
+        .map_err(|e| TrackError::Reference(format!("{}: {e}", path.display())))
+    }
+
     pub fn dofs(&self) -> usize {
         self.dofs
     }
@@ -269,14 +303,16 @@ fn quintic_basis_d2(s: f64) -> [f64; 6] {
 }
 
 /// Adds to base state `b`, `tau` seconds after the join, the join's offset `[dq, dqd]` (as a
-/// line, `dq + dqd tau`) times `1 - w`, `w` the quintic smooth step over `span` seconds, with
-/// the derivatives by the product rule: at the join the sum is the state before it (value and
-/// velocity), after `span` the state is untouched, and in between it is twice differentiable.
+/// line, `dq + dqd tau`) times `1 - w`, `w` the septic smooth step over `span` seconds (its
+/// first three derivatives vanish at both ends), with the derivatives by the product rule: at
+/// the join the sum is the state before it (value and velocity), after `span` the state is
+/// untouched, and in between three times differentiable.
 fn fade(b: &mut [[f64; 6]; 3], join: &[[f64; 6]; 2], tau: f64, span: f64) {
     let s = (tau / span).clamp(0.0, 1.0);
-    let g = 1.0 - s * s * s * (10.0 - 15.0 * s + 6.0 * s * s);
-    let g1 = -30.0 * s * s * (1.0 - s) * (1.0 - s) / span;
-    let g2 = -60.0 * s * (1.0 - s) * (1.0 - 2.0 * s) / (span * span);
+    let (s2, r) = (s * s, 1.0 - s);
+    let g = 1.0 - s2 * s2 * (35.0 - 84.0 * s + 70.0 * s2 - 20.0 * s2 * s);
+    let g1 = -140.0 * s2 * s * r * r * r / span;
+    let g2 = -420.0 * s2 * r * r * (1.0 - 2.0 * s) / (span * span);
     for i in 0..6 {
         let (c, c1) = (join[0][i] + join[1][i] * tau, join[1][i]);
         b[0][i] += g * c;
