@@ -121,6 +121,10 @@ fn bad_arguments_say_what_is_wrong() {
             "bad_cycle.toml",
         ),
         (vec!["-o", s(&file)], "a_file"),
+        (
+            vec!["--mass=-3", "-o", o],
+            "body mass must be a positive finite number",
+        ),
         (vec![&spec, "-o", o], "`[floating_base]`"),
     ];
     for (args, expected) in cases {

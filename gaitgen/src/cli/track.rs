@@ -71,10 +71,16 @@ pub(super) fn run(args: &TrackArgs, out: &mut dyn Write) -> Result<(), CliError>
     check_dir(&args.output, &inputs)?;
     let (model, model_name) = match &args.spec {
         Some(spec) => (load(spec, args.scale)?, spec.display().to_string()),
-        None => (
-            default_floating_model().map_err(|e| message(e.to_string()))?,
-            DEFAULT_FLOATING.to_string(),
-        ),
+        None => {
+            let model = default_floating_model().map_err(|e| message(e.to_string()))?;
+            let model = match (args.scale.mass, args.scale.height, model.body) {
+                (None, None, _) | (_, _, None) => model,
+                (mass, height, Some(body)) => model
+                    .scaled(mass.unwrap_or(body.mass), height.unwrap_or(body.height))
+                    .map_err(|e| message(format!("{DEFAULT_FLOATING}: {e}")))?,
+            };
+            (model, DEFAULT_FLOATING.to_string())
+        }
     };
     let controller = match args.controller.as_str() {
         "ff" => Controller::Feedforward,
