@@ -438,6 +438,11 @@ fn with_sta(pg: &PhaseGraph, rest: TokenStream) -> TokenStream {
     if pg.double_stance {
         quote!(q, qd, qdd, sta #rest)
     } else if let Some(loaded) = &pg.loads {
+        if loaded.is_empty() {
+            // No loads: an empty array (a zero-length repeat of a call is a lint in users'
+            // crates).
+            return quote!(q, qd, qdd, &[] #rest);
+        }
         let len = Literal::usize_unsuffixed(loaded.len());
         quote!(q, qd, qdd, &[[S::from_f64(0.0); 9]; #len] #rest)
     } else {
