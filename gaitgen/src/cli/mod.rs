@@ -214,7 +214,7 @@ pub struct TrackArgs {
         long,
         value_name = "C",
         default_value_t = 1e3,
-        allow_negative_numbers = true
+        allow_hyphen_values = true
     )]
     pub cp: f64,
     /// PD's basic proportional gain k_p (Table 1 scales it per DOF by segment masses).
@@ -222,7 +222,7 @@ pub struct TrackArgs {
         long,
         value_name = "K",
         default_value_t = 350.0,
-        allow_negative_numbers = true
+        allow_hyphen_values = true
     )]
     pub kp: f64,
     /// PD's basic derivative gain k_D.
@@ -230,7 +230,7 @@ pub struct TrackArgs {
         long,
         value_name = "K",
         default_value_t = 1.0,
-        allow_negative_numbers = true
+        allow_hyphen_values = true
     )]
     pub kd: f64,
     /// The fixed time step in seconds.
@@ -238,14 +238,14 @@ pub struct TrackArgs {
         long,
         value_name = "S",
         default_value_t = 1e-3,
-        allow_negative_numbers = true
+        allow_hyphen_values = true
     )]
     pub step: f64,
     /// `trapezoidal` (implicit, Newton with exact Jacobians), `rk4` or `euler` (semi-implicit).
     #[arg(long, value_name = "NAME", default_value = "trapezoidal")]
     pub integrator: String,
     /// Seconds to simulate (default: the whole cycle).
-    #[arg(long, value_name = "S", allow_negative_numbers = true)]
+    #[arg(long, value_name = "S", allow_hyphen_values = true)]
     pub duration: Option<f64>,
     /// Samples of the reference per cycle (interpolated to the step by quintic pieces).
     #[arg(long, value_name = "N", default_value_t = 100)]

@@ -79,7 +79,16 @@ pub(super) fn run(args: &TrackArgs, out: &mut dyn Write) -> Result<(), CliError>
                     .scaled(mass.unwrap_or(body.mass), height.unwrap_or(body.height))
                     .map_err(|e| message(format!("{DEFAULT_FLOATING}: {e}")))?,
             };
-            (model, DEFAULT_FLOATING.to_string())
+            let name = match (args.scale.mass, args.scale.height) {
+                (None, None) => DEFAULT_FLOATING.to_string(),
+                _ => match model.body {
+                    Some(b) => {
+                        format!("{DEFAULT_FLOATING} scaled to {} kg, {} m", b.mass, b.height)
+                    }
+                    None => DEFAULT_FLOATING.to_string(),
+                },
+            };
+            (model, name)
         }
     };
     let controller = match args.controller.as_str() {
