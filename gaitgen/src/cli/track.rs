@@ -34,6 +34,9 @@ pub const TRACKING: &str = "tracking.csv";
 pub const COORDINATES_PLOT: &str = "coordinates.svg";
 pub const TORQUES_PLOT: &str = "torques.svg";
 
+/// The most steps a run records (each row holds every DOF four times).
+const MAX_STEPS: usize = 10_000_000;
+
 /// Runs of at least this many steps get a progress bar (on a terminal).
 const PROGRESS_STEPS: usize = 2000;
 
@@ -146,7 +149,19 @@ pub(super) fn run(args: &TrackArgs, out: &mut dyn Write) -> Result<(), CliError>
     if let Some(d) = args.duration {
         options.duration = positive("--duration", d)?;
     }
-    let steps = (options.duration / step) as usize;
+    let steps = (options.duration.min(reference.end() - reference.start()) / step + 1e-9) as usize;
+    let span = options.duration.min(reference.end() - reference.start());
+    if steps > MAX_STEPS {
+        return Err(message(format!(
+            "--step {step:e}: {steps} steps for {span} s; at most {MAX_STEPS} are recorded, so \
+             give a larger step or a shorter --duration"
+        )));
+    }
+    if steps == 0 {
+        return Err(message(format!(
+            "--step {step}: longer than the {span} s to simulate; give a smaller step"
+        )));
+    }
     let terminal = std::io::stderr().is_terminal();
     let bar = (terminal && steps >= PROGRESS_STEPS).then(|| {
         let bar = ProgressBar::new(1000);

@@ -280,12 +280,14 @@ pub fn track<P: Plant>(
     let t0 = reference.start();
     let (mut q, mut qd, mut qdd) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
     reference.at(t0, &mut q, &mut qd, &mut qdd);
+    // Room for the rows up front, within reason (a run may end early).
+    let rows = (steps + 1).min(1 << 16);
     let mut run = TrackRun {
-        times: Vec::with_capacity(steps + 1),
-        q: Vec::with_capacity((steps + 1) * n),
-        q_ref: Vec::with_capacity((steps + 1) * n),
-        tau: Vec::with_capacity((steps + 1) * n),
-        tau_ref: Vec::with_capacity((steps + 1) * n),
+        times: Vec::with_capacity(rows),
+        q: Vec::with_capacity(rows * n),
+        q_ref: Vec::with_capacity(rows * n),
+        tau: Vec::with_capacity(rows * n),
+        tau_ref: Vec::with_capacity(rows * n),
         errors: TrackErrors::default(),
         failure: None,
     };
