@@ -418,3 +418,33 @@ fn a_trial_reference_is_read_as_gaitgen_id_reads_coordinates() {
     assert!(worst[1] < 1e-6, "velocities {:e}", worst[1]);
     assert!(worst[2] < 1e-3, "accelerations {:e}", worst[2]);
 }
+
+#[test]
+fn gains_or_a_reference_of_another_length_are_errors() {
+    let (model, reference) = setup(10);
+    let mut plant = InterpretedPlant::new(&model).unwrap();
+    let options = TrackOptions::new(&reference, 0.01);
+    let short = Controller::Pd {
+        kp: vec![1.0; 3],
+        kd: vec![1.0; model.dofs.len()],
+    };
+    let e = track(&model, &mut plant, &reference, &short, &options, |_| {}).unwrap_err();
+    assert_eq!(
+        e,
+        gaitgen::integrate::IntegrateError::Length {
+            expected: model.dofs.len(),
+            found: 3
+        }
+    );
+    let other =
+        ReferenceMotion::new(2, vec![0.0, 1.0], vec![0.0; 4], vec![0.0; 4], vec![0.0; 4]).unwrap();
+    let e = track(
+        &model,
+        &mut plant,
+        &other,
+        &Controller::Feedforward,
+        &options,
+        |_| {},
+    );
+    assert!(e.is_err());
+}

@@ -133,7 +133,8 @@ pub struct TrackRun {
     pub failure: Option<Failure>,
 }
 
-/// The closed loop: plant, controller and reference, as a second-order system.
+/// The closed loop: plant, controller and reference, as a second-order system. The reference
+/// and a PD controller's gains have the plant's DOFs ([`track`] checks it).
 pub struct Tracking<'a, P: Plant> {
     plant: &'a mut P,
     reference: &'a ReferenceMotion,
@@ -263,7 +264,8 @@ impl<P: Plant> System for Tracking<'_, P> {
 
 /// Runs `controller` on `plant` along `reference` from the reference's start, recording every
 /// step, until the duration, a divergence or the loss of the reference. `progress(fraction)`
-/// is called after each step.
+/// is called after each step. A reference or PD gains of another length than the plant's
+/// DOFs are an [`IntegrateError::Length`].
 pub fn track<P: Plant>(
     model: &Model,
     plant: &mut P,
@@ -273,6 +275,14 @@ pub fn track<P: Plant>(
     mut progress: impl FnMut(f64),
 ) -> Result<TrackRun, IntegrateError> {
     let n = plant.dofs();
+    // The reference and a PD controller's gains must have the plant's DOFs.
+    let mut lengths = vec![reference.dofs()];
+    if let Controller::Pd { kp, kd } = controller {
+        lengths.extend([kp.len(), kd.len()]);
+    }
+    if let Some(&found) = lengths.iter().find(|&&l| l != n) {
+        return Err(IntegrateError::Length { expected: n, found });
+    }
     let span = reference.end() - reference.start();
     let steps = ((options.duration.min(span) / options.step) + 1e-9).floor() as usize;
     let mut integrator = Integrator::new(options.method, options.step, n)?;
