@@ -13,7 +13,8 @@ use common::{floating_spec_text, gaitgen, s, scratch_dir, text};
 use gaitgen::Model;
 use gaitgen::anthropometry::{Sex, default_skeleton_toml};
 use gaitgen::dynamics::{Input, Reference};
-use gaitgen::nalgebra::{Matrix3, Vector3};
+use gaitgen::measured::coordinates::tait_bryan;
+use gaitgen::nalgebra::Vector3;
 use gaitgen_lab::storage::Storage;
 
 fn write_spec(dir: &Path) -> (PathBuf, Model) {
@@ -76,15 +77,6 @@ impl Motion {
     }
 }
 
-/// X-Y-Z angles of `R = R_X(a) R_Y(b) R_Z(c)`.
-fn xyz_angles(r: &Matrix3<f64>) -> [f64; 3] {
-    [
-        (-r[(1, 2)]).atan2(r[(2, 2)]),
-        r[(0, 2)].clamp(-1.0, 1.0).asin(),
-        (-r[(0, 1)]).atan2(r[(0, 0)]),
-    ]
-}
-
 /// A trial: per frame the model's coordinates (the floating base's from the root's pose), the
 /// stance phase's generalised forces and joint loads, and per foot the ground reaction as
 /// force, centre of pressure and free moment (gaitgen's frame).
@@ -140,7 +132,7 @@ fn make_trial_in(model: &Model, rate: f64, seconds: f64, phase: &str) -> Trial {
             .unwrap()
             .clone();
         let m = r.workspace().motion[root];
-        let angles = xyz_angles(&m.rotation);
+        let angles = tait_bryan(&m.rotation, [0, 1, 2]).expect("distinct axes");
         assert!(
             angles.iter().all(|a| a.abs() < 1.2),
             "pelvis angles {angles:?}"

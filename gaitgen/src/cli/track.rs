@@ -149,7 +149,7 @@ pub(super) fn run(args: &TrackArgs, out: &mut dyn Write) -> Result<(), CliError>
     if let Some(d) = args.duration {
         options.duration = positive("--duration", d)?;
     }
-    let steps = (options.duration.min(reference.end() - reference.start()) / step + 1e-9) as usize;
+    let steps = options.steps(&reference);
     let span = options.duration.min(reference.end() - reference.start());
     if steps > MAX_STEPS {
         return Err(message(format!(

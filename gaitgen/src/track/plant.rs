@@ -5,16 +5,15 @@
 //!
 //! [`InterpretedPlant`] runs any model with a floating base through the interpreted recursion
 //! (f64, and [`Dual`] for the derivatives); generated code implements the same trait in a few
-//! lines (see `benches/track.rs`).
+//! lines (see `benches/forward.rs`).
 
 use super::TrackError;
 use crate::dynamics::crba::DofTree;
-use crate::dynamics::forward::{ForwardPlan, ForwardWorkspace, ltdl_solve};
+use crate::dynamics::forward::{ForwardPlan, ForwardWorkspace, floating_plan, ltdl_solve};
 use crate::dynamics::plan::PhasePlan;
 use crate::dynamics::rnea::{State, inverse_dynamics};
-use crate::dynamics::{Dual, Numbers, Output, Workspace};
+use crate::dynamics::{Dual, ForwardError, Numbers, Output, Workspace};
 use crate::model::{DofId, Model, Value};
-use crate::spec::PhaseKind;
 
 /// A floating phase's dynamics, no external loads. Slices have the model's DOF count.
 pub trait Plant {
@@ -90,24 +89,18 @@ pub struct InterpretedPlant {
     work: ForwardWorkspace<f64>,
     dual_work: ForwardWorkspace<Dual>,
     dual: [Vec<Dual>; 4],
+    /// The accelerations the Jacobian is taken at.
+    accelerations: Vec<f64>,
 }
 
 impl InterpretedPlant {
     /// The model's first floating phase; the model needs a floating base and letter-axis
     /// joints (the mass matrix's reach).
     pub fn new(model: &Model) -> Result<InterpretedPlant, TrackError> {
-        let phase = model
-            .phases
-            .iter()
-            .position(|p| p.kind == PhaseKind::Floating)
-            .ok_or(TrackError::NoFloatingBase)?;
-        if model.has_general_joints() {
-            return Err(TrackError::Forward(
-                crate::dynamics::ForwardError::GeneralJoints,
-            ));
-        }
-        let plan = PhasePlan::new(model, phase);
-        let tree = DofTree::of(model, &plan).ok_or(TrackError::NoFloatingBase)?;
+        let (_, plan, tree) = floating_plan(model).map_err(|e| match e {
+            ForwardError::NoFloatingPhase => TrackError::NoFloatingBase,
+            e => TrackError::Forward(e),
+        })?;
         let n = model.dofs.len();
         Ok(InterpretedPlant {
             numbers: Numbers::new(model, |v: Value| v.nominal(model)),
@@ -117,6 +110,7 @@ impl InterpretedPlant {
             work: ForwardWorkspace::new(model, &tree),
             dual_work: ForwardWorkspace::new(model, &tree),
             dual: std::array::from_fn(|_| vec![Dual::default(); n]),
+            accelerations: vec![0.0; n],
             model: model.clone(),
             plan,
             tree,
@@ -208,8 +202,7 @@ impl Plant for InterpretedPlant {
         jqd: &mut [f64],
     ) {
         let n = q.len();
-        let mut qdd = std::mem::take(&mut self.dual[3]);
-        let mut f = vec![0.0; n];
+        let mut f = std::mem::take(&mut self.accelerations);
         // Leaves M's factors in the workspace.
         self.forward(q, qd, tau, &mut f);
         let [xq, xqd, xqdd, _] = &mut self.dual;
@@ -257,7 +250,6 @@ impl Plant for InterpretedPlant {
                 }
             }
         }
-        qdd.fill(Dual::default());
-        self.dual[3] = qdd;
+        self.accelerations = f;
     }
 }

@@ -14,7 +14,8 @@ use super::TrackError;
 use crate::cycle::{CyclePhase, Motion};
 use crate::dynamics::joint::rotation_joint;
 use crate::dynamics::{Input, Reference};
-use crate::model::{AxisSeq, DofId, Model};
+use crate::measured::coordinates::tait_bryan;
+use crate::model::{AxisSeq, Model};
 use crate::spec::PhaseKind;
 
 /// A sampled motion of a model's DOFs: `q`, `qd`, `qdd` row-major, a row per sample.
@@ -335,15 +336,6 @@ struct RootState {
     motion: [Vector3<f64>; 4],
 }
 
-/// X-Y-Z angles of `R = R_X(a) R_Y(b) R_Z(c)`.
-pub fn xyz_angles(r: &Matrix3<f64>) -> [f64; 3] {
-    [
-        (-r[(1, 2)]).atan2(r[(2, 2)]),
-        r[(0, 2)].clamp(-1.0, 1.0).asin(),
-        (-r[(0, 1)]).atan2(r[(0, 0)]),
-    ]
-}
-
 fn base_state(axes: &AxisSeq, s: &RootState, gravity: Vector3<f64>) -> Option<[[f64; 6]; 3]> {
     base_coordinates(axes, &s.rotation, s.position, s.motion, gravity)
 }
@@ -361,7 +353,7 @@ pub fn base_coordinates(
     gravity: Vector3<f64>,
 ) -> Option<[[f64; 6]; 3]> {
     let rotation = *rotation;
-    let angles = xyz_angles(&rotation);
+    let angles = tait_bryan(&rotation, [0, 1, 2])?;
     let at =
         |qd: [f64; 3], qdd: [f64; 3]| rotation_joint(axes, Vector3::zeros(), &angles, &qd, &qdd);
     let still = at([0.0; 3], [0.0; 3]);
@@ -379,15 +371,6 @@ pub fn base_coordinates(
         [pd.x, pd.y, pd.z, rates[0], rates[1], rates[2]],
         [pdd.x, pdd.y, pdd.z, accel.x, accel.y, accel.z],
     ])
-}
-
-/// The DOFs of a model that are the base's translations (ground frame, metres).
-pub fn base_translations(model: &Model) -> Vec<DofId> {
-    model
-        .floating
-        .iter()
-        .flat_map(|b| b.first_dof..b.first_dof + 3)
-        .collect()
 }
 
 #[cfg(test)]

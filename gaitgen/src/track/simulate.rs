@@ -26,6 +26,13 @@ pub struct TrackOptions {
 }
 
 impl TrackOptions {
+    /// The steps a run along `reference` takes: its duration, at most the reference's span,
+    /// in whole steps.
+    pub fn steps(&self, reference: &ReferenceMotion) -> usize {
+        let span = reference.end() - reference.start();
+        ((self.duration.min(span) / self.step) + 1e-9).floor() as usize
+    }
+
     /// The trapezoidal rule at `step` over the whole reference; lost at 0.1 m or 0.5 rad.
     pub fn new(reference: &ReferenceMotion, step: f64) -> TrackOptions {
         TrackOptions {
@@ -283,8 +290,7 @@ pub fn track<P: Plant>(
     if let Some(&found) = lengths.iter().find(|&&l| l != n) {
         return Err(IntegrateError::Length { expected: n, found });
     }
-    let span = reference.end() - reference.start();
-    let steps = ((options.duration.min(span) / options.step) + 1e-9).floor() as usize;
+    let steps = options.steps(reference);
     let mut integrator = Integrator::new(options.method, options.step, n)?;
     let mut system = Tracking::new(plant, reference, controller);
     let t0 = reference.start();

@@ -223,6 +223,23 @@ impl fmt::Display for ForwardError {
 
 impl std::error::Error for ForwardError {}
 
+/// A model's first floating phase, its plan and its DOF tree: what the forward dynamics run
+/// on. Models with general joints have none yet (the mass matrix takes its motion subspaces
+/// from letter-axis joints and a floating base).
+pub fn floating_plan(model: &Model) -> Result<(usize, PhasePlan, DofTree), ForwardError> {
+    let phase = model
+        .phases
+        .iter()
+        .position(|p| p.kind == PhaseKind::Floating)
+        .ok_or(ForwardError::NoFloatingPhase)?;
+    if model.has_general_joints() {
+        return Err(ForwardError::GeneralJoints);
+    }
+    let plan = PhasePlan::new(model, phase);
+    let tree = DofTree::of(model, &plan).ok_or(ForwardError::NoFloatingPhase)?;
+    Ok((phase, plan, tree))
+}
+
 /// The interpreted mass matrix, bias and forward dynamics of a model's floating phase in f64,
 /// allocation-free per evaluation. Runtime parameters take their defaults.
 #[derive(Clone, Debug)]
@@ -239,16 +256,7 @@ pub struct Forward {
 impl Forward {
     /// The forward dynamics of the model's first floating phase.
     pub fn new(model: &Model) -> Result<Forward, ForwardError> {
-        let phase = model
-            .phases
-            .iter()
-            .position(|p| p.kind == PhaseKind::Floating)
-            .ok_or(ForwardError::NoFloatingPhase)?;
-        let plan = PhasePlan::new(model, phase);
-        if model.has_general_joints() {
-            return Err(ForwardError::GeneralJoints);
-        }
-        let tree = DofTree::of(model, &plan).ok_or(ForwardError::NoFloatingPhase)?;
+        let (phase, plan, tree) = floating_plan(model)?;
         Ok(Forward {
             numbers: Numbers::new(model, |v: Value| v.nominal(model)),
             work: ForwardWorkspace::new(model, &tree),
