@@ -1,6 +1,6 @@
 // gait_model! on a spec file with a mistake: the error names the file, line and column.
 mod model {
-    gaitgen_macros::gait_model!(path = "../../../../tests/ui/specs/malformed_toml.toml");
+    gaitgen_macros::gait_model!(path = "../../../../gaitgen-macros/tests/ui/specs/unknown_parent.toml");
 }
 
 fn main() {}

@@ -1,6 +1,0 @@
-// gait_model! on a spec file with a mistake: the error names the file, line and column.
-mod model {
-    gaitgen_macros::gait_model!(path = "../../../../tests/ui/specs/negative_mass.toml");
-}
-
-fn main() {}
