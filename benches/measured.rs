@@ -63,7 +63,7 @@ fn measured(c: &mut Criterion) {
     let mut group = c.benchmark_group("measured");
     group.sample_size(20);
     group.bench_function("id_1000_frames", |b| {
-        b.iter(|| black_box(run(&model, black_box(&request)).map(|(f, _)| f.residuals.len())))
+        b.iter(|| black_box(run(&model, black_box(&request)).map(|a| a.files.residuals.len())))
     });
     // One frame of the measured method (the floating phase with both feet's loads).
     let p = model.phase_id("floating").expect("a floating phase");

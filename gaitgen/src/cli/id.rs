@@ -128,7 +128,7 @@ pub(super) fn run(args: &IdArgs, out: &mut dyn Write) -> Result<(), CliError> {
     if let Some(bar) = &bar {
         bar.finish_and_clear();
     }
-    let (files, summary) = result.map_err(cli_error)?;
+    let measured::Analysis { files, summary, .. } = result.map_err(cli_error)?;
     create_dir(&args.output)?;
     let mut written: Vec<(&str, &String)> = vec![
         (results::INVERSE_DYNAMICS, &files.inverse_dynamics),

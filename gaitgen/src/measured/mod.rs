@@ -330,8 +330,17 @@ pub struct Request {
     pub method: Method,
 }
 
+/// What one trial's inverse dynamics gives: the output files' texts, the summary printed, and
+/// the numbers the files hold.
+#[derive(Clone, Debug)]
+pub struct Analysis {
+    pub files: Files,
+    pub summary: Summary,
+    pub results: solve::Results,
+}
+
 /// The whole chain ([`run_with_progress`] without progress).
-pub fn run(model: &Model, request: &Request) -> Result<(Files, Summary), IdError> {
+pub fn run(model: &Model, request: &Request) -> Result<Analysis, IdError> {
     run_with_progress(model, request, &mut |_, _| {})
 }
 
@@ -342,7 +351,7 @@ pub fn run_with_progress(
     model: &Model,
     request: &Request,
     progress: &mut dyn FnMut(usize, usize),
-) -> Result<(Files, Summary), IdError> {
+) -> Result<Analysis, IdError> {
     use gaitgen_lab::signal::{ContactOptions, detect_contacts};
 
     let phase = floating_phase(model, &request.spec, request.phase.as_deref())?;
@@ -570,5 +579,9 @@ pub fn run_with_progress(
         sharing: results::sharing_figures(&results),
         notes,
     };
-    Ok((files, summary))
+    Ok(Analysis {
+        files,
+        summary,
+        results,
+    })
 }
