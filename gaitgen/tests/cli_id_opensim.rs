@@ -235,3 +235,72 @@ fn another_frame_for_the_imported_model_is_an_error() {
     assert!(!out.exists());
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// `--batch`: a folder of three trials (two copies of the trial under OpenSim's names, one
+/// broken file) runs each; the good ones write exactly what a single run writes, the summary
+/// has a row per trial, and the command fails naming the broken one.
+#[test]
+fn a_batch_runs_every_trial_of_a_folder() {
+    let dir = scratch_dir("id-batch");
+    let spec = import(&dir);
+    let single = dir.join("single");
+    id(&spec, &single, &[]);
+    let trials = dir.join("trials");
+    std::fs::create_dir_all(&trials).unwrap();
+    for (name, grf) in [
+        ("walk1_ik.mot", "walk1_grf.mot"),
+        ("walk2.mot", "walk2_grf.mot"),
+    ] {
+        std::fs::copy(trial("coordinates.mot"), trials.join(name)).unwrap();
+        std::fs::copy(trial("grf.mot"), trials.join(grf)).unwrap();
+    }
+    std::fs::write(trials.join("broken.mot"), "not a storage\n").unwrap();
+    let out = dir.join("batch");
+    let loads = trial("grf_loads.xml");
+    let o = gaitgen(&[
+        "id",
+        s(&spec),
+        "--batch",
+        s(&trials),
+        "--loads",
+        s(&loads),
+        "--cutoff",
+        "none",
+        "-o",
+        s(&out),
+    ]);
+    let (stdout, stderr) = (text(&o.stdout), text(&o.stderr));
+    assert!(!o.status.success(), "{stdout}");
+    assert!(stderr.contains("1 of 3 trials failed (broken)"), "{stderr}");
+    assert!(stdout.starts_with("3 trials in "), "{stdout}");
+    for name in ["walk1_ik", "walk2"] {
+        for file in ["inverse_dynamics.sto", "joint_loads.csv", "residuals.csv"] {
+            assert_eq!(
+                std::fs::read(out.join(name).join(file)).unwrap(),
+                std::fs::read(single.join(file)).unwrap(),
+                "{name}/{file}"
+            );
+        }
+    }
+    assert!(!out.join("broken").exists());
+    let summary = std::fs::read_to_string(out.join("batch_summary.csv")).unwrap();
+    let lines: Vec<&str> = summary.lines().collect();
+    assert_eq!(lines.len(), 4, "{summary}");
+    assert!(lines[0].starts_with("trial,frames,start,end,"), "{summary}");
+    assert!(
+        lines[1].starts_with("broken,,,,") && lines[1].contains("broken.mot"),
+        "{summary}"
+    );
+    assert!(lines[2].starts_with("walk1_ik,101,0.0,1.0,"), "{summary}");
+    assert!(lines[3].starts_with("walk2,101,"), "{summary}");
+
+    // --batch takes no --coordinates, and without either the command says what to give.
+    let o = gaitgen(&["id", s(&spec), "-o", s(&dir.join("none"))]);
+    assert!(!o.status.success());
+    assert!(
+        text(&o.stderr).contains("--coordinates"),
+        "{}",
+        text(&o.stderr)
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}

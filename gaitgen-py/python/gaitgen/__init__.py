@@ -14,6 +14,23 @@ Every function raises :class:`GaitgenError` (a ``ValueError``) with the message 
 type. Long calls release the GIL, so threads run them in parallel.
 """
 
+import functools
+import os
+
 from ._native import Cycle, GaitgenError, Model, __version__, fit_cycle, id
 
-__all__ = ["Cycle", "GaitgenError", "Model", "__version__", "fit_cycle", "id"]
+__all__ = ["Cycle", "GaitgenError", "Model", "__version__", "fit_cycle", "id", "id_file"]
+
+
+@functools.lru_cache(maxsize=8)
+def _model(spec: str, mass, height) -> Model:
+    return Model.from_spec(spec, mass=mass, height=height)
+
+
+def id_file(spec, coordinates, grf=None, *, mass=None, height=None, **options):
+    """`gaitgen.id` on the model of a spec file, for distributed runs: a plain function of
+    paths and numbers that any worker can call (the package installed there), such as
+    ``client.map(gaitgen.id_file, specs, trials, grfs, cutoff=6.0)`` with Dask. Each process
+    loads a spec once and keeps it. Returns what `gaitgen.id` returns."""
+    model = _model(os.fspath(spec), mass, height)
+    return id(model, coordinates, grf=grf, **options)

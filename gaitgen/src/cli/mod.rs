@@ -267,7 +267,13 @@ pub struct IdArgs {
     /// --coordinate-map says; `inDegrees=yes` for rotations in degrees), or a C3D whose points
     /// are columns `<label>.x|y|z` for the map (gaitgen/data/plugin_gait.toml for Plug-in Gait).
     #[arg(long, value_name = "TRIAL.mot|TRIAL.c3d")]
-    pub coordinates: PathBuf,
+    pub coordinates: Option<PathBuf>,
+    /// A folder of trials instead, run across the cores: every C3D file, and every OpenSim
+    /// .mot / .sto of coordinates with the ground reactions of NAME_grf.mot beside it (the
+    /// other options apply to each). Each trial's files go to OUTPUT/NAME/; OUTPUT/
+    /// batch_summary.csv has a row per trial.
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["coordinates", "grf"])]
+    pub batch: Option<PathBuf>,
     /// The measured loads: an OpenSim external-loads .mot (per set <prefix>ground_force_vx|vy|vz,
     /// <prefix>ground_force_px|py|pz, optionally <prefix>ground_torque_x|y|z), or a C3D (one
     /// set `plate<k>_` per force plate).

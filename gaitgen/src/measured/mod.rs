@@ -43,6 +43,7 @@
 //! differ). [`Frame::Gaitgen`] reads everything as it is. The outputs are in gaitgen's frame
 //! and the model's DOFs.
 
+pub mod batch;
 pub mod c3d;
 pub mod coordinates;
 pub mod distribute;
