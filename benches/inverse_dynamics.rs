@@ -182,48 +182,5 @@ fn measured(c: &mut Criterion) {
     group.finish();
 }
 
-/// The states of [`batch`] and of `gaitgen-py/bench_overhead.py`: row `i` is `state(0.37 +
-/// 1e-4 i)`.
-const BATCH: usize = 10_000;
-
-/// 10 000 states of right single stance through the generated code four at a time (what
-/// `gaitgen.Model.inverse` runs for the default model): the Rust side of the Python
-/// package's per-call overhead (`gaitgen-py/bench_overhead.py` times the same from Python).
-fn batch(c: &mut Criterion) {
-    use gaitgen::cycle::CycleModel;
-    let mut generated = generated_model::Generated::new()
-        .unwrap_or_else(|e| panic!("{e}"))
-        .with_lanes(4);
-    let (mut q, mut qd, mut qdd) = (Vec::new(), Vec::new(), Vec::new());
-    for i in 0..BATCH {
-        let (a, b, c) = state(0.37 + 1e-4 * i as f64);
-        q.extend(a);
-        qd.extend(b);
-        qdd.extend(c);
-    }
-    let sta = vec![0.0; BATCH];
-    let outputs = gaitgen::dynamics::columns::output_count(CycleModel::model(&generated));
-    let mut out = vec![0.0; BATCH * outputs];
-    let phase = Phase::RightSingleStance as usize;
-    let mut group = c.benchmark_group("batch_10000");
-    group.throughput(Throughput::Elements(BATCH as u64));
-    group.bench_function("loads_many", |b| {
-        b.iter(|| {
-            generated.loads_many(
-                phase,
-                BATCH,
-                DOFS,
-                black_box(&q),
-                black_box(&qd),
-                black_box(&qdd),
-                &sta,
-                &mut out,
-            );
-            black_box(out[0])
-        })
-    });
-    group.finish();
-}
-
-criterion_group!(benches, phases, measured, batch);
+criterion_group!(benches, phases, measured);
 criterion_main!(benches);

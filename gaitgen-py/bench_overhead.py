@@ -1,6 +1,6 @@
 """The per-call overhead of the Python package: 10 000 states of right single stance through
 `gaitgen.Model.default().inverse`, against the same states through the generated code from
-Rust (`batch_10000/loads_many` of benches/inverse_dynamics.rs), measured in one run.
+Rust (`batch_10000/loads_many` of benches/batch.rs), measured in one run.
 
     python gaitgen-py/bench_overhead.py      # from the repository, with the wheel installed
 
@@ -32,7 +32,7 @@ def states():
 
 def rust_median() -> float:
     subprocess.run(
-        ["cargo", "bench", "--locked", "--bench", "inverse_dynamics", "--", "batch_10000"],
+        ["cargo", "bench", "--locked", "--bench", "batch"],
         cwd=ROOT,
         check=True,
         stdout=subprocess.DEVNULL,

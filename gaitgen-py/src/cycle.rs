@@ -37,7 +37,7 @@ impl Cycle {
     }
 
     /// The cycle bound to a model's DOFs and phases (errors located in the cycle's text).
-    fn motion(&self, model: &gaitgen::Model) -> PyResult<gaitgen::cycle::Motion> {
+    pub fn motion(&self, model: &gaitgen::Model) -> PyResult<gaitgen::cycle::Motion> {
         gaitgen::cycle::load(&self.origin, &self.text, model)
             .map(|(_, motion)| motion)
             .map_err(|e| error(e.to_string()))

@@ -1,5 +1,6 @@
 //! The native part of the Python package `gaitgen` (`gaitgen._native`): models, inverse
-//! dynamics on NumPy arrays, cycles and their gradients, and measured trials. The package
+//! dynamics on NumPy arrays, cycles and their gradients, measured trials, and forward
+//! tracking. The package
 //! re-exports everything from `gaitgen/__init__.py`; `gaitgen/_native.pyi` has the types.
 //!
 //! Every error is a `gaitgen.GaitgenError` (a `ValueError`) with the message the command line
@@ -11,6 +12,7 @@ mod arrays;
 mod cycle;
 mod measured;
 mod model;
+mod track;
 
 pyo3::create_exception!(
     gaitgen,
@@ -33,5 +35,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<cycle::Cycle>()?;
     m.add_function(wrap_pyfunction!(cycle::fit_cycle, m)?)?;
     m.add_function(wrap_pyfunction!(measured::id, m)?)?;
+    m.add_function(wrap_pyfunction!(track::track, m)?)?;
     Ok(())
 }

@@ -12,8 +12,15 @@ ROOT = pathlib.Path(__file__).resolve().parents[2]
 
 
 def cargo_binary(package: str, binary: str) -> pathlib.Path:
-    """Builds `binary` of `package` (the test profile's build, reused from `cargo test`) and
-    returns its path."""
+    """The path of `binary` of `package`: in the folder `GAITGEN_TEST_BIN_DIR` names, as it is
+    there (CI points it at what `cargo test --workspace` built: building one package alone
+    would unify its dependencies' features differently and rebuild them), or else built now
+    with cargo (in the profile `GAITGEN_TEST_PROFILE`, dev by default)."""
+    given = os.environ.get("GAITGEN_TEST_BIN_DIR")
+    if given:
+        path = pathlib.Path(given) / binary
+        assert path.is_file(), f"GAITGEN_TEST_BIN_DIR has no {binary}: {path}"
+        return path
     profile = os.environ.get("GAITGEN_TEST_PROFILE", "dev")
     subprocess.run(
         ["cargo", "build", "-q", "--locked", "--profile", profile, "-p", package, "--bin", binary],

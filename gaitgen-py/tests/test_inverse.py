@@ -176,7 +176,12 @@ def test_the_gil_is_released_while_it_runs():
     # of 5 ms); released, the loop runs all along, at its own rate.
     model = gaitgen.Model.from_toml(_renamed_default(), "renamed.toml")
     assert not model.generated
-    q, qd, qdd, _ = random_states(model, 40_000)
+    # As many states as make a call of about half a second (a debug build is slower).
+    q, qd, qdd, _ = random_states(model, 500)
+    started = time.perf_counter()
+    model.inverse(1, q, qd, qdd)
+    rows = max(500, int(500 * 0.5 / (time.perf_counter() - started)))
+    q, qd, qdd, _ = random_states(model, rows)
     started = time.perf_counter()
     model.inverse(1, q, qd, qdd)
     length = time.perf_counter() - started

@@ -32,6 +32,18 @@ pub enum Method {
     Trapezoidal,
 }
 
+impl Method {
+    /// `trapezoidal`, `rk4` or `euler` (the semi-implicit rule), as the command names them.
+    pub fn parse(text: &str) -> Option<Method> {
+        match text {
+            "trapezoidal" => Some(Method::Trapezoidal),
+            "rk4" => Some(Method::Rk4),
+            "euler" => Some(Method::SemiImplicitEuler),
+            _ => None,
+        }
+    }
+}
+
 #[derive(Clone, Debug, PartialEq)]
 pub enum IntegrateError {
     /// The state left the finite numbers, or the implicit rule's iterations did not converge,

@@ -1,5 +1,5 @@
 """gaitgen from Python: models, inverse dynamics on NumPy arrays, gait cycles and their
-gradients, and measured trials, at the speed of the Rust code they run.
+gradients, measured trials and forward tracking, at the speed of the Rust code they run.
 
     import numpy as np
     import gaitgen
@@ -17,9 +17,9 @@ type. Long calls release the GIL, so threads run them in parallel.
 import functools
 import os
 
-from ._native import Cycle, GaitgenError, Model, __version__, fit_cycle, id
+from ._native import Cycle, GaitgenError, Model, __version__, fit_cycle, id, track
 
-__all__ = ["Cycle", "GaitgenError", "Model", "__version__", "fit_cycle", "id", "id_file"]
+__all__ = ["Cycle", "GaitgenError", "Model", "__version__", "fit_cycle", "id", "id_file", "track"]
 
 
 @functools.lru_cache(maxsize=8)

@@ -8,6 +8,7 @@ from ._native import Trial as Trial
 from ._native import __version__ as __version__
 from ._native import fit_cycle as fit_cycle
 from ._native import id as id
+from ._native import track as track
 
 def id_file(
     spec: str | PathLike[str],

@@ -165,3 +165,34 @@ def id(
     frame: str | None = None,
     method: str = "measured",
 ) -> Trial: ...
+
+class TrackErrors(TypedDict):
+    translation: float
+    angle: float
+    force: float
+    moment: float
+    torque: float
+
+class TrackRun(TypedDict):
+    time: Array
+    q: Array
+    q_ref: Array
+    tau: Array
+    tau_ref: Array
+    errors: TrackErrors
+    failure: str | None
+    dofs: list[str]
+
+def track(
+    model: Model | None = None,
+    reference: Cycle | str | PathLike[str] | None = None,
+    controller: str = "ctc",
+    cp: float = 1e3,
+    kp: float = 350.0,
+    kd: float = 1.0,
+    step: float = 1e-3,
+    method: str = "trapezoidal",
+    duration: float | None = None,
+    samples: int = 100,
+    cutoff: float | None = 6.0,
+) -> TrackRun: ...

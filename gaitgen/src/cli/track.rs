@@ -24,8 +24,8 @@ use crate::model::{Axis, DofOwner, JointKind, Model};
 use crate::output::{check_dir, create_dir, write_atomic};
 use crate::plot::{Chart, Series, stacked_svg};
 use crate::track::{
-    Controller, DEFAULT_FLOATING, InterpretedPlant, ReferenceMotion, TrackOptions, TrackRun,
-    default_floating_model, track,
+    Controller, DEFAULT_FLOATING, InterpretedPlant, MAX_STEPS, ReferenceMotion, TrackOptions,
+    TrackRun, default_floating_model, track,
 };
 use gaitgen_lab::storage::Storage;
 
@@ -34,21 +34,15 @@ pub const TRACKING: &str = "tracking.csv";
 pub const COORDINATES_PLOT: &str = "coordinates.svg";
 pub const TORQUES_PLOT: &str = "torques.svg";
 
-/// The most steps a run records (each row holds every DOF four times).
-const MAX_STEPS: usize = 10_000_000;
-
 /// Runs of at least this many steps get a progress bar (on a terminal).
 const PROGRESS_STEPS: usize = 2000;
 
 fn integrator(text: &str) -> Result<Method, CliError> {
-    match text {
-        "trapezoidal" => Ok(Method::Trapezoidal),
-        "rk4" => Ok(Method::Rk4),
-        "euler" => Ok(Method::SemiImplicitEuler),
-        other => Err(message(format!(
-            "--integrator `{other}`: give `trapezoidal`, `rk4` or `euler` (semi-implicit)"
-        ))),
-    }
+    Method::parse(text).ok_or_else(|| {
+        message(format!(
+            "--integrator `{text}`: give `trapezoidal`, `rk4` or `euler` (semi-implicit)"
+        ))
+    })
 }
 
 fn positive(name: &str, x: f64) -> Result<f64, CliError> {

@@ -39,6 +39,9 @@ pub fn default_floating_model() -> Result<Model, TrackError> {
         .map_err(|e: SpecErrors| TrackError::Model(e.to_string()))
 }
 
+/// The most steps a run may take (each recorded row holds every DOF four times).
+pub const MAX_STEPS: usize = 10_000_000;
+
 /// How messages name [`default_floating_model`].
 pub const DEFAULT_FLOATING: &str = "the default model with a floating base";
 

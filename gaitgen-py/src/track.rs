@@ -1,0 +1,153 @@
+//! `gaitgen.track`: forward dynamics tracking a gait with full actuation, as `gaitgen track`
+//! runs it (the interpreted plant of a floating-base model, a controller, a fixed-step rule).
+
+use std::path::PathBuf;
+
+use gaitgen::cycle::{DEFAULT_CYCLE_PATH, DEFAULT_CYCLE_TOML};
+use gaitgen::integrate::Method;
+use gaitgen::track::{
+    Controller, DEFAULT_FLOATING, InterpretedPlant, MAX_STEPS, ReferenceMotion, TrackOptions,
+    default_floating_model,
+};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use crate::arrays::array;
+use crate::cycle::Cycle;
+use crate::error;
+use crate::model::Model;
+
+fn positive(name: &str, x: f64) -> PyResult<f64> {
+    if x.is_finite() && x > 0.0 {
+        Ok(x)
+    } else {
+        Err(error(format!(
+            "{name} must be a positive finite number, not {x}"
+        )))
+    }
+}
+
+/// Simulates `model` (default: the default model with a floating pelvis) tracking
+/// `reference` (a `Cycle`, default the embedded default cycle, sampled `samples` times per
+/// cycle; or the path of a trial's coordinates, `.mot` / `.sto`, low-passed at `cutoff` Hz)
+/// with `controller` `ctc` (computed torque, gain `cp`; c_D = 2 sqrt(c_P)), `pd` (the seed's
+/// Table 1 gains from `kp`, `kd`) or `ff` (feedforward), at a fixed `step` (s) of `method`
+/// (`trapezoidal`, `rk4`, `euler`) for `duration` seconds (default: the reference's span).
+///
+/// Returns a dict: `time` (T,), `q` and `q_ref` (T, DOFs), `tau` (the controller's
+/// generalised forces) and `tau_ref` (the reference's) (T, DOFs), `errors` (RMS as the seed's
+/// Table 4: `translation` m, `angle` rad, `force` N, `moment` Nm, `torque` Nm), `failure`
+/// (None, or why and when the run ended early) and `dofs`. The GIL is released while it runs.
+#[pyfunction]
+#[pyo3(signature = (model=None, reference=None, controller="ctc", cp=1e3, kp=350.0, kd=1.0, step=1e-3, method="trapezoidal", duration=None, samples=100, cutoff=Some(6.0)))]
+#[allow(clippy::too_many_arguments)]
+pub fn track<'py>(
+    py: Python<'py>,
+    model: Option<&Model>,
+    reference: Option<&Bound<'py, PyAny>>,
+    controller: &str,
+    cp: f64,
+    kp: f64,
+    kd: f64,
+    step: f64,
+    method: &str,
+    duration: Option<f64>,
+    samples: usize,
+    cutoff: Option<f64>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let (owned, name);
+    let model = match model {
+        Some(m) => {
+            name = m.origin.clone();
+            &m.model
+        }
+        None => {
+            owned = default_floating_model().map_err(error)?;
+            name = DEFAULT_FLOATING.to_string();
+            &owned
+        }
+    };
+    let step = positive("step", step)?;
+    let method = Method::parse(method).ok_or_else(|| {
+        error(format!(
+            "method = '{method}': give 'trapezoidal', 'rk4' or 'euler' (semi-implicit)"
+        ))
+    })?;
+    let controller = match controller {
+        "ff" => Controller::Feedforward,
+        "pd" => Controller::seed_pd(model, positive("kp", kp)?, positive("kd", kd)?),
+        "ctc" => Controller::computed_torque(positive("cp", cp)?),
+        other => {
+            return Err(error(format!(
+                "controller = '{other}': give 'ff' (computed feedforward), 'pd' (PD with \
+                 feedforward) or 'ctc' (computed torque control)"
+            )));
+        }
+    };
+    if let Some(c) = cutoff {
+        positive("cutoff", c)?;
+    }
+    let mut plant = InterpretedPlant::new(model).map_err(|e| error(format!("{name}: {e}")))?;
+    let reference = match reference {
+        None => {
+            let (_, motion) = gaitgen::cycle::load(DEFAULT_CYCLE_PATH, DEFAULT_CYCLE_TOML, model)
+                .map_err(error)?;
+            ReferenceMotion::from_cycle(model, &motion, samples)
+                .map_err(|e| error(format!("{DEFAULT_CYCLE_PATH}: {e}")))?
+        }
+        Some(r) => match r.cast::<Cycle>() {
+            Ok(cycle) => {
+                let motion = cycle.get().motion(model)?;
+                ReferenceMotion::from_cycle(model, &motion, samples).map_err(error)?
+            }
+            Err(_) => {
+                let path: PathBuf = r.extract()?;
+                ReferenceMotion::from_trial(model, &path, cutoff).map_err(error)?
+            }
+        },
+    };
+    let mut options = TrackOptions::new(&reference, step);
+    options.method = method;
+    if let Some(d) = duration {
+        options.duration = positive("duration", d)?;
+    }
+    let steps = options.steps(&reference);
+    if steps == 0 || steps > MAX_STEPS {
+        return Err(error(format!(
+            "step = {step:e}: {steps} steps; give a step that makes 1 to {MAX_STEPS}"
+        )));
+    }
+    let run = py
+        .detach(|| {
+            gaitgen::track::track(model, &mut plant, &reference, &controller, &options, |_| {})
+        })
+        .map_err(error)?;
+    let n = model.dofs.len();
+    let rows = run.times.len();
+    let dict = PyDict::new(py);
+    dict.set_item("time", array(py, vec![rows], run.times.clone())?)?;
+    for (key, values) in [
+        ("q", &run.q),
+        ("q_ref", &run.q_ref),
+        ("tau", &run.tau),
+        ("tau_ref", &run.tau_ref),
+    ] {
+        dict.set_item(key, array(py, vec![rows, n], values.clone())?)?;
+    }
+    let e = &run.errors;
+    let errors = PyDict::new(py);
+    for (key, value) in [
+        ("translation", e.translation),
+        ("angle", e.angle),
+        ("force", e.force),
+        ("moment", e.moment),
+        ("torque", e.torque),
+    ] {
+        errors.set_item(key, value)?;
+    }
+    dict.set_item("errors", errors)?;
+    dict.set_item("failure", run.failure.as_ref().map(|f| f.to_string()))?;
+    let dofs: Vec<String> = model.dofs.iter().map(|d| d.name.clone()).collect();
+    dict.set_item("dofs", dofs)?;
+    Ok(dict)
+}
