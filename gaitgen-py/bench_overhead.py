@@ -4,7 +4,7 @@ Rust (`batch_10000/loads_many` of benches/batch.rs), measured in one run.
 
     python gaitgen-py/bench_overhead.py      # from the repository, with the wheel installed
 
-Prints both medians and their ratio (target: Python within 10 % of Rust).
+Prints the medians and the ratios (target: Python within 10 % of Rust).
 """
 
 import json
@@ -46,25 +46,36 @@ def rust_median() -> float:
     return json.loads(estimates.read_text())["median"]["point_estimate"] * 1e-9
 
 
-def python_median(runs: int = 60) -> float:
+def python_median(reuse: bool, runs: int = 100) -> float:
+    """The median time of one call: with new output arrays each time, or writing into the
+    arrays of the call before (`out=`, as the Rust side reuses its buffer)."""
     model = gaitgen.Model.default()
     q, qd, qdd = states()
-    model.inverse("right_single_stance", q, qd, qdd)
+    out = model.inverse("right_single_stance", q, qd, qdd)
     times = []
     for _ in range(runs):
         start = time.perf_counter()
-        model.inverse("right_single_stance", q, qd, qdd)
+        model.inverse("right_single_stance", q, qd, qdd, out=out if reuse else None)
         times.append(time.perf_counter() - start)
     return statistics.median(times)
 
 
-def main() -> int:
-    rust = rust_median()
-    python = python_median()
-    print(f"10 000 states, right single stance, generated code (f64x4):")
-    print(f"  Rust   (criterion median): {rust * 1e3:.3f} ms ({rust / BATCH * 1e9:.0f} ns/state)")
-    print(f"  Python (median of 60):     {python * 1e3:.3f} ms ({python / BATCH * 1e9:.0f} ns/state)")
-    print(f"  Python / Rust: {python / rust:.3f}")
+def main(rounds: int = 3) -> int:
+    # Rounds of Rust then Python, one after the other: a shared machine's speed drifts
+    # between minutes, so each ratio compares neighbours, and the median ratio is reported.
+    per = lambda t: f"{t * 1e3:.3f} ms ({t / BATCH * 1e9:.0f} ns/state)"
+    print("10 000 states, right single stance, generated code (f64x4), medians:")
+    ratios = ([], [])
+    for r in range(rounds):
+        rust = rust_median()
+        reused = python_median(reuse=True)
+        fresh = python_median(reuse=False)
+        ratios[0].append(reused / rust)
+        ratios[1].append(fresh / rust)
+        print(f"round {r + 1}: Rust (criterion) {per(rust)}")
+        print(f"  Python, out= the last call's arrays: {per(reused)}, ratio {reused / rust:.3f}")
+        print(f"  Python, new output arrays:           {per(fresh)}, ratio {fresh / rust:.3f}")
+    print(f"median ratio: out= {statistics.median(ratios[0]):.3f}, new arrays {statistics.median(ratios[1]):.3f}")
     return 0
 
 

@@ -48,6 +48,9 @@ pub struct Limit(pub f64, pub &'static str);
 /// No bound but finiteness.
 pub const FINITE: Limit = Limit(f64::INFINITY, "");
 
+/// Any value, finite or not (for arrays written into).
+pub const ANY: Limit = Limit(f64::NAN, "");
+
 /// Checks that `value` (the argument `name`) is a float64 array of shape `(N, *inner)` or
 /// `inner`, C-contiguous, finite and within `limit`; `labels` names the entries of the last
 /// axis in the message about a bad value.
@@ -110,8 +113,24 @@ pub fn rows<'py>(
         single,
     };
     let width: usize = inner.iter().product();
-    let bad = |x: &f64| !x.is_finite() || x.abs() > limit.0;
-    if let Some(k) = checked.values().iter().position(bad) {
+    if limit.0.is_nan() {
+        return Ok(checked);
+    }
+    // Branch-free over blocks (so that it vectorises: the scan is a part of every call's
+    // overhead), then the place of the first bad value where a block has one. A NaN fails
+    // the comparison, and infinity the bound below it.
+    let bound = limit.0.min(f64::MAX);
+    let fine = |c: &[f64]| c.iter().fold(true, |ok, x| ok & (x.abs() <= bound));
+    let bad =
+        |x: &f64| x.abs().partial_cmp(&bound) != Some(std::cmp::Ordering::Less) && x.abs() != bound;
+    let first_bad = match checked.values().chunks(256).position(|c| !fine(c)) {
+        None => None,
+        Some(block) => checked.values()[block * 256..]
+            .iter()
+            .position(bad)
+            .map(|k| block * 256 + k),
+    };
+    if let Some(k) = first_bad {
         let last = *inner.last().unwrap_or(&1);
         let mut index: Vec<usize> = Vec::new();
         let mut rest = k;

@@ -14,6 +14,8 @@ use gaitgen::nalgebra::Vector3;
 use gaitgen::spec::PhaseKind;
 use gaitgen::table::{FORCE_LIMIT, POINT_LIMIT, Q_LIMIT, QD_LIMIT, QDD_LIMIT};
 use generated_model::Generated;
+use numpy::ndarray::IxDyn;
+use numpy::{PyArrayDyn, PyArrayMethods, PyReadwriteArrayDyn};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -28,6 +30,8 @@ pub struct Engine {
     pub generated: Option<Generated>,
     pub reference: Reference,
     pub interpreted: Option<Interpreted>,
+    /// The outputs of a block of states.
+    pub scratch: Vec<f64>,
 }
 
 /// A validated gaitgen model (a skeleton spec): its DOFs, phases and inverse dynamics.
@@ -50,6 +54,7 @@ impl Model {
                 generated,
                 reference: Reference::new(&model),
                 interpreted: None,
+                scratch: Vec::new(),
             }),
             model,
             origin,
@@ -95,6 +100,25 @@ impl Model {
         self.model.dofs.iter().map(|d| d.name.clone()).collect()
     }
 
+    /// The arrays of the loads: (name, values per row, shape of a row), in the order of the
+    /// output columns.
+    pub fn blocks(&self) -> [(&'static str, usize, Vec<usize>); 7] {
+        let (n, joints, feet) = (
+            self.model.dofs.len(),
+            self.model.joints().count(),
+            self.model.rollover.feet.len(),
+        );
+        [
+            ("tau", n, vec![n]),
+            ("joint_force", 3 * joints, vec![joints, 3]),
+            ("joint_moment", 3 * joints, vec![joints, 3]),
+            ("grf", 3 * feet, vec![feet, 3]),
+            ("grm", 3 * feet, vec![feet, 3]),
+            ("cop", 2 * feet, vec![feet, 2]),
+            ("free_moment", feet, vec![feet]),
+        ]
+    }
+
     /// The loads of `rows` states (`outputs` values each, in the order of `outputs`) split into
     /// named arrays.
     pub fn loads_dict<'py>(
@@ -105,24 +129,9 @@ impl Model {
         single: bool,
     ) -> PyResult<Bound<'py, PyDict>> {
         let m = output_count(&self.model);
-        let (n, joints, feet) = (
-            self.model.dofs.len(),
-            self.model.joints().count(),
-            self.model.rollover.feet.len(),
-        );
-        // (name, values per row, shape of a row): in the order of the output columns.
-        let blocks: [(&str, usize, Vec<usize>); 7] = [
-            ("tau", n, vec![n]),
-            ("joint_force", 3 * joints, vec![joints, 3]),
-            ("joint_moment", 3 * joints, vec![joints, 3]),
-            ("grf", 3 * feet, vec![feet, 3]),
-            ("grm", 3 * feet, vec![feet, 3]),
-            ("cop", 2 * feet, vec![feet, 2]),
-            ("free_moment", feet, vec![feet]),
-        ];
         let dict = PyDict::new(py);
         let mut start = 0;
-        for (name, width, inner) in blocks {
+        for (name, width, inner) in self.blocks() {
             let mut data = Vec::with_capacity(rows * width);
             for r in 0..rows {
                 data.extend_from_slice(&values[r * m + start..r * m + start + width]);
@@ -134,9 +143,64 @@ impl Model {
         }
         Ok(dict)
     }
+
+    /// The arrays `inverse` writes into: those of `out` (a dict as `inverse` returns, checked
+    /// to be float64, C-contiguous, writeable and of the shapes of `rows` states), or new ones.
+    fn output_arrays<'py>(
+        &self,
+        py: Python<'py>,
+        rows: usize,
+        single: bool,
+        out: Option<&Bound<'py, PyDict>>,
+    ) -> PyResult<(Bound<'py, PyDict>, Vec<PyReadwriteArrayDyn<'py, f64>>)> {
+        let dict = match out {
+            Some(d) => d.clone(),
+            None => PyDict::new(py),
+        };
+        let mut arrays = Vec::with_capacity(7);
+        for (name, _, inner) in self.blocks() {
+            let mut shape = lead(rows, single);
+            shape.extend(inner);
+            let array = match out {
+                None => {
+                    let a = PyArrayDyn::<f64>::zeros(py, IxDyn(&shape), false);
+                    dict.set_item(name, &a)?;
+                    a
+                }
+                Some(d) => {
+                    let what = format!("out['{name}']");
+                    let Some(item) = d.get_item(name)? else {
+                        return Err(error(format!(
+                            "`out` has no `{name}`: give a dict as `inverse` returns"
+                        )));
+                    };
+                    let checked = arrays::rows(&what, &item, &shape, &[], arrays::ANY)?;
+                    drop(checked);
+                    item.cast::<PyArrayDyn<f64>>()
+                        .map_err(|e| error(e.to_string()))?
+                        .clone()
+                }
+            };
+            let writable = array.try_readwrite().map_err(|e| {
+                error(format!(
+                    "`out['{name}']` cannot be written ({e}): give arrays of their own, not \
+                     read-only ones or the inputs"
+                ))
+            })?;
+            arrays.push(writable);
+        }
+        Ok((dict, arrays))
+    }
 }
 
-/// The outputs of `rows` states, or the message of the first that failed.
+/// How many states go through the solvers at a time: their outputs stay in cache before they
+/// are spread over the seven arrays.
+const BLOCK: usize = 16;
+
+/// The outputs of `rows` states, `BLOCK` at a time into `scratch` and from there into the
+/// arrays `outs` (row-major, `widths` values per row each); or the message of the first
+/// state that failed or gave a value that is not finite.
+#[allow(clippy::too_many_arguments)]
 fn solve_rows(
     engine: &mut Engine,
     model: &gaitgen::Model,
@@ -144,40 +208,82 @@ fn solve_rows(
     [q, qd, qdd]: [&[f64]; 3],
     sta: &[f64],
     external: Option<&[f64]>,
-    out: &mut [f64],
+    outs: &mut [&mut [f64]],
+    widths: &[usize],
 ) -> Result<(), String> {
     let (n, m, segments) = (model.dofs.len(), output_count(model), model.segments.len());
     let rows = sta.len();
-    if external.is_none()
-        && let Some(g) = &mut engine.generated
-    {
-        g.loads_many(phase, rows, n, q, qd, qdd, sta, out);
-        return Ok(());
-    }
+    let mut scratch = std::mem::take(&mut engine.scratch);
+    scratch.resize(BLOCK * m, 0.0);
     let mut wrenches = vec![Wrench::zero(); segments];
-    for r in 0..rows {
-        let at = r * n..(r + 1) * n;
-        if let Some(e) = external {
-            for (s, w) in wrenches.iter_mut().enumerate() {
-                let v = &e[(r * segments + s) * 6..(r * segments + s + 1) * 6];
-                w.force = Vector3::new(v[0], v[1], v[2]);
-                w.moment = Vector3::new(v[3], v[4], v[5]);
+    let mut start = 0;
+    let mut result = Ok(());
+    while start < rows && result.is_ok() {
+        let count = BLOCK.min(rows - start);
+        let block = &mut scratch[..count * m];
+        let states = start * n..(start + count) * n;
+        match (&mut engine.generated, external) {
+            (Some(g), None) => g.loads_many(
+                phase,
+                count,
+                n,
+                &q[states.clone()],
+                &qd[states.clone()],
+                &qdd[states],
+                &sta[start..start + count],
+                block,
+            ),
+            _ => {
+                for i in 0..count {
+                    let r = start + i;
+                    let at = r * n..(r + 1) * n;
+                    if let Some(e) = external {
+                        for (s, w) in wrenches.iter_mut().enumerate() {
+                            let v = &e[(r * segments + s) * 6..(r * segments + s + 1) * 6];
+                            w.force = Vector3::new(v[0], v[1], v[2]);
+                            w.moment = Vector3::new(v[3], v[4], v[5]);
+                        }
+                    }
+                    let input = Input {
+                        q: &q[at.clone()],
+                        qd: &qd[at.clone()],
+                        qdd: &qdd[at],
+                        sta: sta[r],
+                        external: external.map(|_| wrenches.as_slice()),
+                    };
+                    match engine.reference.solve(phase, &input) {
+                        Ok(o) => output_values_into(model, o, &mut block[i * m..(i + 1) * m]),
+                        Err(e) => {
+                            result = Err(format!("row {r}: {e}"));
+                            break;
+                        }
+                    }
+                }
             }
         }
-        let input = Input {
-            q: &q[at.clone()],
-            qd: &qd[at.clone()],
-            qdd: &qdd[at],
-            sta: sta[r],
-            external: external.map(|_| wrenches.as_slice()),
-        };
-        let result = engine
-            .reference
-            .solve(phase, &input)
-            .map_err(|e| format!("row {r}: {e}"))?;
-        output_values_into(model, result, &mut out[r * m..(r + 1) * m]);
+        if result.is_ok()
+            && let Some(k) = block.iter().position(|x| !x.is_finite())
+        {
+            result = Err(format!(
+                "row {}: output `{}` is not finite ({}); the state is outside what the model \
+                 can evaluate",
+                start + k / m,
+                output_columns(model)[k % m],
+                block[k]
+            ));
+        }
+        for i in 0..count {
+            let row = &block[i * m..(i + 1) * m];
+            let mut from = 0;
+            for (out, &w) in outs.iter_mut().zip(widths) {
+                out[(start + i) * w..(start + i + 1) * w].copy_from_slice(&row[from..from + w]);
+                from += w;
+            }
+        }
+        start += count;
     }
-    Ok(())
+    engine.scratch = scratch;
+    result
 }
 
 #[pymethods]
@@ -303,9 +409,11 @@ impl Model {
     /// (segments, 6): force (N) then moment about the ground origin (Nm), in the ground frame.
     /// Returns a dict of arrays: `tau` (N, DOFs), `joint_force` and `joint_moment`
     /// (N, joints, 3), `grf` and `grm` (N, feet, 3), `cop` (N, feet, 2), `free_moment`
-    /// (N, feet); without the N axis for one state. The lock on the model is taken and the
-    /// GIL released while it runs.
-    #[pyo3(signature = (phase, q, qd, qdd, sta=None, external=None))]
+    /// (N, feet); without the N axis for one state. `out`, such a dict from an earlier call of
+    /// the same shapes, is written into and returned instead (no allocation: for loops that
+    /// call this many times). The lock on the model is taken and the GIL released while it
+    /// runs.
+    #[pyo3(signature = (phase, q, qd, qdd, sta=None, external=None, out=None))]
     #[allow(clippy::too_many_arguments)]
     fn inverse<'py>(
         &self,
@@ -316,6 +424,7 @@ impl Model {
         qdd: &Bound<'py, PyAny>,
         sta: Option<&Bound<'py, PyAny>>,
         external: Option<&Bound<'py, PyAny>>,
+        out: Option<&Bound<'py, PyDict>>,
     ) -> PyResult<Bound<'py, PyDict>> {
         let p = self.phase(phase)?;
         let names = self.dof_names();
@@ -382,8 +491,12 @@ impl Model {
                 if e.single { 1 } else { e.rows }
             )));
         }
-        let m = output_count(&self.model);
-        let mut out = vec![0.0; rows * m];
+        let (dict, mut arrays) = self.output_arrays(py, rows, single, out)?;
+        let widths: Vec<usize> = self.blocks().iter().map(|b| b.1).collect();
+        let mut slices: Vec<&mut [f64]> = arrays
+            .iter_mut()
+            .map(|a| a.as_slice_mut().map_err(|e| error(e.to_string())))
+            .collect::<PyResult<_>>()?;
         let state = [states[0].values(), states[1].values(), states[2].values()];
         let external_values = external.as_ref().map(|e| e.values());
         let model = &self.model;
@@ -396,20 +509,12 @@ impl Model {
                 state,
                 &sta,
                 external_values,
-                &mut out,
+                &mut slices,
+                &widths,
             )
         })
         .map_err(error)?;
-        if let Some(k) = out.iter().position(|x| !x.is_finite()) {
-            return Err(error(format!(
-                "row {}: output `{}` is not finite ({}); the state is outside what the model \
-                 can evaluate",
-                k / m,
-                output_columns(model)[k % m],
-                out[k]
-            )));
-        }
-        self.loads_dict(py, &out, rows, single)
+        Ok(dict)
     }
 
     /// Evaluates a cycle (default: the embedded default cycle) at `samples` evenly spaced

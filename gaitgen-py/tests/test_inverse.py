@@ -121,6 +121,28 @@ def test_shapes_dtypes_and_one_state():
     np.testing.assert_array_equal(model.inverse(1, q, qd, qdd)["tau"], out["tau"])
 
 
+def test_out_takes_the_results_of_the_call_in_the_arrays_of_an_earlier_one():
+    model = gaitgen.Model.default()
+    q, qd, qdd, _ = random_states(model, 70)
+    first = model.inverse(1, q, qd, qdd)
+    kept = {k: v for k, v in first.items()}
+    q2, qd2, qdd2, _ = random_states(model, 70, seed=9)
+    again = model.inverse(1, q2, qd2, qdd2, out=first)
+    assert again is first and all(again[k] is kept[k] for k in kept)
+    np.testing.assert_array_equal(flat(again), flat(model.inverse(1, q2, qd2, qdd2)))
+    with pytest.raises(gaitgen.GaitgenError, match=r"`out\['tau'\]` has shape \(70, 25\)"):
+        model.inverse(1, q2[:5], qd2[:5], qdd2[:5], out=first)
+    with pytest.raises(gaitgen.GaitgenError, match=r"`out` has no `joint_force`"):
+        model.inverse(1, q2, qd2, qdd2, out={"tau": first["tau"]})
+    aliased = dict(first, tau=q2)
+    with pytest.raises(gaitgen.GaitgenError, match=r"`out\['tau'\]` cannot be written"):
+        model.inverse(1, q2, qd2, qdd2, out=aliased)
+    frozen = dict(first, grf=first["grf"].copy())
+    frozen["grf"].flags.writeable = False
+    with pytest.raises(gaitgen.GaitgenError, match=r"`out\['grf'\]` cannot be written"):
+        model.inverse(1, q2, qd2, qdd2, out=frozen)
+
+
 def test_the_inputs_are_left_alone():
     model = gaitgen.Model.default()
     q, qd, qdd, sta = random_states(model, 5)
