@@ -181,14 +181,18 @@ pub fn per_row(
         return Ok(vec![x; rows]);
     }
     let checked = self::rows(name, value, &[], &[], FINITE)?;
-    let values = checked.values().to_vec();
+    let values = checked.values();
+    if checked.single {
+        return Ok(vec![values[0]; rows]);
+    }
     if single || values.len() != rows {
         return Err(error(format!(
-            "`{name}` has {} values for {rows} rows: give one number or one per row",
-            values.len()
+            "`{name}` has {} values for {rows} {}: give one number or one per row",
+            values.len(),
+            if single { "state" } else { "rows" }
         )));
     }
-    Ok(values)
+    Ok(values.to_vec())
 }
 
 /// A new array of `shape` holding `data` (row-major).

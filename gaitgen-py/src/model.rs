@@ -411,8 +411,8 @@ impl Model {
     /// (N, joints, 3), `grf` and `grm` (N, feet, 3), `cop` (N, feet, 2), `free_moment`
     /// (N, feet); without the N axis for one state. `out`, such a dict from an earlier call of
     /// the same shapes, is written into and returned instead (no allocation: for loops that
-    /// call this many times). The lock on the model is taken and the GIL released while it
-    /// runs.
+    /// call this many times; after an error its arrays may hold part of the results). The
+    /// lock on the model is taken and the GIL released while it runs.
     #[pyo3(signature = (phase, q, qd, qdd, sta=None, external=None, out=None))]
     #[allow(clippy::too_many_arguments)]
     fn inverse<'py>(

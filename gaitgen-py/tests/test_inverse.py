@@ -117,6 +117,10 @@ def test_shapes_dtypes_and_one_state():
     for key, value in one.items():
         assert value.shape == shapes[key][1:]
         np.testing.assert_array_equal(value, out[key][2])
+    # A number for `sta` is the same as one per row, and for one state a 0-d array too.
+    many = model.inverse(0, q, qd, qdd, sta=np.full(6, 0.3))
+    np.testing.assert_array_equal(model.inverse(0, q, qd, qdd, sta=0.3)["tau"], many["tau"])
+    np.testing.assert_array_equal(model.inverse(0, q[1], qd[1], qdd[1], sta=np.array(0.3))["tau"], many["tau"][1])
     # The phase by index is the phase by name.
     np.testing.assert_array_equal(model.inverse(1, q, qd, qdd)["tau"], out["tau"])
 
