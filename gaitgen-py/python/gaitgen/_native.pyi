@@ -113,6 +113,7 @@ class Model:
         qdd: Array,
         sta: float | Array | None = None,
         external: Array | None = None,
+        out: Loads | None = None,
     ) -> Loads: ...
     def evaluate_cycle(self, cycle: Cycle | None = None, samples: int = 100) -> CycleResults: ...
     def cycle_gradient(
