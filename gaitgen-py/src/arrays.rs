@@ -46,20 +46,18 @@ fn shape_text(shape: &[usize]) -> String {
 pub struct Limit(pub f64, pub &'static str);
 
 /// No bound but finiteness.
-pub const FINITE: Limit = Limit(f64::INFINITY, "");
-
-/// Any value, finite or not (for arrays written into).
-pub const ANY: Limit = Limit(f64::NAN, "");
+pub const FINITE: Option<Limit> = Some(Limit(f64::INFINITY, ""));
 
 /// Checks that `value` (the argument `name`) is a float64 array of shape `(N, *inner)` or
-/// `inner`, C-contiguous, finite and within `limit`; `labels` names the entries of the last
-/// axis in the message about a bad value.
+/// `inner`, C-contiguous and, unless `limit` is `None` (an array to write into), finite and
+/// within the limit; `labels` names the entries of the last axis in the message about a bad
+/// value.
 pub fn rows<'py>(
     name: &str,
     value: &Bound<'py, PyAny>,
     inner: &[usize],
     labels: &[String],
-    limit: Limit,
+    limit: Option<Limit>,
 ) -> PyResult<Rows<'py>> {
     let wanted = {
         let mut with_rows = vec!["N".to_string()];
@@ -112,47 +110,37 @@ pub fn rows<'py>(
         rows,
         single,
     };
-    let width: usize = inner.iter().product();
-    if limit.0.is_nan() {
+    let Some(limit) = limit else {
         return Ok(checked);
-    }
+    };
     // Branch-free over blocks (so that it vectorises: the scan is a part of every call's
     // overhead), then the place of the first bad value where a block has one. A NaN fails
     // the comparison, and infinity the bound below it.
     let bound = limit.0.min(f64::MAX);
     let fine = |c: &[f64]| c.iter().fold(true, |ok, x| ok & (x.abs() <= bound));
-    let bad =
-        |x: &f64| x.abs().partial_cmp(&bound) != Some(std::cmp::Ordering::Less) && x.abs() != bound;
-    let first_bad = match checked.values().chunks(256).position(|c| !fine(c)) {
-        None => None,
-        Some(block) => checked.values()[block * 256..]
+    let values = checked.values();
+    let first_bad = values.chunks(256).position(|c| !fine(c)).and_then(|block| {
+        let from = block * 256;
+        let k = values[from..]
             .iter()
-            .position(bad)
-            .map(|k| block * 256 + k),
-    };
+            .position(|x| !fine(std::slice::from_ref(x)))?;
+        Some(from + k)
+    });
     if let Some(k) = first_bad {
-        let last = *inner.last().unwrap_or(&1);
-        let mut index: Vec<usize> = Vec::new();
+        // The element's index along every axis of the array (no axis is empty, as it holds
+        // the element).
+        let mut index = vec![0; shape.len()];
         let mut rest = k;
-        if !single {
-            index.push(rest / width.max(1));
-            rest %= width.max(1);
+        for (slot, n) in index.iter_mut().zip(&shape).rev() {
+            *slot = rest % n;
+            rest /= n;
         }
-        let mut strides: Vec<usize> = Vec::new();
-        let mut s = width.max(1);
-        for n in inner {
-            s /= (*n).max(1);
-            strides.push(s);
-        }
-        for s in strides {
-            index.push(rest / s.max(1));
-            rest %= s.max(1);
-        }
-        let label = labels
-            .get(k % last.max(1))
+        let label = index
+            .last()
+            .and_then(|&i| labels.get(i))
             .map_or(String::new(), |l| format!(" ({l})"));
         let at: Vec<String> = index.iter().map(|i| i.to_string()).collect();
-        let x = checked.values()[k];
+        let x = values[k];
         let rule = if x.is_finite() {
             format!("give {}", limit.1)
         } else {

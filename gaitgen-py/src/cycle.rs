@@ -3,8 +3,9 @@
 
 use std::path::PathBuf;
 
+use gaitgen::cycle::MAX_SAMPLES;
+use gaitgen::cycle::report::first_non_finite;
 use gaitgen::cycle::{Evaluator, FitOptions, Interpreted, MotionGradient, Seed};
-use gaitgen::dynamics::columns::output_count;
 use gaitgen::optimise::Parameters;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -12,9 +13,6 @@ use pyo3::types::PyDict;
 use crate::arrays::{self, array};
 use crate::error;
 use crate::model::Model;
-
-/// The most samples of one evaluation (as `gaitgen cycle`).
-const MAX_SAMPLES: usize = 100_000;
 
 /// A gait cycle: per DOF and foot ground angle a Fourier series, the period and the events.
 /// It is checked against a model when evaluated.
@@ -123,15 +121,14 @@ fn check_samples(samples: usize) -> PyResult<()> {
 }
 
 /// The cycle to use: the given one, or the default cycle.
-fn cycle_or_default(cycle: Option<&Bound<'_, Cycle>>) -> PyResult<Py<Cycle>> {
+fn cycle_or_default<'py>(
+    py: Python<'py>,
+    cycle: Option<&Bound<'py, Cycle>>,
+) -> PyResult<Bound<'py, Cycle>> {
     match cycle {
-        Some(c) => Ok(c.clone().unbind()),
-        None => Python::attach(|py| Py::new(py, Cycle::default()?)),
+        Some(c) => Ok(c.clone()),
+        None => Bound::new(py, Cycle::default()?),
     }
-}
-
-fn vec3(v: [f64; 3]) -> Vec<f64> {
-    v.to_vec()
 }
 
 pub fn evaluate_cycle<'py>(
@@ -141,7 +138,7 @@ pub fn evaluate_cycle<'py>(
     samples: usize,
 ) -> PyResult<Bound<'py, PyDict>> {
     check_samples(samples)?;
-    let cycle = cycle_or_default(cycle)?;
+    let cycle = cycle_or_default(py, cycle)?;
     let motion = cycle.get().motion(&model.model)?;
     let ev = py.detach(|| {
         let mut ev = Evaluator::new(&model.model, samples, motion.max_order());
@@ -153,12 +150,10 @@ pub fn evaluate_cycle<'py>(
         }
         ev
     });
-    let m = output_count(&model.model);
-    if let Some(k) = ev.loads.iter().position(|x| !x.is_finite()) {
+    if let Some((i, column)) = first_non_finite(&model.model, &ev) {
         return Err(error(format!(
-            "the cycle's loads are not finite at sample {} (t = {} s)",
-            k / m,
-            ev.time[k / m]
+            "the cycle's `{column}` is not finite at sample {i} (t = {} s)",
+            ev.time[i]
         )));
     }
     let n = model.model.dofs.len();
@@ -189,12 +184,12 @@ pub fn evaluate_cycle<'py>(
             d.set_item("fraction", t.fraction)?;
             d.set_item("from_phase", t.from)?;
             d.set_item("to_phase", t.to)?;
-            d.set_item("step", array(py, vec![3], vec3(t.step))?)?;
-            d.set_item("orientation", array(py, vec![3], vec3(t.orientation))?)?;
-            d.set_item("velocity", array(py, vec![3], vec3(t.velocity))?)?;
+            d.set_item("step", array(py, vec![3], t.step.to_vec())?)?;
+            d.set_item("orientation", array(py, vec![3], t.orientation.to_vec())?)?;
+            d.set_item("velocity", array(py, vec![3], t.velocity.to_vec())?)?;
             d.set_item(
                 "angular_velocity",
-                array(py, vec![3], vec3(t.angular_velocity))?,
+                array(py, vec![3], t.angular_velocity.to_vec())?,
             )?;
             d.set_item("norms", array(py, vec![4], t.norms().to_vec())?)?;
             Ok(d)
@@ -212,7 +207,7 @@ pub fn cycle_gradient<'py>(
     [loads_bar, q_bar, qd_bar, qdd_bar]: [Option<&Bound<'py, PyAny>>; 4],
 ) -> PyResult<Bound<'py, PyDict>> {
     check_samples(samples)?;
-    let cycle = cycle_or_default(cycle)?;
+    let cycle = cycle_or_default(py, cycle)?;
     let motion = cycle.get().motion(&model.model)?;
     let n = model.model.dofs.len();
     let mut seed = Seed::new(&model.model, samples);
@@ -248,12 +243,11 @@ pub fn cycle_gradient<'py>(
             ev.run(&motion, g);
             ev.pullback(&motion, g, &seed, &mut grad);
         } else {
-            if engine.interpreted.is_none() {
-                engine.interpreted =
-                    Some(Interpreted::new(&model.model).map_err(|e| error(e.to_string()))?);
-            }
-            let Some(tapes) = engine.interpreted.as_mut() else {
-                return Err(error("the gradient tapes could not be recorded"));
+            let tapes = match &mut engine.interpreted {
+                Some(tapes) => tapes,
+                slot @ None => {
+                    slot.insert(Interpreted::new(&model.model).map_err(|e| error(e.to_string()))?)
+                }
             };
             ev.run(&motion, tapes);
             ev.pullback(&motion, tapes, &seed, &mut grad);

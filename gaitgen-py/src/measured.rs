@@ -77,7 +77,7 @@ pub fn id<'py>(
         .map_err(|e| error(e.to_string()))?;
     let r = &analysis.results;
     let frames = r.time.len();
-    let dofs: Vec<usize> = (0..m.dofs.len()).filter(|&d| d != m.rollover.dof).collect();
+    let dofs = results::stored_dofs(m);
     let dict = PyDict::new(py);
     dict.set_item("time", array(py, vec![frames], r.time.clone())?)?;
     let tau: Vec<f64> = r

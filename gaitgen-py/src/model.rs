@@ -19,7 +19,7 @@ use numpy::{PyArrayDyn, PyArrayMethods, PyReadwriteArrayDyn};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::arrays::{self, Limit, Rows, array, lead};
+use crate::arrays::{self, Limit, Rows, lead};
 use crate::cycle::Cycle;
 use crate::error;
 
@@ -128,20 +128,15 @@ impl Model {
         rows: usize,
         single: bool,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let m = output_count(&self.model);
-        let dict = PyDict::new(py);
-        let mut start = 0;
-        for (name, width, inner) in self.blocks() {
-            let mut data = Vec::with_capacity(rows * width);
-            for r in 0..rows {
-                data.extend_from_slice(&values[r * m + start..r * m + start + width]);
-            }
-            let mut shape = lead(rows, single);
-            shape.extend(inner);
-            dict.set_item(name, array(py, shape, data)?)?;
-            start += width;
-        }
+        let (dict, mut arrays) = self.output_arrays(py, rows, single, None)?;
+        let mut slices = slices(&mut arrays)?;
+        spread(values, 0, &mut slices, &self.widths());
         Ok(dict)
+    }
+
+    /// The values per row of each array of [`Model::blocks`].
+    fn widths(&self) -> Vec<usize> {
+        self.blocks().iter().map(|b| b.1).collect()
     }
 
     /// The arrays `inverse` writes into: those of `out` (a dict as `inverse` returns, checked
@@ -174,8 +169,8 @@ impl Model {
                             "`out` has no `{name}`: give a dict as `inverse` returns"
                         )));
                     };
-                    let checked = arrays::rows(&what, &item, &shape, &[], arrays::ANY)?;
-                    drop(checked);
+                    // Shape, dtype and contiguity; its values are to be overwritten.
+                    drop(arrays::rows(&what, &item, &shape, &[], None)?);
                     item.cast::<PyArrayDyn<f64>>()
                         .map_err(|e| error(e.to_string()))?
                         .clone()
@@ -190,6 +185,27 @@ impl Model {
             arrays.push(writable);
         }
         Ok((dict, arrays))
+    }
+}
+
+/// The values of arrays borrowed for writing.
+fn slices<'a>(arrays: &'a mut [PyReadwriteArrayDyn<'_, f64>]) -> PyResult<Vec<&'a mut [f64]>> {
+    arrays
+        .iter_mut()
+        .map(|a| a.as_slice_mut().map_err(|e| error(e.to_string())))
+        .collect()
+}
+
+/// Spreads rows of outputs (in the order of the output columns) over the arrays `outs`
+/// (`widths` values per row each), from row `first` on.
+fn spread(rows: &[f64], first: usize, outs: &mut [&mut [f64]], widths: &[usize]) {
+    let m: usize = widths.iter().sum();
+    for (i, row) in rows.chunks_exact(m).enumerate() {
+        let mut from = 0;
+        for (out, &w) in outs.iter_mut().zip(widths) {
+            out[(first + i) * w..(first + i + 1) * w].copy_from_slice(&row[from..from + w]);
+            from += w;
+        }
     }
 }
 
@@ -272,14 +288,7 @@ fn solve_rows(
                 block[k]
             ));
         }
-        for i in 0..count {
-            let row = &block[i * m..(i + 1) * m];
-            let mut from = 0;
-            for (out, &w) in outs.iter_mut().zip(widths) {
-                out[(start + i) * w..(start + i + 1) * w].copy_from_slice(&row[from..from + w]);
-                from += w;
-            }
-        }
+        spread(block, start, outs, widths);
         start += count;
     }
     engine.scratch = scratch;
@@ -430,14 +439,20 @@ impl Model {
         let names = self.dof_names();
         let n = names.len();
         let states: [Rows<'py>; 3] = [
-            arrays::rows("q", q, &[n], &names, Limit(Q_LIMIT, "|q| <= 1e6 rad"))?,
-            arrays::rows("qd", qd, &[n], &names, Limit(QD_LIMIT, "|qd| <= 1e4 rad/s"))?,
+            arrays::rows("q", q, &[n], &names, Some(Limit(Q_LIMIT, "|q| <= 1e6 rad")))?,
+            arrays::rows(
+                "qd",
+                qd,
+                &[n],
+                &names,
+                Some(Limit(QD_LIMIT, "|qd| <= 1e4 rad/s")),
+            )?,
             arrays::rows(
                 "qdd",
                 qdd,
                 &[n],
                 &names,
-                Limit(QDD_LIMIT, "|qdd| <= 1e6 rad/s^2"),
+                Some(Limit(QDD_LIMIT, "|qdd| <= 1e6 rad/s^2")),
             )?,
         ];
         let (rows, single) = (states[0].rows, states[0].single);
@@ -480,7 +495,7 @@ impl Model {
                     FORCE_LIMIT * POINT_LIMIT,
                     "forces and moments of magnitude <= 1e10",
                 );
-                arrays::rows("external", e, &[segments.len(), 6], &labels, limit)
+                arrays::rows("external", e, &[segments.len(), 6], &labels, Some(limit))
             })
             .transpose()?;
         if let Some(e) = &external
@@ -492,11 +507,8 @@ impl Model {
             )));
         }
         let (dict, mut arrays) = self.output_arrays(py, rows, single, out)?;
-        let widths: Vec<usize> = self.blocks().iter().map(|b| b.1).collect();
-        let mut slices: Vec<&mut [f64]> = arrays
-            .iter_mut()
-            .map(|a| a.as_slice_mut().map_err(|e| error(e.to_string())))
-            .collect::<PyResult<_>>()?;
+        let widths = self.widths();
+        let mut slices = slices(&mut arrays)?;
         let state = [states[0].values(), states[1].values(), states[2].values()];
         let external_values = external.as_ref().map(|e| e.values());
         let model = &self.model;

@@ -7,14 +7,12 @@ use std::time::Instant;
 
 use super::{CliError, DEFAULT_MODEL, count, load_or_default, message, write_err};
 use crate::cycle::report::{Summary, first_non_finite, write_all};
-use crate::cycle::{DEFAULT_CYCLE_PATH, Evaluator, default_cycle};
+use crate::cycle::{DEFAULT_CYCLE_PATH, Evaluator, MAX_SAMPLES, default_cycle};
 use crate::dynamics::Reference;
 
 /// Timed evaluations: at most this many, and no more once this many seconds have passed.
 const TIMED_RUNS: usize = 5;
 const TIMING_BUDGET: f64 = 0.5;
-/// The most samples per cycle (about 4 KB of results each for the default model).
-pub(super) const MAX_SAMPLES: usize = 100_000;
 
 pub(super) fn run(
     spec: Option<&Path>,

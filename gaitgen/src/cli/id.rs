@@ -115,6 +115,11 @@ pub(super) fn run(args: &IdArgs, out: &mut dyn Write) -> Result<(), CliError> {
             args.method
         ))
     })?;
+    if args.coordinates.is_none() && args.batch.is_none() {
+        return Err(message(
+            "give the trial's --coordinates (or a folder of trials with --batch)",
+        ));
+    }
     let mut inputs = vec![args.spec.as_path()];
     inputs.extend(args.coordinates.as_deref());
     inputs.extend(args.batch.as_deref());
@@ -138,11 +143,6 @@ pub(super) fn run(args: &IdArgs, out: &mut dyn Write) -> Result<(), CliError> {
     };
     if let Some(dir) = &args.batch {
         return run_batch(&model, dir, &request, &args.output, &inputs, out);
-    }
-    if args.coordinates.is_none() {
-        return Err(message(
-            "give the trial's --coordinates (or a folder of trials with --batch)",
-        ));
     }
     check_outputs(&args.output, &inputs)?;
     let terminal = std::io::stderr().is_terminal();
@@ -212,81 +212,69 @@ fn run_batch(
         "end".into(),
     ];
     header.extend(names.iter().map(|n| format!("{n}_rms")));
-    header.push("error".into());
-    let mut rows: Vec<Vec<String>> = Vec::new();
+    // Per trial: its figures (empty for a trial that failed) and the first line of its error
+    // (empty for one that did not).
+    let mut rows: Vec<(Vec<String>, String)> = Vec::new();
     let mut failed = Vec::new();
     for (trial, analysis) in trials.iter().zip(&analyses) {
-        let mut row = vec![trial.name.clone()];
-        match analysis {
+        let mut cells = vec![trial.name.clone()];
+        let error = match analysis {
             Ok(a) => {
                 write_files(&output.join(&trial.name), &a.files)?;
                 let s = &a.summary;
-                row.extend([
+                cells.extend([
                     s.frames.to_string(),
                     format!("{:?}", s.span.0),
                     format!("{:?}", s.span.1),
                 ]);
-                row.extend(s.residual_rms.iter().map(|x| format!("{x:.4}")));
-                row.push(String::new());
+                cells.extend(s.residual_rms.iter().map(|x| format!("{x:.4}")));
+                String::new()
             }
             Err(e) => {
-                let text = e.to_string();
-                let first = text.lines().next().unwrap_or("").replace('"', "'");
                 failed.push(trial.name.clone());
-                row.extend(std::iter::repeat_n(String::new(), 3 + names.len()));
-                row.push(format!("\"{first}\""));
+                cells.resize(header.len(), String::new());
+                e.to_string().lines().next().unwrap_or("").to_string()
             }
-        }
-        rows.push(row);
+        };
+        rows.push((cells, error));
     }
-    let mut csv = header.join(",");
-    csv.push('\n');
-    for row in &rows {
-        csv.push_str(&row.join(","));
-        csv.push('\n');
-    }
-    create_dir(output)?;
     let summary_path = output.join(BATCH_SUMMARY);
-    write_atomic(&summary_path, csv.as_bytes())?;
-    let widths: Vec<usize> = (0..header.len() - 1)
+    let mut table = csv::Writer::from_writer(Vec::new());
+    let written = table
+        .write_record(header.iter().chain([&"error".to_string()]))
+        .and_then(|()| {
+            rows.iter()
+                .try_for_each(|(cells, error)| table.write_record(cells.iter().chain([error])))
+        });
+    let text = written
+        .map_err(|e| e.to_string())
+        .and_then(|()| table.into_inner().map_err(|e| e.to_string()))
+        .map_err(|e| message(format!("{}: {e}", summary_path.display())))?;
+    create_dir(output)?;
+    write_atomic(&summary_path, &text)?;
+    let widths: Vec<usize> = (0..header.len())
         .map(|k| {
             rows.iter()
-                .map(|r| r[k].len())
+                .map(|(cells, _)| cells[k].len())
                 .chain([header[k].len()])
                 .max()
                 .unwrap_or(0)
         })
         .collect();
-    let line = |cells: &[String]| -> String {
-        let mut text = String::new();
-        for (k, w) in widths.iter().enumerate() {
-            if k == 0 {
-                text.push_str(&format!("{:<w$}", cells[k]));
-            } else {
-                text.push_str(&format!("  {:>w$}", cells[k]));
-            }
+    let line = |cells: &[String], error: &str| -> String {
+        let mut text = format!("{:<w$}", cells[0], w = widths[0]);
+        for (cell, w) in cells.iter().zip(&widths).skip(1) {
+            text.push_str(&format!("  {cell:>w$}"));
         }
-        let last = &cells[header.len() - 1];
-        if !last.is_empty() {
+        if !error.is_empty() {
             text.push_str("  ");
-            text.push_str(last.trim_matches('"'));
+            text.push_str(error);
         }
         text
     };
-    writeln!(
-        out,
-        "{}",
-        line(
-            &header[..header.len() - 1]
-                .iter()
-                .cloned()
-                .chain([String::new()])
-                .collect::<Vec<_>>()
-        )
-    )
-    .map_err(write_err)?;
-    for row in &rows {
-        writeln!(out, "{}", line(row)).map_err(write_err)?;
+    writeln!(out, "{}", line(&header, "")).map_err(write_err)?;
+    for (cells, error) in &rows {
+        writeln!(out, "{}", line(cells, error)).map_err(write_err)?;
     }
     writeln!(
         out,

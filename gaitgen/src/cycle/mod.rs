@@ -44,6 +44,10 @@ pub const DEFAULT_CYCLE_TOML: &str = include_str!("default_cycle.toml");
 /// Where [`DEFAULT_CYCLE_TOML`] is in the repository, for messages.
 pub const DEFAULT_CYCLE_PATH: &str = "gaitgen/src/cycle/default_cycle.toml";
 
+/// The most samples one evaluation of a cycle takes (`gaitgen cycle`, the Python package):
+/// about 4 KB of results each for the default model.
+pub const MAX_SAMPLES: usize = 100_000;
+
 /// The default walking cycle bound to a model (the default model, or one with its DOFs).
 pub fn default_cycle(model: &crate::Model) -> Result<(Cycle, Motion), crate::SpecErrors> {
     load(DEFAULT_CYCLE_PATH, DEFAULT_CYCLE_TOML, model)

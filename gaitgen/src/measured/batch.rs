@@ -74,18 +74,14 @@ pub fn find_trials(dir: &Path) -> Result<Vec<Trial>, IdError> {
                 coordinates: path.clone(),
                 grf: Some(path.clone()),
             }),
-            "mot" | "sto" if !is_grf(&name) => {
-                let base = name
+            "mot" | "sto" if !is_grf(&name) => trials.push(Trial {
+                grf: name
                     .strip_suffix("_ik")
-                    .filter(|b| grf_of(b).is_some())
-                    .unwrap_or(&name)
-                    .to_string();
-                trials.push(Trial {
-                    grf: grf_of(&base),
-                    coordinates: path.clone(),
-                    name,
-                });
-            }
+                    .and_then(grf_of)
+                    .or_else(|| grf_of(&name)),
+                coordinates: path.clone(),
+                name,
+            }),
             _ => {}
         }
     }

@@ -99,11 +99,17 @@ pub fn body_weight(model: &Model) -> f64 {
     model.total_mass() * (g[0] * g[0] + g[1] * g[1] + g[2] * g[2]).sqrt()
 }
 
+/// The DOFs `inverse_dynamics.sto` has a column for, in order: every DOF but the idle
+/// rollover DOF.
+pub fn stored_dofs(model: &Model) -> Vec<usize> {
+    (0..model.dofs.len())
+        .filter(|&d| d != model.rollover.dof)
+        .collect()
+}
+
 /// Renders the three files.
 pub fn render(model: &Model, results: &Results) -> Result<Files, IdError> {
-    let dofs: Vec<usize> = (0..model.dofs.len())
-        .filter(|&d| d != model.rollover.dof)
-        .collect();
+    let dofs = stored_dofs(model);
     let labels: Vec<String> = dofs.iter().map(|&d| tau_label(model, d)).collect();
     let columns: Vec<Vec<f64>> = dofs
         .iter()
