@@ -1397,8 +1397,35 @@ fn unknown_key_far_from_every_known_key_lists_the_keys() {
         &text,
         &[
             expect(at(&text, "author"), &["unknown key `author` in the spec"])
-                .hint_is("the keys of the spec are: name, gravity, body, segment, rollover, floating_base, phase, triangle_inequality"),
+                .hint_is("the keys of the spec are: name, gravity, body, segment, rollover, floating_base, phase, triangle_inequality, ground_frame"),
         ],
+    );
+}
+
+#[test]
+fn unknown_ground_frame() {
+    let text = base_with(
+        "name = \"walker\"\n",
+        "name = \"walker\"\nground_frame = \"vicon\"\n",
+    );
+    check(
+        &text,
+        &[
+            expect(at(&text, "\"vicon\""), &["unknown ground frame `vicon`"])
+                .hint_is(gaitgen::spec::GroundFrame::HINT),
+        ],
+    );
+}
+
+#[test]
+fn ground_frame_of_the_wrong_type() {
+    let text = base_with(
+        "name = \"walker\"\n",
+        "name = \"walker\"\nground_frame = 3\n",
+    );
+    check(
+        &text,
+        &[expect(at(&text, "3\n"), &["ground_frame", "a string"])],
     );
 }
 

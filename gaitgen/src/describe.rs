@@ -1,6 +1,7 @@
 //! The resolved model as JSON, for tools built on gaitgen (`gaitgen describe SPEC --json`).
 //!
-//! Layout (documented in the README): `name`, `gravity`, `body`, `total_mass`, `segments` in
+//! Layout (documented in the README): `name`, `gravity`, `ground_frame` (`gaitgen` or
+//! `opensim`), `body`, `total_mass`, `segments` in
 //! canonical topological order (the ground is not one), each with `name`, `parent`, `children`,
 //! `mass`, `com`, `inertia` (3x3) and `joint` {`name`, `axes`, `origin`, `dofs`} (null for the
 //! root); `rollover` {`dof`, `feet`: [{`segment`, `rocker` {`radius`, `centre`} or `polynomial`
@@ -133,6 +134,7 @@ pub fn to_json(model: &Model) -> Json {
     json!({
         "name": model.name,
         "gravity": model.gravity,
+        "ground_frame": model.ground_frame.name(),
         "body": model.body.map(|b| json!({ "mass": b.mass, "height": b.height })),
         "total_mass": model.total_mass(),
         "segments": segments,

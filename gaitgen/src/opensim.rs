@@ -1142,6 +1142,12 @@ fn build(
     }
     t.push_str(&format!("name = {}\n", quoted(&spec_name(model_name))));
     t.push_str(&format!("gravity = {}\n", v3(gravity)));
+    // Y up: OpenSim's ground frame, which the stance phases' rollover and centres of pressure
+    // follow. Any other gravity leaves the frame to the spec's rule, with no stance phases.
+    let opensim_frame = gravity[0] == 0.0 && gravity[2] == 0.0 && gravity[1] < 0.0;
+    if opensim_frame {
+        t.push_str("ground_frame = \"opensim\"\n");
+    }
     if kept
         .iter()
         .any(|&b| !triangle_inequality(&bodies[b].inertia))
@@ -1228,29 +1234,136 @@ fn build(
             }
         }
     }
-    t.push_str("\n# The spec format joins a stance foot to the ground by a rollover joint; the\n");
-    t.push_str(
-        "# imported model's phase is floating, which leaves it idle (a pivot at the origin).\n",
+    let loads: Vec<String> = feet.iter().map(|f| quoted(f)).collect();
+    let floating = format!(
+        "\n[[phase]]\nname = \"floating\"\nkind = \"floating\"\nloads = [{}]\n",
+        loads.join(", ")
     );
+    let idle = |t: &mut String| {
+        t.push_str(
+            "\n# The spec format joins a stance foot to the ground by a rollover joint; the\n",
+        );
+        t.push_str(
+            "# imported model's phase is floating, which leaves it idle (a pivot at the origin).\n",
+        );
+        t.push_str("[rollover]\ndof = \"rollover\"\n");
+        for f in &rollover_feet {
+            t.push_str(&format!(
+                "\n[[rollover.foot]]\nsegment = {}\nrocker = {{ radius = 0.0, centre = [0.0, 0.0, 0.0] }}\n",
+                quoted(f)
+            ));
+        }
+    };
+    // Stance phases need two feet on two leaves, in OpenSim's frame; their rockers come from
+    // the model in its default pose, so from the spec with the floating phase alone.
+    let mut floating_only = t.clone();
+    idle(&mut floating_only);
+    floating_only.push_str(&floating);
+    let rockers = (opensim_frame && feet.len() == 2 && rollover_feet.len() == 2)
+        .then(|| stance_rockers(&floating_only, &feet, &rollover_feet))
+        .flatten();
+    let Some(rockers) = rockers else {
+        return Ok(Imported {
+            toml: floating_only,
+            skipped: skipped_note(&skipped),
+        });
+    };
+    t.push_str(&format!(
+        "\n# Stance phases: the stance foot rolls on the ground (Y = 0) by a rollover joint\n\
+         # about Z, on a circular rocker of radius 0.3 L (L: the hip joint centre's height\n\
+         # above the sole; Hansen AH et al. 2004, Clin Biomech 19(4):407-414) that touches the\n\
+         # ground at foot angle 0 under the centre of mass of `{}` (and of `{}`), the sole\n\
+         # at the foot's lowest joint centre, in the model's default pose. Replace them with\n\
+         # measured roll-over shapes where known.\n",
+        feet[0], feet[1]
+    ));
     t.push_str("[rollover]\ndof = \"rollover\"\n");
-    for f in &rollover_feet {
+    for (leaf, (radius, centre)) in rollover_feet.iter().zip(&rockers) {
         t.push_str(&format!(
-            "\n[[rollover.foot]]\nsegment = {}\nrocker = {{ radius = 0.0, centre = [0.0, 0.0, 0.0] }}\n",
-            quoted(f)
+            "\n[[rollover.foot]]\nsegment = {}\nrocker = {{ radius = {}, centre = {} }}\n",
+            quoted(leaf),
+            num(*radius),
+            v3(*centre)
         ));
     }
-    t.push_str("\n[[phase]]\nname = \"floating\"\nkind = \"floating\"\n");
-    let loads: Vec<String> = feet.iter().map(|f| quoted(f)).collect();
-    t.push_str(&format!("loads = [{}]\n", loads.join(", ")));
-    let skipped = if skipped.is_empty() {
+    t.push_str(&floating);
+    let [right, left] = [rollover_feet[0], rollover_feet[1]].map(quoted);
+    for (side, stance, other) in [("right", &right, &left), ("left", &left, &right)] {
+        t.push_str(&format!(
+            "\n[[phase]]\nname = \"{side}_double_stance\"\nkind = \"double_stance\"\n\
+             stance = {stance}\nsupport = [{stance}, {other}]\nheel_strike = {stance}\n\
+             \n[[phase]]\nname = \"{side}_single_stance\"\nkind = \"single_stance\"\n\
+             stance = {stance}\nsupport = [{stance}]\n"
+        ));
+    }
+    Ok(Imported {
+        toml: t,
+        skipped: skipped_note(&skipped),
+    })
+}
+
+/// The note naming what was left out (empty if nothing).
+fn skipped_note(skipped: &[String]) -> String {
+    if skipped.is_empty() {
         String::new()
     } else {
         format!(
             "left out (no meaning for inverse dynamics): {}",
             skipped.join(", ")
         )
-    };
-    Ok(Imported { toml: t, skipped })
+    }
+}
+
+/// Each foot's rocker (radius, centre in its rollover leaf's frame), from the model of
+/// `floating_only` in its default pose (every coordinate zero; OpenSim's ground frame, Y up):
+/// the contact at foot angle 0 under the foot's centre of mass at the sole's height (the lowest
+/// origin of the foot's segments), the radius 0.3 times the leg length (the height above the
+/// sole of the origin of the leg's first segment, the hip joint centre). `None` if the model
+/// does not load or the leg has no length.
+fn stance_rockers(floating_only: &str, feet: &[String], leaves: &[&str]) -> Option<Vec<(f64, V3)>> {
+    use crate::dynamics::reference::Reference;
+    let model = crate::load_spec("<import>", floating_only).ok()?;
+    let up = 1;
+    let zeros = vec![0.0; model.dofs.len()];
+    let mut reference = Reference::new(&model);
+    let ws = reference.kinematics(0, &zeros, &zeros).ok()?;
+    let mut rockers = Vec::new();
+    for (foot, leaf) in feet.iter().zip(leaves) {
+        let f = model.segment_id(foot)?;
+        let l = model.segment_id(leaf)?;
+        // The foot's segments: it and everything below it.
+        let mut below = vec![f];
+        let mut k = 0;
+        while k < below.len() {
+            below.extend(model.segments[below[k]].children.iter().copied());
+            k += 1;
+        }
+        let sole = below
+            .iter()
+            .map(|&b| ws.motion[b].position[up])
+            .fold(f64::INFINITY, f64::min);
+        let mut hip = f;
+        while let Some(p) = model.segments[hip].parent {
+            if model.segments[p].parent.is_none() {
+                break;
+            }
+            hip = p;
+        }
+        let leg = ws.motion[hip].position[up] - sole;
+        if !(leg > 0.0) || hip == f {
+            return None;
+        }
+        let m = &ws.motion[f];
+        let com = model.segments[f].com.map(|c| c.nominal(&model));
+        let com = m.position + m.rotation * nalgebra::Vector3::from(com);
+        let radius = 0.3 * leg;
+        let mut centre = com;
+        centre[up] = sole + radius;
+        let ml = &ws.motion[l];
+        let c = ml.rotation.transpose() * (centre - ml.position);
+        rockers.push((radius, [c[0], c[1], c[2]]));
+    }
+    Some(rockers)
 }
 
 /// Whether the principal moments of `i` satisfy the triangle inequality (with the

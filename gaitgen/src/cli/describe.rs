@@ -26,10 +26,11 @@ pub(super) fn run(
 fn tree(model: &Model, out: &mut dyn Write) -> std::io::Result<()> {
     writeln!(
         out,
-        "model `{}`, total mass {:.3} kg, gravity {:?}",
+        "model `{}`, total mass {:.3} kg, gravity {:?}, ground frame {}",
         model.name,
         model.total_mass(),
-        model.gravity
+        model.gravity,
+        model.ground_frame.name()
     )?;
     let mut stack = vec![(0usize, 0usize)];
     while let Some((s, depth)) = stack.pop() {

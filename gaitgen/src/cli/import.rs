@@ -47,9 +47,19 @@ pub(super) fn run(
     match output {
         Some(path) => {
             crate::output::write_atomic(path, imported.toml.as_bytes())?;
+            let stance = model
+                .phases
+                .iter()
+                .filter(|p| p.kind != crate::spec::PhaseKind::Floating)
+                .count();
+            let rollover = if stance == 0 {
+                "the idle rollover".to_string()
+            } else {
+                format!("the rollover of {stance} stance phases")
+            };
             writeln!(
                 out,
-                "{}: model `{}`: {} segments, {} DOFs ({} of the model and the idle rollover), total mass {} kg",
+                "{}: model `{}`: {} segments, {} DOFs ({} of the model and {rollover}), total mass {} kg",
                 path.display(),
                 model.name,
                 model.segments.len(),

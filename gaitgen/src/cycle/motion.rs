@@ -15,7 +15,7 @@ use super::description::{Cycle, CycleSpans};
 use super::events::{CyclePhase, Events, EventsError, PhaseMap};
 use super::fourier::{Fourier, Sample};
 use crate::diagnostics::{Diagnostic, SpecErrors, closest};
-use crate::model::{Axis, DofId, DofOwner, JointKind, Model};
+use crate::model::{Axis, DofId, DofOwner, GroundFrame, JointKind, Model};
 
 /// How one DOF moves: `sign * series(t + shift * period)`.
 #[derive(Clone, Debug, PartialEq)]
@@ -115,6 +115,9 @@ pub enum BindError {
     },
     /// The model lacks a phase the cycle passes through.
     Phases(EventsError),
+    /// The model's ground frame is not gaitgen's, which cycles (their ground angles, the
+    /// clearance and the mirror image) are written in.
+    GroundFrame(&'static str),
 }
 
 impl fmt::Display for BindError {
@@ -167,6 +170,10 @@ impl fmt::Display for BindError {
                 "a symmetric cycle gives the ground angle of `{name}` as the right foot's half a cycle later; remove it"
             ),
             BindError::Phases(e) => e.fmt(f),
+            BindError::GroundFrame(frame) => write!(
+                f,
+                "the model's ground frame is {frame}'s; a cycle needs gaitgen's (X right, Y forward, Z up)"
+            ),
         }
     }
 }
@@ -219,6 +226,9 @@ impl Motion {
     /// Checks a cycle against a model and resolves every DOF's trajectory; every problem found
     /// is returned.
     pub fn bind(cycle: &Cycle, model: &Model) -> Result<Motion, Vec<BindError>> {
+        if model.ground_frame != GroundFrame::Gaitgen {
+            return Err(vec![BindError::GroundFrame(model.ground_frame.name())]);
+        }
         let mut errors = Vec::new();
         let foot = |field: &'static str, name: &str| {
             model
@@ -487,7 +497,10 @@ fn diagnostic(e: &BindError, spans: &CycleSpans) -> Diagnostic {
             }
         }
         BindError::SameFoot(_) => spans.left_foot.or(spans.right_foot),
-        BindError::MissingDofs(_) | BindError::MissingGroundAngle(_) | BindError::Phases(_) => None,
+        BindError::MissingDofs(_)
+        | BindError::MissingGroundAngle(_)
+        | BindError::Phases(_)
+        | BindError::GroundFrame(_) => None,
     };
     let d = Diagnostic::new(span, e.to_string());
     match e {

@@ -65,7 +65,7 @@ pub use solve::Results;
 pub use trial::Signals;
 
 use crate::diagnostics::SpecErrors;
-use crate::model::Model;
+use crate::model::{GroundFrame, Model};
 use crate::spec::PhaseKind;
 
 /// Why the chain stopped: a message that names the file and the place, or every problem of a
@@ -185,15 +185,13 @@ impl Frame {
     }
 }
 
-/// The frame of the model's own ground, told by its gravity: straight down OpenSim's -Y (as
-/// `gaitgen import` keeps an OpenSim model's ground and gravity), [`Frame::OpenSim`]; any
-/// other gravity, [`Frame::Gaitgen`] (X right, Y forward, Z up).
+/// The frame of the model's own ground: the spec's `ground_frame` (without one, told by the
+/// gravity: straight down OpenSim's -Y, as `gaitgen import` keeps an OpenSim model's ground and
+/// gravity, is [`Frame::OpenSim`]; any other, [`Frame::Gaitgen`], X right, Y forward, Z up).
 pub fn model_frame(model: &Model) -> Frame {
-    let [x, y, z] = model.gravity;
-    if x == 0.0 && z == 0.0 && y < 0.0 {
-        Frame::OpenSim
-    } else {
-        Frame::Gaitgen
+    match model.ground_frame {
+        GroundFrame::OpenSim => Frame::OpenSim,
+        GroundFrame::Gaitgen => Frame::Gaitgen,
     }
 }
 
@@ -414,7 +412,7 @@ pub fn run_with_progress(
     };
     if model_frame(model) == Frame::OpenSim && frame != Frame::OpenSim {
         return fail(format!(
-            "--frame {}: the model {} is in OpenSim's frame (its gravity is along -Y, as \
+            "--frame {}: the model {} is in OpenSim's frame (its ground frame is `opensim`, as \
              `gaitgen import` keeps an OpenSim model's ground), so its coordinates, e.g. the \
              pelvis translations, are OpenSim's and the loads must be too: give the files in \
              OpenSim's frame with --frame opensim (the default for .mot / .sto)",

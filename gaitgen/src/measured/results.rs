@@ -357,7 +357,7 @@ impl std::fmt::Display for Summary {
         match (self.model_frame, self.frame) {
             (Frame::OpenSim, Frame::OpenSim) => writeln!(
                 f,
-                "frame: opensim, the model's own (its ground and gravity are OpenSim's, as \
+                "frame: opensim, the model's own (its ground frame is OpenSim's, as \
                  imported): loads read as they are; rotations in {degrees}"
             )?,
             (_, Frame::OpenSim) => writeln!(

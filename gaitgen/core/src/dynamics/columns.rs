@@ -1,7 +1,7 @@
 //! The names and values of a phase function's outputs, in one flat order: the columns of the
 //! CSV interface (`tau.<dof>`, `force.<joint>.x|y|z`, `moment.<joint>.x|y|z`,
-//! `grf.<foot>.x|y|z`, `grm.<foot>.x|y|z`, `cop.<foot>.x|y`, `free_moment.<foot>`) and of the
-//! generated code's `Output::values`.
+//! `grf.<foot>.x|y|z`, `grm.<foot>.x|y|z`, `cop.<foot>.x|y` (`x|z` in OpenSim's ground
+//! frame), `free_moment.<foot>`) and of the generated code's `Output::values`.
 
 use crate::dynamics::Output;
 use crate::model::Model;
@@ -25,7 +25,8 @@ pub fn output_columns(model: &Model) -> Vec<String> {
         }
     }
     for foot in &feet {
-        cols.extend(["x", "y"].map(|a| format!("cop.{foot}.{a}")));
+        let plane = model.ground_frame.plane();
+        cols.extend(plane.map(|a| format!("cop.{foot}.{a}")));
     }
     cols.extend(feet.iter().map(|foot| format!("free_moment.{foot}")));
     cols

@@ -32,7 +32,7 @@ use super::Real;
 use super::joint::{JointMotion, general_joint, rotation_joint};
 use super::plan::{Base, Link, PhasePlan, Traversal};
 use super::rollover::{AnklePath, Profile};
-use crate::model::{AnkleProfile, JointKind, Model, SegmentId, Value};
+use crate::model::{AnkleProfile, GroundFrame, JointKind, Model, SegmentId, Value};
 
 /// The model's numbers in the scalar type, per segment (index = segment id).
 #[derive(Clone, Debug, PartialEq)]
@@ -43,7 +43,8 @@ pub struct Numbers<S: Real> {
     pub inertia: Vec<Matrix3<S>>,
     /// Joint origin in the parent frame (zero for the root).
     pub origin: Vec<Vector3<S>>,
-    /// Per rollover foot.
+    /// Per rollover foot, in gaitgen's axes (X right, Y forward, Z up; see
+    /// [`GroundFrame::axes`]): the rollover's geometry is written once, for those.
     pub profiles: Vec<Profile<S>>,
 }
 
@@ -51,6 +52,8 @@ impl<S: Real> Numbers<S> {
     /// Every [`Value`] of the model through `value` (a constant, or a runtime parameter).
     pub fn new(model: &Model, value: impl Fn(Value) -> S) -> Numbers<S> {
         let v3 = |v: [Value; 3]| Vector3::new(value(v[0]), value(v[1]), value(v[2]));
+        // A foot-frame vector's components along gaitgen's axes.
+        let ax = model.ground_frame.axes();
         let segs = &model.segments;
         Numbers {
             gravity: Vector3::new(
@@ -79,10 +82,10 @@ impl<S: Real> Numbers<S> {
                 .map(|f| match &f.profile {
                     AnkleProfile::Rocker { radius, centre } => Profile::Rocker {
                         radius: value(*radius),
-                        centre: v3(*centre),
+                        centre: v3(ax.map(|a| centre[a])),
                     },
                     AnkleProfile::Polynomial { coeffs } => Profile::Polynomial {
-                        coeffs: coeffs.clone().map(|c| c.into_iter().map(&value).collect()),
+                        coeffs: ax.map(|a| coeffs[a].iter().map(|&c| value(c)).collect()),
                     },
                 })
                 .collect(),
@@ -193,16 +196,20 @@ impl<S: Real> GroundReaction<S> {
         }
     }
 
-    fn from_wrench(w: Wrench<S>) -> GroundReaction<S> {
-        let (f, m) = (w.force, w.moment);
+    /// The centre of pressure on the ground plane of `frame` (through the origin, normal to
+    /// its up axis), its coordinates in the order of [`GroundFrame::plane`].
+    fn from_wrench(w: Wrench<S>, frame: GroundFrame) -> GroundReaction<S> {
+        let ax = frame.axes();
+        // In gaitgen's axes (a permutation: no arithmetic).
+        let (f, m) = (ax.map(|a| w.force[a]), ax.map(|a| w.moment[a]));
         // Moment about (x, y, 0): m - (x, y, 0) x f; its horizontal part vanishes at the COP.
-        let x = -S::div_if_loaded(m.y, f.z);
-        let y = S::div_if_loaded(m.x, f.z);
+        let x = -S::div_if_loaded(m[1], f[2]);
+        let y = S::div_if_loaded(m[0], f[2]);
         GroundReaction {
-            force: f,
-            moment: m,
-            cop: [x, y],
-            free_moment: m.z - (x * f.y - y * f.x),
+            force: w.force,
+            moment: w.moment,
+            cop: if ax[0] < ax[1] { [x, y] } else { [y, x] },
+            free_moment: m[2] - (x * f[1] - y * f[0]),
         }
     }
 }
@@ -382,12 +389,29 @@ fn rollover_ankle<S: Real>(
     let t = st.q[model.rollover.dof];
     S::section(|| format!("rollover: `{}` on the ground", model.segments[stance].name));
     let (s, c) = t.sin_cos();
-    ws.ankle = nums.profiles[foot].ankle(t, (s, c));
+    let path = nums.profiles[foot].ankle(t, (s, c));
+    let ground = |v: Vector3<S>| to_ground_axes(model.ground_frame, v);
+    ws.ankle = AnklePath {
+        position: ground(path.position),
+        d1: ground(path.d1),
+        d2: ground(path.d2),
+    };
     (s, c)
 }
 
+/// A vector of gaitgen's axes in the ground frame's (a permutation: no arithmetic).
+fn to_ground_axes<S: Real>(frame: GroundFrame, v: Vector3<S>) -> Vector3<S> {
+    let ax = frame.axes();
+    let mut w = v;
+    for k in 0..3 {
+        w[ax[k]] = v[k];
+    }
+    w
+}
+
 /// The stance foot's motion on the ground through its rollover joint: a rotation about the
-/// ground X axis by the rollover DOF, the ankle on the foot's profile.
+/// ground's lateral axis (gaitgen's X, OpenSim's Z) by the rollover DOF, the ankle on the
+/// foot's profile.
 fn rollover_root<S: Real>(
     model: &Model,
     nums: &Numbers<S>,
@@ -399,9 +423,17 @@ fn rollover_root<S: Real>(
     let (dt, ddt) = (st.qd[dof], st.qdd[dof]);
     let ankle = ws.ankle;
     let (o, l) = (S::zero(), S::one());
-    let rotation = Matrix3::new(l, o, o, o, c, -s, o, s, c);
+    // R_X(t) in gaitgen's axes, moved to the ground's: entry (ax[i], ax[j]) is R_X's (i, j).
+    let rx = Matrix3::new(l, o, o, o, c, -s, o, s, c);
+    let ax = model.ground_frame.axes();
+    let mut rotation = rx;
+    for i in 0..3 {
+        for j in 0..3 {
+            rotation[(ax[i], ax[j])] = rx[(i, j)];
+        }
+    }
     let rt = rotation.transpose();
-    let ex = Vector3::new(l, o, o);
+    let ex = to_ground_axes(model.ground_frame, Vector3::new(l, o, o));
     BodyMotion {
         rotation,
         position: ankle.position,
@@ -617,7 +649,10 @@ pub fn kinetics<S: Real>(
                 }
                 Some(foot) => {
                     out.residual = Wrench::zero();
-                    out.ground[foot] = GroundReaction::from_wrench(to_ground(&ws.motion[b], f, n));
+                    out.ground[foot] = GroundReaction::from_wrench(
+                        to_ground(&ws.motion[b], f, n),
+                        model.ground_frame,
+                    );
                 }
                 None => {
                     out.residual = Wrench {
@@ -675,7 +710,8 @@ pub fn kinetics<S: Real>(
             }
             let g = out.ground[foot];
             let ankle_moment = g.moment - ws.motion[plan.stance].position.cross(&g.force);
-            out.tau[model.rollover.dof] = g.force.dot(&ws.ankle.d1) + ankle_moment.x;
+            let lateral = model.ground_frame.axes()[0];
+            out.tau[model.rollover.dof] = g.force.dot(&ws.ankle.d1) + ankle_moment[lateral];
         }
         Base::Floating => floating_forces(model, plan, st, ws, out),
     }
@@ -695,7 +731,7 @@ fn floating_forces<S: Real>(
     if let Some(ext) = st.external {
         for &b in &plan.loaded {
             if let Some(foot) = model.rollover.foot_index(b) {
-                out.ground[foot] = GroundReaction::from_wrench(ext[b]);
+                out.ground[foot] = GroundReaction::from_wrench(ext[b], model.ground_frame);
             }
         }
     }
@@ -737,7 +773,7 @@ fn share_ground_reaction<S: Real>(
             force: total.force * share,
             moment: total.moment * share,
         };
-        out.ground[foot.index] = GroundReaction::from_wrench(g);
+        out.ground[foot.index] = GroundReaction::from_wrench(g, model.ground_frame);
         S::section(|| {
             format!(
                 "double stance: the share of `{}` out along its leg",

@@ -36,6 +36,7 @@
 //!
 //! ```text
 //! triangle_inequality: false,        // optional, as in the TOML form
+//! ground_frame: opensim,             // optional, as in the TOML form
 //!
 //! segment shank: thigh {
 //!     mass: 3.2, com: [0.0, -0.18, 0.0], inertia: [0.05, 0.01, 0.05],
@@ -70,8 +71,8 @@ use syn::{
 use crate::diagnostics::Span;
 use crate::spec::{
     AnkleProfileSpec, BodySpec, FloatingBaseSpec, FootRolloverSpec, FrameSpec, FunctionSpec,
-    GeneralJointSpec, InertiaSpec, JointSpec, PhaseKind, PhaseSpec, RolloverSpec, SegmentSpec,
-    Spanned, Spec, StepKindSpec, StepSpec, Vec3,
+    GeneralJointSpec, GroundFrame, InertiaSpec, JointSpec, PhaseKind, PhaseSpec, RolloverSpec,
+    SegmentSpec, Spanned, Spec, StepKindSpec, StepSpec, Vec3,
 };
 
 mod kw {
@@ -79,6 +80,7 @@ mod kw {
     syn::custom_keyword!(gravity);
     syn::custom_keyword!(body);
     syn::custom_keyword!(triangle_inequality);
+    syn::custom_keyword!(ground_frame);
     syn::custom_keyword!(segment);
     syn::custom_keyword!(rollover);
     syn::custom_keyword!(phase);
@@ -452,13 +454,20 @@ fn key(input: ParseStream<'_>) -> Result<Ident> {
 // ---------------------------------------------------------------------------------------------
 // The document and its items.
 
-const SPEC_KEYS: &[&str] = &["name", "gravity", "body", "triangle_inequality"];
+const SPEC_KEYS: &[&str] = &[
+    "name",
+    "gravity",
+    "body",
+    "triangle_inequality",
+    "ground_frame",
+];
 
 fn document(cx: &mut Cx, input: ParseStream<'_>, whole: TokenSpan) -> Result<Spec> {
     let mut name = None;
     let mut gravity = None;
     let mut body = None;
     let mut triangle_inequality = None;
+    let mut ground_frame = None;
     let mut segments = Vec::new();
     let mut rollover: Option<RolloverSpec> = None;
     let mut floating_base: Option<FloatingBaseSpec> = None;
@@ -523,6 +532,7 @@ fn document(cx: &mut Cx, input: ParseStream<'_>, whole: TokenSpan) -> Result<Spe
                 &mut gravity,
                 &mut body,
                 &mut triangle_inequality,
+                &mut ground_frame,
             );
             if let Err(e) = entry {
                 cx.error(e);
@@ -549,6 +559,7 @@ fn document(cx: &mut Cx, input: ParseStream<'_>, whole: TokenSpan) -> Result<Spe
             lookahead.peek(kw::gravity);
             lookahead.peek(kw::body);
             lookahead.peek(kw::triangle_inequality);
+            lookahead.peek(kw::ground_frame);
             lookahead.peek(kw::segment);
             lookahead.peek(kw::rollover);
             lookahead.peek(kw::floating_base);
@@ -580,13 +591,15 @@ fn document(cx: &mut Cx, input: ParseStream<'_>, whole: TokenSpan) -> Result<Spe
         floating_base,
         phases,
         triangle_inequality,
+        ground_frame,
         span: cx.span(whole),
         incomplete: false,
     })
 }
 
 /// `name: NAME`, `gravity: [x, y, z]`, `body: { mass: .., height: .. }` or
-/// `triangle_inequality: false`.
+/// `triangle_inequality: false` or `ground_frame: opensim`.
+#[allow(clippy::too_many_arguments)]
 fn header_entry(
     cx: &mut Cx,
     input: ParseStream<'_>,
@@ -594,6 +607,7 @@ fn header_entry(
     gravity: &mut Option<Spanned<Vec3>>,
     body_slot: &mut Option<BodySpec>,
     triangle_inequality: &mut Option<Spanned<bool>>,
+    ground_frame: &mut Option<Spanned<GroundFrame>>,
 ) -> Result<()> {
     let key = key(input)?;
     match key.to_string().as_str() {
@@ -618,6 +632,17 @@ fn header_entry(
             let b: LitBool = input.parse()?;
             let b = Spanned::new(b.value, cx.span(b.span));
             set_once(cx, triangle_inequality, b, &key, "the spec");
+        }
+        "ground_frame" => {
+            let ident = name_ident(input, "a ground frame, `gaitgen` or `opensim`")?;
+            let Some(g) = GroundFrame::parse(&ident.to_string()) else {
+                return Err(Error::new(
+                    ident.span(),
+                    format!("unknown ground frame `{ident}`; {}", GroundFrame::HINT),
+                ));
+            };
+            let g = Spanned::new(g, cx.span(ident.span()));
+            set_once(cx, ground_frame, g, &key, "the spec");
         }
         _ => {
             return Err(Error::new(
@@ -1673,6 +1698,9 @@ phase left_single_stance: single_stance on left_foot, support [left_foot];
         if let Some(t) = &mut spec.triangle_inequality {
             f(&mut t.span);
         }
+        if let Some(g) = &mut spec.ground_frame {
+            f(&mut g.span);
+        }
         if let Some(b) = &mut spec.body {
             f(&mut b.span);
             f(&mut b.mass.span);
@@ -1808,6 +1836,9 @@ phase left_single_stance: single_stance on left_foot, support [left_foot];
         }
         if let Some(t) = &spec.triangle_inequality {
             out += &format!("triangle_inequality: {},\n", t.value);
+        }
+        if let Some(g) = &spec.ground_frame {
+            out += &format!("ground_frame: {},\n", g.value.name());
         }
         for s in &spec.segments {
             out += &format!("segment {}", s.name.value);
@@ -2255,11 +2286,35 @@ phase left_single_stance: single_stance on left_foot, support [left_foot];
     }
 
     #[test]
+    fn the_ground_frame_is_read_and_checked() {
+        let spec =
+            parse(&SMALL.replace("name: pendulum,", "name: pendulum, ground_frame: opensim,"))
+                .expect("reads");
+        assert_eq!(
+            spec.0.ground_frame.map(|g| g.value),
+            Some(GroundFrame::OpenSim)
+        );
+        let e = errors(&SMALL.replace("name: pendulum,", "name: pendulum, ground_frame: vicon,"));
+        assert_eq!(
+            e,
+            [format!(
+                "unknown ground frame `vicon`; {}",
+                GroundFrame::HINT
+            )]
+        );
+        let e = errors(&SMALL.replace(
+            "name: pendulum,",
+            "name: pendulum, ground_frame: gaitgen, ground_frame: opensim,",
+        ));
+        assert_eq!(e, ["duplicate `ground_frame` in the spec; give it once"]);
+    }
+
+    #[test]
     fn unexpected_tokens_get_an_expected_one_of_message() {
         let e = errors(&SMALL.replace("segment base", "segmnt base"));
         assert!(
             e[0].starts_with(
-                "expected one of: `name`, `gravity`, `body`, `triangle_inequality`, `segment`, `rollover`, `floating_base`, `phase`"
+                "expected one of: `name`, `gravity`, `body`, `triangle_inequality`, `ground_frame`, `segment`, `rollover`, `floating_base`, `phase`"
             ),
             "{e:?}"
         );
@@ -2272,7 +2327,7 @@ phase left_single_stance: single_stance on left_foot, support [left_foot];
             e,
             [
                 "expected the model's name, an identifier",
-                "unknown key `colour` in the spec; the keys are name, gravity, body, triangle_inequality, and the items are segment, rollover, floating_base, phase",
+                "unknown key `colour` in the spec; the keys are name, gravity, body, triangle_inequality, ground_frame, and the items are segment, rollover, floating_base, phase",
             ]
         );
         let e = errors(&SMALL.replace("link: rocker", "link: rockr"));

@@ -20,6 +20,7 @@ pub use scale::ScaleError;
 pub use spline::Spline;
 
 use crate::diagnostics::Span;
+pub use crate::spec::GroundFrame;
 use crate::spec::{PhaseKind, Spec};
 
 /// Index of a segment in [`Model::segments`] (canonical order, root first).
@@ -72,6 +73,8 @@ pub struct Body {
 pub struct Model {
     pub name: String,
     pub gravity: [f64; 3],
+    /// The ground's axes: the plane the feet roll on and the axis the rollover turns about.
+    pub ground_frame: GroundFrame,
     pub body: Option<Body>,
     pub segments: Vec<Segment>,
     pub dofs: Vec<Dof>,

@@ -1473,9 +1473,14 @@ fn build(spec: &Spec, r: &Resolved) -> Model {
             heel_strike: rp.heel_strike.map(|h| new_id[h]),
         })
         .collect();
+    let gravity = spec.gravity.as_ref().map_or([0.0, 0.0, -9.81], |g| g.value);
     Model {
         name: spec.name.value.clone(),
-        gravity: spec.gravity.as_ref().map_or([0.0, 0.0, -9.81], |g| g.value),
+        gravity,
+        ground_frame: spec
+            .ground_frame
+            .as_ref()
+            .map_or(GroundFrame::of_gravity(gravity), |g| g.value),
         body: spec.body.as_ref().map(|b| Body {
             mass: b.mass.value,
             height: b.height.value,

@@ -165,11 +165,71 @@ pub struct Spec {
     /// `triangle_inequality = false`: accept inertias that break the triangle inequality (as
     /// OpenSim does, e.g. gait2354's toes); positive definiteness is still required.
     pub triangle_inequality: Option<Spanned<bool>>,
+    /// `ground_frame = "opensim"` or `"gaitgen"`: the axes of the ground frame (see
+    /// [`GroundFrame`]); without it, told by the gravity.
+    pub ground_frame: Option<Spanned<GroundFrame>>,
     /// The whole document, for errors about what is missing from it.
     pub span: Span,
     /// Reading found problems and put placeholders in their place: validation reports what else
     /// is wrong, but builds no model. A `None` or a name starting with `<` is such a placeholder.
     pub incomplete: bool,
+}
+
+/// The axes of a model's ground frame, which fix the ground plane the feet roll on, the axis
+/// the rollover turns about and the plane of the centres of pressure.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum GroundFrame {
+    /// gaitgen's: X to the right, Y forward, Z up (seed 000).
+    Gaitgen,
+    /// OpenSim's: X forward, Y up, Z to the right (as `gaitgen import` keeps a model's ground).
+    OpenSim,
+}
+
+impl GroundFrame {
+    /// The names in a spec, with the hint that lists them.
+    pub const HINT: &'static str = "the ground frames are `gaitgen` (X right, Y forward, Z up) and `opensim` (X forward, Y up, Z right)";
+
+    pub fn parse(name: &str) -> Option<GroundFrame> {
+        match name {
+            "gaitgen" => Some(GroundFrame::Gaitgen),
+            "opensim" => Some(GroundFrame::OpenSim),
+            _ => None,
+        }
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            GroundFrame::Gaitgen => "gaitgen",
+            GroundFrame::OpenSim => "opensim",
+        }
+    }
+
+    /// Without a `ground_frame`: OpenSim's if the gravity points straight down its -Y (as an
+    /// imported model's does), else gaitgen's.
+    pub fn of_gravity([x, y, z]: [f64; 3]) -> GroundFrame {
+        if x == 0.0 && z == 0.0 && y < 0.0 {
+            GroundFrame::OpenSim
+        } else {
+            GroundFrame::Gaitgen
+        }
+    }
+
+    /// The ground axes (0, 1, 2 for X, Y, Z) that play gaitgen's X (right), Y (forward) and Z
+    /// (up): a vector `v` of gaitgen's frame is `w[axes[k]] = v[k]` in this one.
+    pub fn axes(self) -> [usize; 3] {
+        match self {
+            GroundFrame::Gaitgen => [0, 1, 2],
+            GroundFrame::OpenSim => [2, 0, 1],
+        }
+    }
+
+    /// The axis names of the ground plane, in order (the centre of pressure's coordinates).
+    pub fn plane(self) -> [&'static str; 2] {
+        match self {
+            GroundFrame::Gaitgen => ["x", "y"],
+            GroundFrame::OpenSim => ["x", "z"],
+        }
+    }
 }
 
 /// Whether a name is a placeholder the reader put in place of a missing or mistyped one.

@@ -403,9 +403,28 @@ impl Reader {
                 "floating_base",
                 "phase",
                 "triangle_inequality",
+                "ground_frame",
             ],
         };
         self.unknown_keys(&cx);
+        let ground_frame = cx.get("ground_frame").and_then(|v| match v.get_ref() {
+            DeValue::String(name) => match GroundFrame::parse(name) {
+                Some(g) => Some(Spanned::new(g, span_of(v))),
+                None => {
+                    let message = format!("unknown ground frame `{name}`");
+                    self.error_hint(span_of(v), message, GroundFrame::HINT);
+                    None
+                }
+            },
+            other => {
+                let message = format!(
+                    "`ground_frame` must be a string, found {}",
+                    type_name(other)
+                );
+                self.error_hint(span_of(v), message, GroundFrame::HINT);
+                None
+            }
+        });
         let triangle_inequality = cx
             .get("triangle_inequality")
             .and_then(|v| match v.get_ref() {
@@ -496,6 +515,7 @@ impl Reader {
             floating_base,
             phases,
             triangle_inequality,
+            ground_frame,
             span,
             incomplete: false,
         }
