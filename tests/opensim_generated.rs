@@ -130,3 +130,60 @@ test_model!(chain_joints_a_generated_equals_opensim, chain_joints_a);
 test_model!(chain_joints_b_generated_equals_opensim, chain_joints_b);
 test_model!(osim3_chain_generated_equals_opensim, osim3_chain);
 test_model!(gait23_generated_equals_opensim, gait23);
+
+/// gait23's stance phases (written by the import, in OpenSim's ground frame): every output of
+/// the generated functions equals the reference's.
+#[test]
+fn gait23_generated_stance_phases_equal_the_reference() {
+    use gaitgen::dynamics::columns::output_values;
+    let (model, _) = model("gait23");
+    let mut r = Reference::new(&model);
+    let mut seed = 0x2323u64;
+    let mut uniform = |lo: f64, hi: f64| {
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        lo + (hi - lo) * ((seed >> 11) as f64 / (1u64 << 53) as f64)
+    };
+    let mut worst = 0.0f64;
+    let mut values = Vec::new();
+    for (p, name) in gait23::PHASE_NAMES.iter().enumerate() {
+        let phase = gait23::Phase::from_name(name).unwrap();
+        if phase.is_floating() {
+            continue;
+        }
+        for _ in 0..20 {
+            let mut state = [[0.0; gait23::DOFS]; 3];
+            for (k, s) in state.iter_mut().enumerate() {
+                for (d, x) in s.iter_mut().enumerate() {
+                    let knee = gait23::DOF_NAMES[d].starts_with("knee_angle");
+                    *x = match (k, knee) {
+                        (0, true) => uniform(-1.5, -0.1),
+                        (0, false) => uniform(-0.4, 0.4),
+                        (1, _) => uniform(-2.0, 2.0),
+                        _ => uniform(-8.0, 8.0),
+                    };
+                }
+            }
+            let [q, qd, qdd] = state;
+            let sta = uniform(0.0, 1.0);
+            let generated = gait23::inverse_dynamics(phase, &q, &qd, &qdd, sta).values();
+            let input = Input {
+                q: &q,
+                qd: &qd,
+                qdd: &qdd,
+                sta,
+                external: None,
+            };
+            let out = r.solve(p, &input).unwrap();
+            output_values(&model, out, &mut values);
+            assert_eq!(values.len(), generated.len());
+            let scale = values.iter().fold(1.0f64, |m, v| m.max(v.abs()));
+            for (g, v) in generated.iter().zip(&values) {
+                worst = worst.max((g - v).abs() / scale);
+            }
+        }
+    }
+    eprintln!("gait23 stance phases: generated against the reference {worst:e}");
+    assert!(worst < 1e-12, "generated vs reference {worst:e}");
+}

@@ -7,7 +7,7 @@ use quote::{format_ident, quote};
 
 use crate::emit::record::{LOAD_VALUE_NAMES, LOAD_VALUES, PhaseGraph};
 use crate::emit::{Options, names};
-use crate::model::{DofOwner, JointKind, Model};
+use crate::model::{DofOwner, GroundFrame, JointKind, Model};
 use crate::spec::PhaseKind;
 
 /// `<S: Scalar>` for generic code, nothing for code written for one scalar type.
@@ -488,9 +488,17 @@ pub(super) fn frames(model: &Model, phases: &[PhaseGraph], generic: &TokenStream
         plain(quote!(q, qd))
     });
     let values = frame_values();
+    let axes = match model.ground_frame {
+        GroundFrame::Gaitgen => "X right, Y forward, Z up",
+        GroundFrame::OpenSim => "X forward, Y up, Z right",
+    };
+    let frame_doc = [
+        " A segment frame in the ground frame of a phase (origin where the stance foot's rollover"
+            .to_string(),
+        format!(" starts, axes {axes})."),
+    ];
     quote! {
-        /// A segment frame in the ground frame of a phase (origin where the stance foot's rollover
-        /// starts, axes X right, Y forward, Z up).
+        #(#[doc = #frame_doc])*
         #[derive(Clone, Copy, Debug, PartialEq)]
         pub struct Frame<S> {
             /// The segment origin (its proximal joint centre).
