@@ -315,7 +315,7 @@ impl Integrator {
 
 /// Factors `a` (row-major `n x n`) in place as `P a = L U` with partial pivoting, the row
 /// swaps in `pivots`; false for a singular matrix.
-fn lu_factor(a: &mut [f64], pivots: &mut [usize], n: usize) -> bool {
+pub(crate) fn lu_factor(a: &mut [f64], pivots: &mut [usize], n: usize) -> bool {
     for c in 0..n {
         let Some(p) = (c..n).max_by(|&i, &j| a[i * n + c].abs().total_cmp(&a[j * n + c].abs()))
         else {
@@ -342,7 +342,7 @@ fn lu_factor(a: &mut [f64], pivots: &mut [usize], n: usize) -> bool {
 }
 
 /// Which columns of the factors have entries off the diagonal: `[below in L, above in U]`.
-fn off_diagonal(a: &[f64], n: usize, columns: &mut [[bool; 2]]) {
+pub(crate) fn off_diagonal(a: &[f64], n: usize, columns: &mut [[bool; 2]]) {
     for (c, flags) in columns.iter_mut().enumerate().take(n) {
         *flags = [
             (c + 1..n).any(|i| a[i * n + c] != 0.0),
@@ -353,7 +353,13 @@ fn off_diagonal(a: &[f64], n: usize, columns: &mut [[bool; 2]]) {
 
 /// Solves `a x = b` in place with the factors of [`lu_factor`], column by column, skipping the
 /// columns [`off_diagonal`] found empty (a tracking controller's matrix is often diagonal).
-fn lu_solve(a: &[f64], pivots: &[usize], columns: &[[bool; 2]], b: &mut [f64], n: usize) {
+pub(crate) fn lu_solve(
+    a: &[f64],
+    pivots: &[usize],
+    columns: &[[bool; 2]],
+    b: &mut [f64],
+    n: usize,
+) {
     // The factors' rows were swapped whole, so the swaps apply to `b` first, in order.
     for (c, &p) in pivots.iter().enumerate().take(n) {
         b.swap(c, p);

@@ -6,13 +6,16 @@
 //!   gains after the seed's Table 1;
 //! * computed torque control (eq. 8): `Q_u = M (qdd_ref + C_D (qd_ref - qd) + C_P (q_ref - q))
 //!   - Q_r`, with `c_D = 2 sqrt(c_P)` (eq. 9, critical damping), computed as the inverse
-//!   dynamics at the commanded acceleration, without forming `M`.
+//!   dynamics at the commanded acceleration, without forming `M`;
+//! * and section 6's underactuated computed torque control ([`super::underactuated`]): the
+//!   joints actuated, the base not.
 
 use std::fmt;
 
+use super::underactuated::Underactuated;
 use crate::model::{DofOwner, Model};
 
-/// A full-actuation tracking controller.
+/// A tracking controller: full actuation, or the underactuated computed torque control.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Controller {
     Feedforward,
@@ -26,6 +29,8 @@ pub enum Controller {
         cp: f64,
         cd: f64,
     },
+    /// Actuation at the joints only (seed 001, eq. 11-16).
+    Underactuated(Underactuated),
 }
 
 impl Controller {
@@ -63,12 +68,13 @@ impl Controller {
         Controller::Pd { kp: p, kd: d }
     }
 
-    /// The short name used on the command line: `ff`, `pd` or `ctc`.
+    /// The short name used on the command line: `ff`, `pd` or `ctc` (the underactuated
+    /// control is `ctc` with `--actuation joints`).
     pub fn short_name(&self) -> &'static str {
         match self {
             Controller::Feedforward => "ff",
             Controller::Pd { .. } => "pd",
-            Controller::ComputedTorque { .. } => "ctc",
+            Controller::ComputedTorque { .. } | Controller::Underactuated(_) => "ctc",
         }
     }
 }
@@ -81,6 +87,7 @@ impl fmt::Display for Controller {
             Controller::ComputedTorque { cp, cd } => {
                 write!(f, "computed torque control (c_P = {cp}, c_D = {cd:.4})")
             }
+            Controller::Underactuated(u) => write!(f, "{u}"),
         }
     }
 }

@@ -1,5 +1,5 @@
-//! Forward dynamics that tracks a gait (seed 001, section 5): every DOF actuated, the base's
-//! included, by a controller that follows a reference motion.
+//! Forward dynamics that tracks a gait (seed 001, sections 5 and 6): every DOF actuated, the
+//! base's included, or the joints only, by a controller that follows a reference motion.
 //!
 //! * [`reference`]: the reference motion, sampled and interpolated to the step; from a gait
 //!   cycle through the stance kinematics;
@@ -7,6 +7,8 @@
 //!   computed torque control;
 //! * [`plant`]: the floating phase's inverse and forward dynamics the controllers drive, the
 //!   interpreted one for any model with a floating base;
+//! * [`underactuated`]: section 6's computed torque control with the joints actuated and the
+//!   base not (eq. 11-16), the ground reactions from the reference's inverse dynamics;
 //! * [`simulate`]: the closed loop integrated at a fixed step, and its errors in the form of
 //!   the seed's Table 4.
 
@@ -14,6 +16,7 @@ pub mod controller;
 pub mod plant;
 pub mod reference;
 pub mod simulate;
+pub mod underactuated;
 
 use std::fmt;
 
@@ -21,6 +24,7 @@ pub use controller::Controller;
 pub use plant::{InterpretedPlant, Plant};
 pub use reference::ReferenceMotion;
 pub use simulate::{Failure, TrackErrors, TrackOptions, TrackRun, Tracking, track};
+pub use underactuated::{TrackedOutput, Underactuated, joint_dofs};
 
 use crate::anthropometry::{Sex, default_skeleton_toml};
 use crate::dynamics::ForwardError;

@@ -25,6 +25,21 @@ pub trait Plant {
     fn inverse(&mut self, q: &[f64], qd: &[f64], qdd: &[f64], tau: &mut [f64]);
     /// The accelerations `qdd = M^-1 (tau - C(q, qd))`.
     fn forward(&mut self, q: &[f64], qd: &[f64], tau: &[f64], qdd: &mut [f64]);
+
+    /// `x <- M(q)^-1 x` on the moved DOFs (model order; the rollover's entry ignored and left
+    /// 0). By default one forward dynamics at rest, `M^-1 ((x + g) - g)` with `g` the
+    /// generalised forces of gravity at `q`; a plant that keeps its factors of `M` solves with
+    /// them.
+    fn solve_mass(&mut self, q: &[f64], x: &mut [f64]) {
+        let n = q.len();
+        let (zeros, mut g, mut out) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        self.inverse(q, &zeros, &zeros, &mut g);
+        for (gi, xi) in g.iter_mut().zip(x.iter()) {
+            *gi += xi;
+        }
+        self.forward(q, &zeros, &g, &mut out);
+        x.copy_from_slice(&out);
+    }
     /// The forward dynamics' derivative along `(dq, dqd, dtau)` at `(q, qd, tau)`, into `dqdd`
     /// (exact: forward-mode duals through the recursion).
     #[allow(clippy::too_many_arguments)]
@@ -91,6 +106,8 @@ pub struct InterpretedPlant {
     dual: [Vec<Dual>; 4],
     /// The accelerations the Jacobian is taken at.
     accelerations: Vec<f64>,
+    /// The coordinates the factors of `M` in `work` are of, if any.
+    factored: Option<Vec<f64>>,
 }
 
 impl InterpretedPlant {
@@ -111,6 +128,7 @@ impl InterpretedPlant {
             dual_work: ForwardWorkspace::new(model, &tree),
             dual: std::array::from_fn(|_| vec![Dual::default(); n]),
             accelerations: vec![0.0; n],
+            factored: None,
             model: model.clone(),
             plan,
             tree,
@@ -158,6 +176,29 @@ impl Plant for InterpretedPlant {
             tree: &self.tree,
         };
         plan.forward_dynamics(q, qd, tau, None, &mut self.work, qdd);
+        match &mut self.factored {
+            Some(at) => at.copy_from_slice(q),
+            None => self.factored = Some(q.to_vec()),
+        }
+    }
+
+    /// With the factors of the last forward dynamics when it was at `q` (else one at rest
+    /// first).
+    fn solve_mass(&mut self, q: &[f64], x: &mut [f64]) {
+        if self.factored.as_deref() != Some(q) {
+            let n = q.len();
+            let (zeros, mut out) = (vec![0.0; n], vec![0.0; n]);
+            self.forward(q, &zeros, &zeros, &mut out);
+        }
+        let y = &mut self.work.x;
+        for (i, &d) in self.tree.order.iter().enumerate() {
+            y[i] = x[d];
+        }
+        ltdl_solve(&self.tree, &self.work.factors, &self.work.inv_d, y);
+        x.fill(0.0);
+        for (i, &d) in self.tree.order.iter().enumerate() {
+            x[d] = y[i];
+        }
     }
 
     fn forward_tangent(

@@ -7,6 +7,7 @@ use std::fmt;
 use super::controller::Controller;
 use super::plant::Plant;
 use super::reference::ReferenceMotion;
+use super::underactuated::Solver;
 use crate::integrate::{IntegrateError, Integrator, Method, System};
 use crate::model::{DofOwner, Model};
 
@@ -133,9 +134,15 @@ pub struct TrackRun {
     pub times: Vec<f64>,
     pub q: Vec<f64>,
     pub q_ref: Vec<f64>,
-    /// The controller's generalised forces `Q_u`, and the reference's `Q_m`.
+    /// The controller's generalised forces `Q_u` (underactuated: `B u`, zero at the base),
+    /// and the reference's `Q_m`.
     pub tau: Vec<f64>,
     pub tau_ref: Vec<f64>,
+    /// The external loads' generalised forces the plant is driven with besides the
+    /// controller's (underactuated: the reference's ground reactions at the base and the
+    /// perturbation; zero with full actuation). The errors in forces are of `tau + external`
+    /// against `tau_ref`.
+    pub external: Vec<f64>,
     pub errors: TrackErrors,
     pub failure: Option<Failure>,
 }
@@ -149,7 +156,12 @@ pub struct Tracking<'a, P: Plant> {
     r: [Vec<f64>; 3],
     tau_m: Vec<f64>,
     tau_u: Vec<f64>,
+    /// The external generalised forces, and `tau_u` plus them (what the plant is given).
+    external: Vec<f64>,
+    applied: Vec<f64>,
     a: Vec<f64>,
+    /// The underactuated controller's solver.
+    solver: Option<Solver>,
     /// The controller's own derivatives, for the Jacobian.
     seed: [Vec<f64>; 2],
     /// The times `r` and `tau_m` hold (an implicit step evaluates one time several times).
@@ -172,7 +184,13 @@ impl<'a, P: Plant> Tracking<'a, P> {
             r: [zeros(), zeros(), zeros()],
             tau_m: zeros(),
             tau_u: zeros(),
+            external: zeros(),
+            applied: zeros(),
             a: zeros(),
+            solver: match controller {
+                Controller::Underactuated(c) => Some(Solver::new(n, c)),
+                _ => None,
+            },
             seed: [zeros(), zeros()],
             r_at: None,
             tau_m_at: None,
@@ -188,6 +206,14 @@ impl<'a, P: Plant> Tracking<'a, P> {
         }
     }
 
+    /// The controller's generalised forces at `(t, q, qd)` and the external ones the plant is
+    /// driven with besides (underactuated: the reference's ground reactions at the base and
+    /// the perturbation; zero with full actuation).
+    pub fn forces(&mut self, t: f64, q: &[f64], qd: &[f64]) -> (&[f64], &[f64]) {
+        self.actuation(t, q, qd);
+        (&self.tau_u, &self.external)
+    }
+
     /// The reference at `t` into `self.r` and its inverse dynamics `Q_m` into `self.tau_m`.
     fn reference_at(&mut self, t: f64) {
         self.motion_at(t);
@@ -198,9 +224,17 @@ impl<'a, P: Plant> Tracking<'a, P> {
         }
     }
 
-    /// The controller's `Q_u` at `(t, q, qd)` into `self.tau_u` (and, but for computed torque
-    /// control, `Q_m` into `self.tau_m`).
+    /// The controller's `Q_u` at `(t, q, qd)` into `self.tau_u`, the external forces into
+    /// `self.external`, their sum into `self.applied` (and, but for computed torque control,
+    /// `Q_m` into `self.tau_m`).
     fn actuation(&mut self, t: f64, q: &[f64], qd: &[f64]) {
+        self.controller_forces(t, q, qd);
+        for i in 0..q.len() {
+            self.applied[i] = self.tau_u[i] + self.external[i];
+        }
+    }
+
+    fn controller_forces(&mut self, t: f64, q: &[f64], qd: &[f64]) {
         match self.controller {
             Controller::Feedforward => {
                 self.reference_at(t);
@@ -222,6 +256,21 @@ impl<'a, P: Plant> Tracking<'a, P> {
                 }
                 self.plant.inverse(q, qd, &self.a, &mut self.tau_u);
             }
+            Controller::Underactuated(c) => {
+                self.reference_at(t);
+                Solver::external(c, &self.tau_m, &mut self.external);
+                if let Some(solver) = &mut self.solver {
+                    solver.actuation(
+                        self.plant,
+                        c,
+                        q,
+                        qd,
+                        &self.r,
+                        &self.external,
+                        &mut self.tau_u,
+                    );
+                }
+            }
         }
     }
 }
@@ -231,15 +280,23 @@ impl<P: Plant> System for Tracking<'_, P> {
         self.plant.dofs()
     }
 
+    /// The plant's forward dynamics under the controller's and the external forces; for the
+    /// underactuated control from the solve's own parts, `M^-1 (Q_r - C) + (M^-1 B) u` (the
+    /// same forward dynamics, without a second mass matrix).
     fn acceleration(&mut self, t: f64, q: &[f64], qd: &[f64], qdd: &mut [f64]) {
         self.actuation(t, q, qd);
-        self.plant.forward(q, qd, &self.tau_u, qdd);
+        match (self.controller, &self.solver) {
+            (Controller::Underactuated(c), Some(solver)) => solver.accelerations(c, qdd),
+            _ => self.plant.forward(q, qd, &self.applied, qdd),
+        }
     }
 
     /// Computed torque control: the closed loop's accelerations are the commanded ones
     /// identically (`M^-1 (M a + C - C) = a` on the moved DOFs), so the Jacobians are `-C_P`
     /// and `-C_D` exactly. Otherwise the plant's forward-dynamics Jacobian with the
-    /// controller's own derivatives (`-K_P`, `-K_D` for PD, none for feedforward).
+    /// controller's own derivatives (`-K_P`, `-K_D` for PD, none for feedforward); for the
+    /// underactuated control, that at fixed forces corrected for the actuations' change
+    /// (exact for the square solve, see [`super::underactuated`]).
     fn jacobian(&mut self, t: f64, q: &[f64], qd: &[f64], dq: &mut [f64], dqd: &mut [f64]) {
         let n = q.len();
         dq.fill(0.0);
@@ -265,7 +322,10 @@ impl<P: Plant> System for Tracking<'_, P> {
             }
         }
         self.plant
-            .forward_jacobian(q, qd, &self.tau_u, kq, kqd, dq, dqd);
+            .forward_jacobian(q, qd, &self.applied, kq, kqd, dq, dqd);
+        if let (Controller::Underactuated(c), Some(solver)) = (self.controller, &mut self.solver) {
+            solver.jacobian(c, self.plant.moved(), dq, dqd);
+        }
     }
 }
 
@@ -287,6 +347,12 @@ pub fn track<P: Plant>(
     if let Controller::Pd { kp, kd } = controller {
         lengths.extend([kp.len(), kd.len()]);
     }
+    // An underactuated controller's DOFs must be the plant's.
+    if let Controller::Underactuated(c) = controller
+        && c.max_dof() >= n
+    {
+        lengths.push(c.max_dof() + 1);
+    }
     if let Some(&found) = lengths.iter().find(|&&l| l != n) {
         return Err(IntegrateError::Length { expected: n, found });
     }
@@ -304,6 +370,7 @@ pub fn track<P: Plant>(
         q_ref: Vec::with_capacity(rows * n),
         tau: Vec::with_capacity(rows * n),
         tau_ref: Vec::with_capacity(rows * n),
+        external: Vec::with_capacity(rows * n),
         errors: TrackErrors::default(),
         failure: None,
     };
@@ -318,6 +385,7 @@ pub fn track<P: Plant>(
             run.q_ref.extend_from_slice(&system.r[0]);
             run.tau.extend_from_slice(&system.tau_u);
             run.tau_ref.extend_from_slice(&system.tau_m);
+            run.external.extend_from_slice(&system.external);
         };
     record(&mut system, &mut run, t0, &q, &qd);
     for k in 0..steps {
@@ -367,7 +435,7 @@ fn errors(model: &Model, run: &TrackRun) -> TrackErrors {
             };
             let k = row * n + d;
             let dq = run.q[k] - run.q_ref[k];
-            let dt = run.tau[k] - run.tau_ref[k];
+            let dt = run.tau[k] + run.external[k] - run.tau_ref[k];
             sums[c] += dq * dq;
             counts[c] += 1;
             sums[2 + f] += dt * dt;

@@ -1,0 +1,398 @@
+//! Computed torque control of an underactuated model (seed 001, section 6, equations 11-16):
+//! actuations `u` at the joints only, none at the floating base.
+//!
+//! The equations of motion `M qdd + C(q, qd) = B u + Q_r` (11), `B` the selection of the
+//! actuated DOFs (every joint DOF: neither the base's six nor the rollover's, which the
+//! floating phase does not move), `Q_r` the external loads' generalised forces. The outputs
+//! `y1 = D q` are coordinates chosen by name, `D` their selection rows, so `A = dD/dt = 0` in
+//! (13) and `yy1dd = D qdd = D M^-1 (B u + Q_r - C)`. With `P = D M^-1 B` the actuations that
+//! make the outputs' accelerations the commanded ones
+//! `a = y1dd_ref + C_D (y1d_ref - y1d) + C_P (y1_ref - y1)` are
+//!
+//! * as many outputs as actuators (15): `P u = a - D M^-1 (Q_r - C)`;
+//! * more outputs (16): the weighted least squares `(P^T W P) u = P^T W (a - D M^-1 (Q_r -
+//!   C))`, `W` diagonal.
+//!
+//! `M^-1` is applied through the plant's factors of `M` ([`Plant::solve_mass`]): one forward
+//! dynamics for `D M^-1 (Q_r - C)` and one solve per actuator for the columns of `M^-1 B`.
+//!
+//! The external loads here are the ground reactions of the reference's inverse dynamics
+//! (section 6.1): the floating phase with no loads puts the whole ground reaction on the base,
+//! so `Q_r` is the reference's inverse-dynamics generalised forces at the base's six DOFs at
+//! the same instant (zero at the joints), plus an optional constant force on the base's origin
+//! (section 6.2's perturbation; ground frame, N), whose generalised forces are the force itself
+//! along the base's translations (ground X, Y, Z) and nothing about its rotations (the force
+//! acts at the rotations' centre). The controller knows `Q_r`, the perturbation included, as the
+//! seed's adds it to the reactions it imposes.
+//!
+//! The outputs are a list of [`TrackedOutput`] so that ground-reaction outputs (`y2`, first
+//! order, with the gain `K_P`) can join the coordinates.
+
+use std::fmt;
+
+use super::TrackError;
+use super::plant::Plant;
+use crate::integrate::{lu_factor, lu_solve, off_diagonal};
+use crate::model::{DofId, DofOwner, Model};
+
+/// One tracked output.
+#[derive(Clone, Debug, PartialEq)]
+pub enum TrackedOutput {
+    /// A coordinate (`y1` row: the DOF's selection row of `D`).
+    Coordinate(DofId),
+}
+
+/// Underactuated computed torque control: actuated DOFs, outputs, their weights and gains,
+/// and the constant perturbing force on the base.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Underactuated {
+    /// The floating base's DOFs: translations along ground X, Y, Z, then the rotations.
+    base: [DofId; 6],
+    actuated: Vec<DofId>,
+    outputs: Vec<TrackedOutput>,
+    weights: Vec<f64>,
+    cp: f64,
+    cd: f64,
+    perturbation: [f64; 3],
+}
+
+/// The joint DOFs of a model (owned by a joint: neither the base's nor the rollover's), in
+/// model order.
+pub fn joint_dofs(model: &Model) -> Vec<DofId> {
+    (0..model.dofs.len())
+        .filter(|&d| matches!(model.dofs[d].owner, DofOwner::Joint { .. }))
+        .collect()
+}
+
+impl Underactuated {
+    /// Actuation at every joint DOF of `model` (which needs a floating base), the coordinates
+    /// `outputs` tracked (DOF names; `None`: every joint DOF, the square solve of eq. 15) with
+    /// the diagonal weights `weights` (one per output, positive; `None`: all 1; they matter only
+    /// when the outputs outnumber the actuators), gains `C_P = cp` and `C_D = 2 sqrt(cp)`, and
+    /// `perturbation` a constant force on the base's origin (ground frame, N).
+    ///
+    /// Refused: an unknown or repeated name, the rollover DOF, fewer outputs than actuators
+    /// (the actuations would not be determined), weights of another count or not positive
+    /// and finite, a gain or perturbation not finite.
+    pub fn joints(
+        model: &Model,
+        outputs: Option<&[String]>,
+        weights: Option<&[f64]>,
+        cp: f64,
+        perturbation: [f64; 3],
+    ) -> Result<Underactuated, TrackError> {
+        let Some(floating) = &model.floating else {
+            return Err(TrackError::NoFloatingBase);
+        };
+        let base = std::array::from_fn(|i| floating.first_dof + i);
+        let bad = |why: String| Err(TrackError::Model(why));
+        let actuated = joint_dofs(model);
+        if actuated.is_empty() {
+            return bad("the model has no joint DOFs to actuate".to_string());
+        }
+        let dofs: Vec<DofId> = match outputs {
+            None => actuated.clone(),
+            Some(names) => {
+                let mut dofs = Vec::with_capacity(names.len());
+                for name in names {
+                    let Some(d) = model.dofs.iter().position(|dof| dof.name == *name) else {
+                        return bad(format!(
+                            "output `{name}`: the model has no DOF of that name"
+                        ));
+                    };
+                    if d == model.rollover.dof {
+                        return bad(format!(
+                            "output `{name}`: the rollover DOF does not move in the floating \
+                             phase"
+                        ));
+                    }
+                    if dofs.contains(&d) {
+                        return bad(format!("output `{name}` is listed twice"));
+                    }
+                    dofs.push(d);
+                }
+                dofs
+            }
+        };
+        if dofs.len() < actuated.len() {
+            return bad(format!(
+                "{} outputs for {} actuated joint DOFs: give at least as many outputs as \
+                 actuators",
+                dofs.len(),
+                actuated.len()
+            ));
+        }
+        let weights = match weights {
+            None => vec![1.0; dofs.len()],
+            Some(w) => {
+                if w.len() != dofs.len() {
+                    return bad(format!("{} weights for {} outputs", w.len(), dofs.len()));
+                }
+                if let Some(x) = w.iter().find(|x| !(x.is_finite() && **x > 0.0)) {
+                    return bad(format!("the weight {x} is not a positive finite number"));
+                }
+                w.to_vec()
+            }
+        };
+        if !(cp.is_finite() && cp > 0.0) {
+            return bad(format!("c_P = {cp} is not a positive finite number"));
+        }
+        if perturbation.iter().any(|x| !x.is_finite()) {
+            return bad(format!("the perturbation {perturbation:?} is not finite"));
+        }
+        Ok(Underactuated {
+            base,
+            actuated,
+            outputs: dofs.into_iter().map(TrackedOutput::Coordinate).collect(),
+            weights,
+            cp,
+            cd: 2.0 * cp.sqrt(),
+            perturbation,
+        })
+    }
+
+    /// The actuated DOFs (the columns of `B`).
+    pub fn actuated(&self) -> &[DofId] {
+        &self.actuated
+    }
+
+    pub fn outputs(&self) -> &[TrackedOutput] {
+        &self.outputs
+    }
+
+    pub fn weights(&self) -> &[f64] {
+        &self.weights
+    }
+
+    pub fn gains(&self) -> (f64, f64) {
+        (self.cp, self.cd)
+    }
+
+    pub fn perturbation(&self) -> [f64; 3] {
+        self.perturbation
+    }
+
+    /// Whether the outputs are as many as the actuators (eq. 15) rather than more (eq. 16).
+    pub fn square(&self) -> bool {
+        self.outputs.len() == self.actuated.len()
+    }
+
+    /// The largest DOF index it names (for the check against a plant's DOFs).
+    pub(crate) fn max_dof(&self) -> DofId {
+        let outputs = self.outputs.iter().map(|o| match o {
+            TrackedOutput::Coordinate(d) => *d,
+        });
+        self.actuated
+            .iter()
+            .chain(&self.base)
+            .copied()
+            .chain(outputs)
+            .max()
+            .unwrap_or(0)
+    }
+}
+
+impl fmt::Display for Underactuated {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "underactuated computed torque control ({} joint actuators, {} outputs{}, c_P = {}, \
+             c_D = {:.4}",
+            self.actuated.len(),
+            self.outputs.len(),
+            if self.square() {
+                ", square"
+            } else {
+                ", weighted least squares"
+            },
+            self.cp,
+            self.cd
+        )?;
+        if self.perturbation != [0.0; 3] {
+            let [x, y, z] = self.perturbation;
+            write!(f, ", perturbing force ({x}, {y}, {z}) N on the base")?;
+        }
+        write!(f, ")")
+    }
+}
+
+/// The scratch space of the solve, and the last solve's factors (for the Jacobian).
+#[derive(Clone, Debug)]
+pub(crate) struct Solver {
+    /// `M^-1 B`, row-major `n x m` (`m` actuators).
+    cols: Vec<f64>,
+    /// `M^-1 (Q_r - C)`.
+    drift: Vec<f64>,
+    /// The factored square matrix (`P`, or `P^T W P`), `m x m`, its pivots and columns.
+    lu: Vec<f64>,
+    pivots: Vec<usize>,
+    columns: Vec<[bool; 2]>,
+    /// `P`, row-major `outputs x m`.
+    p: Vec<f64>,
+    /// Whether the last factorisation succeeded.
+    ok: bool,
+    /// Scratch: a column of the model's length, the outputs' right-hand side, `m` values.
+    column: Vec<f64>,
+    rhs: Vec<f64>,
+    u: Vec<f64>,
+}
+
+impl Solver {
+    pub(crate) fn new(n: usize, c: &Underactuated) -> Solver {
+        let (m, k) = (c.actuated.len(), c.outputs.len());
+        Solver {
+            cols: vec![0.0; n * m],
+            drift: vec![0.0; n],
+            lu: vec![0.0; m * m],
+            pivots: vec![0; m],
+            columns: vec![[true; 2]; m],
+            p: vec![0.0; k * m],
+            ok: false,
+            column: vec![0.0; n],
+            rhs: vec![0.0; k],
+            u: vec![0.0; m],
+        }
+    }
+
+    /// The external generalised forces `Q_r` into `external`: the reference's
+    /// inverse-dynamics forces `tau_m` at the base, the perturbation on its translations.
+    pub(crate) fn external(c: &Underactuated, tau_m: &[f64], external: &mut [f64]) {
+        external.fill(0.0);
+        for (i, &d) in c.base.iter().enumerate() {
+            external[d] = tau_m[d] + if i < 3 { c.perturbation[i] } else { 0.0 };
+        }
+    }
+
+    /// The actuations `B u` into `tau` (zero but at the actuated DOFs) at `(q, qd)`, for the
+    /// reference `r = [q, qd, qdd]` and the external forces `external`. A singular `P` (or
+    /// `P^T W P`) gives NaN actuations, which the integrator reports as a divergence.
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn actuation<P: Plant>(
+        &mut self,
+        plant: &mut P,
+        c: &Underactuated,
+        q: &[f64],
+        qd: &[f64],
+        r: &[Vec<f64>; 3],
+        external: &[f64],
+        tau: &mut [f64],
+    ) {
+        let n = q.len();
+        let m = c.actuated.len();
+        // M^-1 (Q_r - C), leaving the plant's factors of M at q.
+        plant.forward(q, qd, external, &mut self.drift);
+        for (j, &a) in c.actuated.iter().enumerate() {
+            self.column.fill(0.0);
+            self.column[a] = 1.0;
+            plant.solve_mass(q, &mut self.column);
+            for i in 0..n {
+                self.cols[i * m + j] = self.column[i];
+            }
+        }
+        let [rq, rqd, rqdd] = r;
+        for (o, output) in c.outputs.iter().enumerate() {
+            match *output {
+                TrackedOutput::Coordinate(d) => {
+                    self.p[o * m..(o + 1) * m].copy_from_slice(&self.cols[d * m..(d + 1) * m]);
+                    let a = rqdd[d] + c.cd * (rqd[d] - qd[d]) + c.cp * (rq[d] - q[d]);
+                    self.rhs[o] = a - self.drift[d];
+                }
+            }
+        }
+        self.factor(c);
+        self.solve(c);
+        tau.fill(0.0);
+        for (j, &a) in c.actuated.iter().enumerate() {
+            tau[a] = self.u[j];
+        }
+    }
+
+    /// The accelerations of the last [`Solver::actuation`]: `M^-1 (Q_r - C) + (M^-1 B) u`.
+    pub(crate) fn accelerations(&self, c: &Underactuated, qdd: &mut [f64]) {
+        let m = c.actuated.len();
+        for (i, x) in qdd.iter_mut().enumerate() {
+            *x = self.drift[i]
+                + (0..m)
+                    .map(|j| self.cols[i * m + j] * self.u[j])
+                    .sum::<f64>();
+        }
+    }
+
+    /// Factors `P` (square) or `P^T W P`.
+    fn factor(&mut self, c: &Underactuated) {
+        let m = c.actuated.len();
+        if c.square() {
+            self.lu.copy_from_slice(&self.p);
+        } else {
+            for i in 0..m {
+                for j in 0..m {
+                    self.lu[i * m + j] = (0..c.outputs.len())
+                        .map(|o| self.p[o * m + i] * c.weights[o] * self.p[o * m + j])
+                        .sum();
+                }
+            }
+        }
+        self.ok = lu_factor(&mut self.lu, &mut self.pivots, m);
+        if self.ok {
+            off_diagonal(&self.lu, m, &mut self.columns);
+        }
+    }
+
+    /// `u` from `rhs` (the outputs' commanded accelerations less the drift's) with the
+    /// factors: `P^-1 rhs`, or `(P^T W P)^-1 P^T W rhs`.
+    fn solve(&mut self, c: &Underactuated) {
+        let m = c.actuated.len();
+        if !self.ok {
+            self.u.fill(f64::NAN);
+            return;
+        }
+        if c.square() {
+            self.u.copy_from_slice(&self.rhs);
+        } else {
+            for j in 0..m {
+                self.u[j] = (0..c.outputs.len())
+                    .map(|o| self.p[o * m + j] * c.weights[o] * self.rhs[o])
+                    .sum();
+            }
+        }
+        lu_solve(&self.lu, &self.pivots, &self.columns, &mut self.u, m);
+    }
+
+    /// The closed loop's Jacobians from the plant's at fixed generalised forces (`jq`, `jqd`
+    /// hold `d qdd / d x` with `B u + Q_r` held, on entry) and the last
+    /// [`Solver::actuation`]'s factors: `d qdd / d x = J0 + M^-1 B du/dx` with
+    /// `du/dx = G (d a / d x - D J0)`, `G = P^-1` (square: exact, as `D qdd = a` holds
+    /// identically) or `(P^T W P)^-1 P^T W` with `P` held (least squares: the derivatives of `P`
+    /// left out, an approximation that leaves the implicit rule's converged step unchanged).
+    pub(crate) fn jacobian(
+        &mut self,
+        c: &Underactuated,
+        moved: &[DofId],
+        jq: &mut [f64],
+        jqd: &mut [f64],
+    ) {
+        let n = self.drift.len();
+        let m = c.actuated.len();
+        // The actuations stay those of the last solve.
+        let actuations = self.u.clone();
+        for (wrt, jac) in [(0, &mut *jq), (1, &mut *jqd)] {
+            let gain = if wrt == 0 { c.cp } else { c.cd };
+            for &j in moved {
+                for (o, output) in c.outputs.iter().enumerate() {
+                    match *output {
+                        TrackedOutput::Coordinate(d) => {
+                            let own = if d == j { -gain } else { 0.0 };
+                            self.rhs[o] = own - jac[d * n + j];
+                        }
+                    }
+                }
+                self.solve(c);
+                for i in 0..n {
+                    let du: f64 = (0..m).map(|k| self.cols[i * m + k] * self.u[k]).sum();
+                    jac[i * n + j] += du;
+                }
+            }
+        }
+        self.u = actuations;
+    }
+}
