@@ -126,6 +126,104 @@ fn bad_arguments_say_what_is_wrong() {
             "body mass must be a positive finite number",
         ),
         (vec![&spec, "-o", o], "`[floating_base]`"),
+        (
+            vec!["--actuation", "pelvis", "-o", o],
+            "--actuation `pelvis`",
+        ),
+        (
+            vec!["--outputs", "pelvis_ty", "-o", o],
+            "--outputs applies to `--actuation joints` only",
+        ),
+        (
+            vec!["--perturbation", "0,1,0", "-o", o],
+            "--perturbation applies to `--actuation joints` only",
+        ),
+        (
+            vec!["--actuation", "joints", "--controller", "pd", "-o", o],
+            "give `--controller ctc`",
+        ),
+        (
+            vec![
+                "--actuation",
+                "joints",
+                "--outputs",
+                "joints,nonesuch",
+                "-o",
+                o,
+            ],
+            "no DOF `nonesuch`",
+        ),
+        (
+            vec![
+                "--actuation",
+                "joints",
+                "--outputs",
+                "joints,-pelvis_ty",
+                "-o",
+                o,
+            ],
+            "`-pelvis_ty` leaves out a DOF not listed",
+        ),
+        (
+            vec![
+                "--actuation",
+                "joints",
+                "--outputs",
+                "joints,-neck_x",
+                "-o",
+                o,
+            ],
+            "23 outputs for 24 actuated joint DOFs",
+        ),
+        (
+            vec![
+                "--actuation",
+                "joints",
+                "--outputs",
+                "joints,,pelvis_ty",
+                "-o",
+                o,
+            ],
+            "an empty entry",
+        ),
+        (
+            vec![
+                "--actuation",
+                "joints",
+                "--outputs",
+                "pelvis_ty,pelvis_ty",
+                "-o",
+                o,
+            ],
+            "`pelvis_ty` is listed twice",
+        ),
+        (
+            vec!["--actuation", "joints", "--weights", "pelvis_ty=2", "-o", o],
+            "`pelvis_ty` is not one of the outputs",
+        ),
+        (
+            vec!["--actuation", "joints", "--weights", "0", "-o", o],
+            "`0` is not a positive finite number",
+        ),
+        (
+            vec!["--actuation", "joints", "--perturbation", "0,1", "-o", o],
+            "--perturbation `0,1`: give three finite numbers",
+        ),
+        (
+            vec![
+                "--actuation",
+                "joints",
+                "--perturbation",
+                "0,inf,0",
+                "-o",
+                o,
+            ],
+            "give three finite numbers",
+        ),
+        (
+            vec!["--actuation", "joints", "--cp", "-1", "-o", o],
+            "--cp must be a positive finite number",
+        ),
     ];
     for (args, expected) in cases {
         let mut all = vec!["track"];
@@ -200,5 +298,96 @@ fn a_run_s_states_are_a_trial_reference_for_the_next() {
     assert!(!out.status.success());
     assert!(err.contains("pelvis_ty"), "{err}");
     assert!(!dir.join("third").exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn joints_actuated_a_push_drifts_the_base_and_the_swap_moves_it_to_the_trunk() {
+    // `--actuation joints` over 0.1 s at 1 ms: the base never actuated (tau.* zero at its six
+    // DOFs, the push and the reactions in ext.*), the pelvis's forward position running ahead
+    // with the joints tracked; with the swap of outputs the pelvis follows and the trunk
+    // flexion is the one that drifts, forward (negative).
+    let dir = scratch_dir("track-joints");
+    let last_row = |out_dir: &std::path::Path| -> (Vec<String>, Vec<f64>) {
+        let csv = std::fs::read_to_string(out_dir.join("tracking.csv")).unwrap();
+        let header = csv.lines().next().unwrap().split(',').map(String::from);
+        let last = csv.lines().last().unwrap().split(',');
+        (header.collect(), last.map(|x| x.parse().unwrap()).collect())
+    };
+    let error = |header: &[String], row: &[f64], name: &str| -> f64 {
+        let k = header.iter().position(|h| h == name).unwrap();
+        assert_eq!(header[k + 1], format!("{name}.reference"));
+        row[k] - row[k + 1]
+    };
+    let mut drifts = Vec::new();
+    for (label, outputs) in [
+        ("push", "joints"),
+        ("swap", "joints,-lumbosacral_x,pelvis_ty"),
+    ] {
+        let out_dir = dir.join(label);
+        let out = gaitgen(&[
+            "track",
+            "--actuation",
+            "joints",
+            "--outputs",
+            outputs,
+            "--perturbation",
+            "0,1,0",
+            "--duration",
+            "0.1",
+            "-o",
+            s(&out_dir),
+        ]);
+        let report = text(&out.stdout);
+        assert!(out.status.success(), "{}{}", report, text(&out.stderr));
+        assert!(
+            report.contains(
+                "underactuated computed torque control (24 joint actuators, 24 outputs, square"
+            ),
+            "{report}"
+        );
+        assert!(report.contains("perturbing force (0, 1, 0) N"), "{report}");
+        assert!(report.contains("completed 0.100 s"), "{report}");
+        let (header, row) = last_row(&out_dir);
+        for base in [
+            "pelvis_tx",
+            "pelvis_ty",
+            "pelvis_tz",
+            "pelvis_tilt",
+            "pelvis_list",
+            "pelvis_rotation",
+        ] {
+            let k = header
+                .iter()
+                .position(|h| *h == format!("tau.{base}"))
+                .unwrap();
+            assert_eq!(row[k], 0.0, "{label}: tau.{base}");
+        }
+        let k = header.iter().position(|h| h == "ext.pelvis_ty").unwrap();
+        let reaction = header
+            .iter()
+            .position(|h| h == "tau.pelvis_ty.reference")
+            .unwrap();
+        assert!((row[k] - row[reaction] - 1.0).abs() < 1e-9, "{label}");
+        drifts.push((
+            error(&header, &row, "pelvis_ty"),
+            error(&header, &row, "lumbosacral_x"),
+            error(&header, &row, "right_knee_x"),
+        ));
+    }
+    // The centre of mass ahead by t^2 / (2 m) = 0.01 / 150 m at 0.1 s.
+    let closed = 0.01 / 150.0;
+    let (ty, lx, knee) = drifts[0];
+    assert!(
+        ty > 0.5 * closed && lx.abs() < 1e-5 && knee.abs() < 1e-5,
+        "{:?}",
+        drifts[0]
+    );
+    let (ty, lx, knee) = drifts[1];
+    assert!(
+        ty.abs() < 1e-6 && lx < -1e-4 && knee.abs() < 1e-5,
+        "{:?}",
+        drifts[1]
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -209,6 +209,27 @@ pub struct TrackArgs {
     /// `ctc` (computed torque control).
     #[arg(long, value_name = "ff|pd|ctc", default_value = "ctc")]
     pub controller: String,
+    /// `full` (every DOF actuated, the base's included) or `joints` (computed torque control
+    /// of an underactuated model, seed 001 section 6: the joint DOFs actuated, the base not,
+    /// the ground reactions those of the reference's inverse dynamics; needs `--controller
+    /// ctc`).
+    #[arg(long, value_name = "full|joints", default_value = "full")]
+    pub actuation: String,
+    /// With `--actuation joints`: the coordinates tracked, a comma-separated list of DOF names,
+    /// `joints` (every joint DOF) or `all` (every DOF the floating phase moves), and `-NAME` to
+    /// leave one out, e.g. `joints,-lumbosacral_x,pelvis_ty`. As many as the actuated joint
+    /// DOFs: the square solve (eq. 15); more: weighted least squares (eq. 16). Default:
+    /// `joints`.
+    #[arg(long, value_name = "DOF,DOF,...", allow_hyphen_values = true)]
+    pub outputs: Option<String>,
+    /// With `--actuation joints`: the least squares' weights, comma-separated `NAME=W` for an
+    /// output and a bare `W` for every output not named (default 1).
+    #[arg(long, value_name = "W,NAME=W,...", allow_hyphen_values = true)]
+    pub weights: Option<String>,
+    /// With `--actuation joints`: a constant force on the pelvis's origin, `FX,FY,FZ` in N in
+    /// the ground frame (X right, Y forward, Z up), e.g. `0,1,0` (seed 001 section 6.2).
+    #[arg(long, value_name = "FX,FY,FZ", allow_hyphen_values = true)]
+    pub perturbation: Option<String>,
     /// Computed torque control's proportional gain c_P (1/s²); c_D = 2 sqrt(c_P).
     #[arg(
         long,

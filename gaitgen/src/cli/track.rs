@@ -1,7 +1,9 @@
 //! `gaitgen track [SPEC] [--reference CYCLE.toml|TRIAL.mot] [--controller ff|pd|ctc] [--cp C]
-//! [--kp K --kd K] [--step S] [--integrator trapezoidal|rk4|euler] [--duration S] [-o DIR]`:
-//! forward dynamics of the model's floating phase tracking a gait cycle with every DOF
-//! actuated ([`crate::track`]).
+//! [--kp K --kd K] [--actuation full|joints] [--outputs DOF,...] [--weights W,NAME=W,...]
+//! [--perturbation FX,FY,FZ] [--step S] [--integrator trapezoidal|rk4|euler] [--duration S]
+//! [-o DIR]`: forward dynamics of the model's floating phase tracking a gait cycle with every
+//! DOF actuated, or (`--actuation joints`) with the joints only, the ground reactions those of
+//! the reference's inverse dynamics ([`crate::track`]).
 //!
 //! The reference is a cycle file, or a trial's coordinates (`.mot` / `.sto`, read, filtered
 //! and differentiated as `gaitgen id` does). Prints the RMS errors in the form of seed 001's
@@ -25,7 +27,7 @@ use crate::output::{check_dir, create_dir, write_atomic};
 use crate::plot::{Chart, Series, stacked_svg};
 use crate::track::{
     Controller, DEFAULT_FLOATING, InterpretedPlant, MAX_STEPS, ReferenceMotion, TrackOptions,
-    TrackRun, default_floating_model, track,
+    TrackRun, Underactuated, default_floating_model, joint_dofs, track,
 };
 use gaitgen_lab::storage::Storage;
 
@@ -103,6 +105,7 @@ pub(super) fn run(args: &TrackArgs, out: &mut dyn Write) -> Result<(), CliError>
             )));
         }
     };
+    let controller = actuation(args, &model, controller)?;
     let cutoff = super::id::parse_cutoff(&args.cutoff)?;
     let mut plant =
         InterpretedPlant::new(&model).map_err(|e| message(format!("{model_name}: {e}")))?;
@@ -182,7 +185,14 @@ pub(super) fn run(args: &TrackArgs, out: &mut dyn Write) -> Result<(), CliError>
     }
     let files = [
         (STATES, states(&model, &run)?),
-        (TRACKING, tracking_csv(&model, &run)),
+        (
+            TRACKING,
+            tracking_csv(
+                &model,
+                &run,
+                matches!(controller, Controller::Underactuated(_)),
+            ),
+        ),
         (COORDINATES_PLOT, plot(&model, &run, false)?),
         (TORQUES_PLOT, plot(&model, &run, true)?),
     ];
@@ -197,6 +207,148 @@ pub(super) fn run(args: &TrackArgs, out: &mut dyn Write) -> Result<(), CliError>
         .map(|(name, _)| args.output.join(name).display().to_string())
         .collect();
     writeln!(out, "wrote {}", paths.join(", ")).map_err(write_err)
+}
+
+/// `--actuation`, and with `joints` the underactuated controller from `--outputs`,
+/// `--weights` and `--perturbation` (refused with full actuation).
+fn actuation(args: &TrackArgs, model: &Model, full: Controller) -> Result<Controller, CliError> {
+    match args.actuation.as_str() {
+        "full" => {
+            let given = [
+                ("--outputs", args.outputs.is_some()),
+                ("--weights", args.weights.is_some()),
+                ("--perturbation", args.perturbation.is_some()),
+            ];
+            match given.iter().find(|(_, g)| *g) {
+                Some((name, _)) => Err(message(format!(
+                    "{name} applies to `--actuation joints` only"
+                ))),
+                None => Ok(full),
+            }
+        }
+        "joints" => {
+            let Controller::ComputedTorque { cp, .. } = full else {
+                return Err(message(format!(
+                    "--actuation joints is computed torque control: give `--controller ctc`, not `{}`",
+                    args.controller
+                )));
+            };
+            let outputs = outputs(model, args.outputs.as_deref().unwrap_or("joints"))?;
+            let weights = match &args.weights {
+                Some(text) => Some(weights(text, &outputs)?),
+                None => None,
+            };
+            let perturbation = match &args.perturbation {
+                Some(text) => perturbation(text)?,
+                None => [0.0; 3],
+            };
+            let c =
+                Underactuated::joints(model, Some(&outputs), weights.as_deref(), cp, perturbation)
+                    .map_err(|e| message(format!("--actuation joints: {e}")))?;
+            Ok(Controller::Underactuated(c))
+        }
+        other => Err(message(format!(
+            "--actuation `{other}`: give `full` (every DOF, the base's included) or `joints` \
+             (the joint DOFs only)"
+        ))),
+    }
+}
+
+/// The names of `--outputs`: DOF names, `joints`, `all`, `-NAME`; in order, each once.
+fn outputs(model: &Model, text: &str) -> Result<Vec<String>, CliError> {
+    let mut names: Vec<String> = Vec::new();
+    let add = |names: &mut Vec<String>, name: &str| {
+        if !names.iter().any(|n| n == name) {
+            names.push(name.to_string());
+        }
+    };
+    for item in text.split(',').map(str::trim) {
+        match item {
+            "" => {
+                return Err(message(format!(
+                    "--outputs `{text}`: an empty entry; give DOF names separated by commas"
+                )));
+            }
+            "joints" => {
+                for d in joint_dofs(model) {
+                    add(&mut names, &model.dofs[d].name);
+                }
+            }
+            "all" => {
+                for d in moved(model) {
+                    add(&mut names, &model.dofs[d].name);
+                }
+            }
+            _ => match item.strip_prefix('-') {
+                Some(name) => {
+                    let Some(k) = names.iter().position(|n| n == name) else {
+                        return Err(message(format!(
+                            "--outputs: `-{name}` leaves out a DOF not listed before it"
+                        )));
+                    };
+                    names.remove(k);
+                }
+                None => {
+                    if !model.dofs.iter().any(|d| d.name == item) {
+                        return Err(message(format!("--outputs: the model has no DOF `{item}`")));
+                    }
+                    if names.iter().any(|n| n == item) {
+                        return Err(message(format!("--outputs: `{item}` is listed twice")));
+                    }
+                    names.push(item.to_string());
+                }
+            },
+        }
+    }
+    Ok(names)
+}
+
+/// `--weights`: `NAME=W` per output, a bare `W` for the others (default 1).
+fn weights(text: &str, outputs: &[String]) -> Result<Vec<f64>, CliError> {
+    let number = |x: &str| -> Result<f64, CliError> {
+        match x.trim().parse::<f64>() {
+            Ok(w) if w.is_finite() && w > 0.0 => Ok(w),
+            _ => Err(message(format!(
+                "--weights: `{x}` is not a positive finite number"
+            ))),
+        }
+    };
+    let mut rest = 1.0;
+    let mut named: Vec<(usize, f64)> = Vec::new();
+    for item in text.split(',').map(str::trim) {
+        match item.split_once('=') {
+            Some((name, w)) => {
+                let Some(k) = outputs.iter().position(|o| o == name.trim()) else {
+                    return Err(message(format!(
+                        "--weights: `{}` is not one of the outputs",
+                        name.trim()
+                    )));
+                };
+                named.push((k, number(w)?));
+            }
+            None => rest = number(item)?,
+        }
+    }
+    let mut w = vec![rest; outputs.len()];
+    for (k, x) in named {
+        w[k] = x;
+    }
+    Ok(w)
+}
+
+/// `--perturbation FX,FY,FZ`.
+fn perturbation(text: &str) -> Result<[f64; 3], CliError> {
+    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+    let values: Vec<f64> = parts
+        .iter()
+        .filter_map(|x| x.parse::<f64>().ok().filter(|v| v.is_finite()))
+        .collect();
+    match <[f64; 3]>::try_from(values.as_slice()) {
+        Ok(f) if parts.len() == 3 => Ok(f),
+        _ => Err(message(format!(
+            "--perturbation `{text}`: give three finite numbers FX,FY,FZ (N, ground frame)"
+        ))),
+    }
 }
 
 /// A trial's coordinates (OpenSim storage) rather than a cycle file.
@@ -295,8 +447,9 @@ fn states(model: &Model, run: &TrackRun) -> Result<String, CliError> {
 }
 
 /// `time`, then per DOF its coordinate, the reference's, the controller's generalised force
-/// and the reference's inverse dynamics.
-fn tracking_csv(model: &Model, run: &TrackRun) -> String {
+/// and the reference's inverse dynamics; with the joints actuated (`external`), also the
+/// external loads' generalised force (`ext.NAME`: the imposed reactions and perturbation).
+fn tracking_csv(model: &Model, run: &TrackRun, external: bool) -> String {
     let n = model.dofs.len();
     let dofs = moved(model);
     let mut s = String::from("time");
@@ -305,6 +458,9 @@ fn tracking_csv(model: &Model, run: &TrackRun) -> String {
         s.push_str(&format!(
             ",{name},{name}.reference,tau.{name},tau.{name}.reference"
         ));
+        if external {
+            s.push_str(&format!(",ext.{name}"));
+        }
     }
     s.push('\n');
     for (r, t) in run.times.iter().enumerate() {
@@ -315,6 +471,9 @@ fn tracking_csv(model: &Model, run: &TrackRun) -> String {
                 ",{},{},{},{}",
                 run.q[k], run.q_ref[k], run.tau[k], run.tau_ref[k]
             ));
+            if external {
+                s.push_str(&format!(",{}", run.external[k]));
+            }
         }
         s.push('\n');
     }
@@ -342,8 +501,15 @@ fn plot(model: &Model, run: &TrackRun, torques: bool) -> Result<String, CliError
     let column = |values: &[f64], d: usize| -> Vec<f64> {
         (0..run.times.len()).map(|r| values[r * n + d]).collect()
     };
+    // The generalised forces applied: the controller's and the external loads'.
+    let applied: Vec<f64> = run
+        .tau
+        .iter()
+        .zip(&run.external)
+        .map(|(a, b)| a + b)
+        .collect();
     let (sim, reference) = if torques {
-        (&run.tau, &run.tau_ref)
+        (&applied, &run.tau_ref)
     } else {
         (&run.q, &run.q_ref)
     };
