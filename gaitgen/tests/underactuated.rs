@@ -464,3 +464,65 @@ fn the_whole_cycle_with_and_without_the_push() {
         error(&pushed, n, end, ty)
     );
 }
+
+#[test]
+fn unusable_settings_are_refused_with_the_reason() {
+    let (model, _) = setup(10);
+    let joints = names(&model, &joint_dofs(&model));
+    let with = |extra: &[&str]| -> Vec<String> {
+        joints
+            .iter()
+            .cloned()
+            .chain(extra.iter().map(|s| s.to_string()))
+            .collect()
+    };
+    let roll = model.dofs[model.rollover.dof].name.clone();
+    /// Outputs, weights, c_P, push, and what the refusal says.
+    type Case<'a> = (Vec<String>, Option<Vec<f64>>, f64, [f64; 3], &'a str);
+    let cases: Vec<Case<'_>> = vec![
+        (
+            with(&["nonesuch"]),
+            None,
+            1e3,
+            [0.0; 3],
+            "no DOF of that name",
+        ),
+        (with(&[&roll]), None, 1e3, [0.0; 3], "the rollover DOF"),
+        (with(&["neck_x"]), None, 1e3, [0.0; 3], "listed twice"),
+        (
+            joints[1..].to_vec(),
+            None,
+            1e3,
+            [0.0; 3],
+            "23 outputs for 24",
+        ),
+        (
+            joints.clone(),
+            Some(vec![1.0; 3]),
+            1e3,
+            [0.0; 3],
+            "3 weights for 24",
+        ),
+        (
+            joints.clone(),
+            Some(vec![-1.0; 24]),
+            1e3,
+            [0.0; 3],
+            "the weight -1",
+        ),
+        (joints.clone(), None, f64::NAN, [0.0; 3], "c_P = NaN"),
+        (
+            joints.clone(),
+            None,
+            1e3,
+            [0.0, f64::INFINITY, 0.0],
+            "not finite",
+        ),
+    ];
+    for (outputs, weights, cp, push, expected) in cases {
+        let e = Underactuated::joints(&model, Some(&outputs), weights.as_deref(), cp, push)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains(expected), "{e}");
+    }
+}

@@ -60,6 +60,8 @@ pub enum TrackError {
     Reference(String),
     /// The model could not be made: why.
     Model(String),
+    /// The controller's settings are unusable for the model: why.
+    Controller(String),
 }
 
 impl fmt::Display for TrackError {
@@ -71,7 +73,9 @@ impl fmt::Display for TrackError {
                  `floating` (see gaitgen/data/floating_base.toml)"
             ),
             TrackError::Forward(e) => write!(f, "{e}"),
-            TrackError::Reference(why) | TrackError::Model(why) => write!(f, "{why}"),
+            TrackError::Reference(why) | TrackError::Model(why) | TrackError::Controller(why) => {
+                write!(f, "{why}")
+            }
         }
     }
 }

@@ -85,7 +85,7 @@ impl Underactuated {
             return Err(TrackError::NoFloatingBase);
         };
         let base = std::array::from_fn(|i| floating.first_dof + i);
-        let bad = |why: String| Err(TrackError::Model(why));
+        let bad = |why: String| Err(TrackError::Controller(why));
         let actuated = joint_dofs(model);
         if actuated.is_empty() {
             return bad("the model has no joint DOFs to actuate".to_string());
