@@ -3329,3 +3329,50 @@ fn rescaling_a_model_with_general_joints_is_refused() {
     let e = m.scaled(70.0, 1.7).unwrap_err().to_string();
     assert!(e.contains("joint `knee` is a general joint"), "{e}");
 }
+
+#[test]
+fn contact_points_need_rockers() {
+    let text = base_with(
+        "heel_strike = \"r_foot\"\n",
+        "heel_strike = \"r_foot\"\ncop = \"contact_points\"\n",
+    );
+    check(
+        &text,
+        &[expect(
+            at(&text, "\"contact_points\""),
+            &["`cop = \"contact_points\"` in phase `double` needs a rocker under each foot; `l_foot` has a polynomial profile"],
+        )
+        .hint("rocker = { radius, centre }")],
+    );
+}
+
+#[test]
+fn a_cop_rule_in_single_stance() {
+    let text = base_with(
+        "support = [\"r_foot\"]\n",
+        "support = [\"r_foot\"]\ncop = \"total\"\n",
+    );
+    check(
+        &text,
+        &[expect(
+            at(&text, "\"total\""),
+            &["single-stance phase `single` has a `cop` rule"],
+        )],
+    );
+}
+
+#[test]
+fn unknown_cop_rule() {
+    let text = base_with(
+        "heel_strike = \"r_foot\"\n",
+        "heel_strike = \"r_foot\"\ncop = \"middle\"\n",
+    );
+    check(
+        &text,
+        &[expect(
+            at(&text, "\"middle\""),
+            &["unknown centre-of-pressure rule `middle`"],
+        )
+        .hint_is(gaitgen::spec::CopRule::HINT)],
+    );
+}

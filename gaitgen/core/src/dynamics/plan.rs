@@ -7,7 +7,7 @@
 //! from a neighbour nearer the root through one anatomical joint, crossed either
 //! proximal-to-distal or back.
 
-use crate::model::{Model, SegmentId};
+use crate::model::{CopRule, Model, SegmentId};
 use crate::spec::PhaseKind;
 
 /// How a segment is reached from its neighbour nearer the root.
@@ -100,6 +100,8 @@ pub struct PhasePlan {
     pub kinetic_root_foot: Option<usize>,
     /// Double stance: the feet sharing the ground reaction.
     pub shared: Vec<Share>,
+    /// Double stance: where the shares' centres of pressure go.
+    pub cop: CopRule,
 }
 
 /// A foot that takes a share of the ground reaction in double stance.
@@ -160,6 +162,7 @@ impl PhasePlan {
                 loaded: ph.supports.clone(),
                 kinetic_root_foot: None,
                 shared: Vec::new(),
+                cop: CopRule::Total,
             };
         }
         let (kinetics, shared) = match ph.kind {
@@ -193,6 +196,7 @@ impl PhasePlan {
             loaded: Vec::new(),
             kinetic_root_foot,
             shared,
+            cop: ph.cop,
         }
     }
 }

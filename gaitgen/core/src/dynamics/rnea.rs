@@ -30,9 +30,9 @@ use nalgebra::{Matrix3, Vector3};
 
 use super::Real;
 use super::joint::{JointMotion, general_joint, rotation_joint};
-use super::plan::{Base, Link, PhasePlan, Traversal};
+use super::plan::{Base, Link, PhasePlan, Share, Traversal};
 use super::rollover::{AnklePath, Profile};
-use crate::model::{AnkleProfile, GroundFrame, JointKind, Model, SegmentId, Value};
+use crate::model::{AnkleProfile, CopRule, GroundFrame, JointKind, Model, SegmentId, Value};
 
 /// The model's numbers in the scalar type, per segment (index = segment id).
 #[derive(Clone, Debug, PartialEq)]
@@ -664,7 +664,7 @@ pub fn kinetics<S: Real>(
         }
     }
     if !plan.shared.is_empty() {
-        share_ground_reaction(model, plan, st, ws, out);
+        share_ground_reaction(model, nums, plan, st, ws, out);
     }
     S::section(|| "generalised forces".to_string());
     // Generalised forces: joint moments on the joint axes; the rollover's from the stance
@@ -752,8 +752,16 @@ fn floating_forces<S: Real>(
 /// Double stance, after the inward pass: the root's residual (the whole body's demand) to the
 /// ground frame, shared by STA, each share carried out along its leg to its foot. The root's
 /// residual keeps what the shares leave of the demand (zero but for rounding).
+///
+/// [`CopRule::Total`]: each foot takes its share `s_i` of the total force `F` and of its moment
+/// `M` about the ground origin, so both have the total's centre of pressure. `ContactPoints`:
+/// foot `i` takes `s_i (M + d_i x F)` with `d_0 = s_1 (p_0 - p_1)`, `d_1 = s_0 (p_1 - p_0)`,
+/// `p_i` its contact point (its rocker's centre on the ground plane), so its centre of pressure
+/// is `p_i` plus the common offset of the total's from `s_0 p_0 + s_1 p_1`, and the shares
+/// still add up to the total (`s_0 d_0 + s_1 d_1 = 0`).
 fn share_ground_reaction<S: Real>(
     model: &Model,
+    nums: &Numbers<S>,
     plan: &PhasePlan,
     st: &State<'_, S>,
     ws: &Workspace<S>,
@@ -763,15 +771,31 @@ fn share_ground_reaction<S: Real>(
     S::section(|| "double stance: total ground reaction, shared by STA".to_string());
     let m = &ws.motion[root];
     let total = to_ground(m, out.residual.force, out.residual.moment);
-    for foot in &plan.shared {
-        let share = if foot.takes_sta {
+    let share_of = |foot: &Share| {
+        if foot.takes_sta {
             st.sta
         } else {
             S::one() - st.sta
+        }
+    };
+    // Contact points: each share's arm from the common centre of pressure to its own.
+    let arms = match (plan.cop, plan.shared.as_slice()) {
+        (CopRule::ContactPoints, [a, b]) => {
+            S::section(|| "double stance: the feet's contact points".to_string());
+            let delta = contact_point(model, nums, ws, a) - contact_point(model, nums, ws, b);
+            Some([delta * share_of(b), -(delta * share_of(a))])
+        }
+        _ => None,
+    };
+    for (k, foot) in plan.shared.iter().enumerate() {
+        let share = share_of(foot);
+        let moment = match &arms {
+            None => total.moment,
+            Some(d) => total.moment + d[k].cross(&total.force),
         };
         let g = Wrench {
             force: total.force * share,
-            moment: total.moment * share,
+            moment: moment * share,
         };
         out.ground[foot.index] = GroundReaction::from_wrench(g, model.ground_frame);
         S::section(|| {
@@ -793,6 +817,25 @@ fn share_ground_reaction<S: Real>(
             out.joint_moment[b] -= n;
         }
     }
+}
+
+/// A supporting foot's contact point: its rocker's centre, on the ground plane (up = 0). (A
+/// polynomial profile, which validation refuses with contact points, gives its origin's.)
+fn contact_point<S: Real>(
+    model: &Model,
+    nums: &Numbers<S>,
+    ws: &Workspace<S>,
+    foot: &Share,
+) -> Vector3<S> {
+    let m = &ws.motion[foot.foot];
+    let mut c = match &nums.profiles[foot.index] {
+        Profile::Rocker { centre, .. } => {
+            m.position + m.rotation * to_ground_axes(model.ground_frame, *centre)
+        }
+        Profile::Polynomial { .. } => m.position,
+    };
+    c[model.ground_frame.axes()[2]] = S::zero();
+    c
 }
 
 /// Kinematics then kinetics.

@@ -70,9 +70,9 @@ use syn::{
 
 use crate::diagnostics::Span;
 use crate::spec::{
-    AnkleProfileSpec, BodySpec, FloatingBaseSpec, FootRolloverSpec, FrameSpec, FunctionSpec,
-    GeneralJointSpec, GroundFrame, InertiaSpec, JointSpec, PhaseKind, PhaseSpec, RolloverSpec,
-    SegmentSpec, Spanned, Spec, StepKindSpec, StepSpec, Vec3,
+    AnkleProfileSpec, BodySpec, CopRule, FloatingBaseSpec, FootRolloverSpec, FrameSpec,
+    FunctionSpec, GeneralJointSpec, GroundFrame, InertiaSpec, JointSpec, PhaseKind, PhaseSpec,
+    RolloverSpec, SegmentSpec, Spanned, Spec, StepKindSpec, StepSpec, Vec3,
 };
 
 mod kw {
@@ -81,6 +81,7 @@ mod kw {
     syn::custom_keyword!(body);
     syn::custom_keyword!(triangle_inequality);
     syn::custom_keyword!(ground_frame);
+    syn::custom_keyword!(cop);
     syn::custom_keyword!(segment);
     syn::custom_keyword!(rollover);
     syn::custom_keyword!(phase);
@@ -1390,6 +1391,7 @@ fn phase(cx: &mut Cx, input: ParseStream<'_>) -> Result<PhaseSpec> {
         stance,
         support: clauses.support,
         heel_strike: clauses.heel_strike,
+        cop: clauses.cop,
     })
 }
 
@@ -1403,7 +1405,7 @@ fn floating_phase(
     at: TokenSpan,
 ) -> PhaseSpec {
     for (clause, keyword) in &clauses.keywords {
-        if matches!(*clause, "on" | "support" | "heel_strike") {
+        if matches!(*clause, "on" | "support" | "heel_strike" | "cop") {
             cx.error(Error::new(
                 *keyword,
                 format!(
@@ -1429,6 +1431,7 @@ fn floating_phase(
         kind: clauses.kind,
         support: clauses.loads,
         heel_strike: None,
+        cop: None,
     }
 }
 
@@ -1440,6 +1443,7 @@ struct PhaseClauses {
     stance: Option<Spanned<String>>,
     support: Option<Spanned<Vec<Spanned<String>>>>,
     heel_strike: Option<Spanned<String>>,
+    cop: Option<Spanned<CopRule>>,
     loads: Option<Spanned<Vec<Spanned<String>>>>,
     /// The clauses written, though maybe wrongly (and reported), at their keywords: not also
     /// missing, and where a clause that does not belong to the kind is reported.
@@ -1519,12 +1523,30 @@ fn phase_clause(
         let foot = name(cx, input, "the heel-strike foot's name")?;
         set_once(cx, &mut clauses.heel_strike, foot, &keyword, what);
         Ok(())
+    } else if lookahead.peek(kw::cop) {
+        let keyword: Ident = input.call(Ident::parse_any)?;
+        clauses.keywords.push(("cop", keyword.span()));
+        let rule = name_ident(
+            input,
+            "a centre-of-pressure rule, `total` or `contact_points`",
+        )?;
+        let Some(r) = CopRule::parse(&rule.to_string()) else {
+            return Err(Error::new(
+                rule.span(),
+                format!(
+                    "unknown centre-of-pressure rule `{rule}`; write `cop total` or `cop contact_points`"
+                ),
+            ));
+        };
+        let r = Spanned::new(r, cx.span(rule.span()));
+        set_once(cx, &mut clauses.cop, r, &keyword, what);
+        Ok(())
     } else if input.peek(Ident::peek_any) {
         let ident = input.call(Ident::parse_any)?;
         Err(Error::new(
             ident.span(),
             format!(
-                "unknown clause `{ident}` in {what}; write `KIND on FOOT, support [FOOT, ...]` and optionally `heel_strike FOOT`, or `floating, loads [SEGMENT, ...]`"
+                "unknown clause `{ident}` in {what}; write `KIND on FOOT, support [FOOT, ...]` and optionally `heel_strike FOOT` and `cop RULE`, or `floating, loads [SEGMENT, ...]`"
             ),
         ))
     } else {
@@ -1803,6 +1825,9 @@ phase left_single_stance: single_stance on left_foot, support [left_foot];
             if let Some(h) = &mut p.heel_strike {
                 name(h, f);
             }
+            if let Some(c) = &mut p.cop {
+                f(&mut c.span);
+            }
         }
     }
 
@@ -1972,6 +1997,9 @@ phase left_single_stance: single_stance on left_foot, support [left_foot];
             );
             if let Some(h) = &p.heel_strike {
                 out += &format!(", heel_strike {}", h.value);
+            }
+            if let Some(c) = &p.cop {
+                out += &format!(", cop {}", c.value.name());
             }
             out += ";\n";
         }
@@ -2348,7 +2376,7 @@ phase left_single_stance: single_stance on left_foot, support [left_foot];
             e,
             [
                 "expected `;` at the end of phase `p`",
-                "unknown clause `colour` in phase `q`; write `KIND on FOOT, support [FOOT, ...]` and optionally `heel_strike FOOT`, or `floating, loads [SEGMENT, ...]`",
+                "unknown clause `colour` in phase `q`; write `KIND on FOOT, support [FOOT, ...]` and optionally `heel_strike FOOT` and `cop RULE`, or `floating, loads [SEGMENT, ...]`",
             ]
         );
         let e = errors(&SMALL.replace("segment link: base {", "segment link base {"));

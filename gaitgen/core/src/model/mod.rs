@@ -20,7 +20,7 @@ pub use scale::ScaleError;
 pub use spline::Spline;
 
 use crate::diagnostics::Span;
-pub use crate::spec::GroundFrame;
+pub use crate::spec::{CopRule, GroundFrame};
 use crate::spec::{PhaseKind, Spec};
 
 /// Index of a segment in [`Model::segments`] (canonical order, root first).
@@ -220,6 +220,8 @@ pub struct Phase {
     pub supports: Vec<SegmentId>,
     /// Double stance: the foot whose share of the ground reaction is STA.
     pub heel_strike: Option<SegmentId>,
+    /// Double stance: where the feet's centres of pressure go ([`CopRule::Total`] otherwise).
+    pub cop: CopRule,
 }
 
 impl Model {

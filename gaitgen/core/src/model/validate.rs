@@ -79,6 +79,7 @@ struct ResolvedPhase {
     stance: usize,
     supports: Vec<usize>,
     heel_strike: Option<usize>,
+    cop: CopRule,
 }
 
 /// Rust's keywords (strict and reserved, edition 2024), which generated code cannot use as names.
@@ -1142,6 +1143,7 @@ impl Validator {
             stance: cx.root?,
             supports: loads,
             heel_strike: None,
+            cop: CopRule::Total,
         })
     }
 
@@ -1259,6 +1261,9 @@ impl Validator {
                     if let Some(h) = &p.heel_strike {
                         self.error(h.span, format!("single-stance phase `{pname}` has a `heel_strike`"), "only a double-stance phase shares the ground reaction between two feet");
                     }
+                    if let Some(c) = &p.cop {
+                        self.error(c.span, format!("single-stance phase `{pname}` has a `cop` rule"), "only a double-stance phase shares the ground reaction between two feet; its stance foot takes it all");
+                    }
                 }
                 PhaseKind::DoubleStance => {
                     if n != 2 {
@@ -1294,6 +1299,21 @@ impl Validator {
                 PhaseKind::Floating => unreachable!("judged by floating_phase"),
             }
         }
+        if let Some(c) = p.cop.as_ref().filter(|c| c.value == CopRule::ContactPoints) {
+            // Each foot's contact point is its rocker's lowest point.
+            for &s in &supports {
+                if let Some(AnkleProfile::Polynomial { .. }) = cx.feet.profiles.get(&s) {
+                    self.error(
+                        c.span,
+                        format!(
+                            "`cop = \"contact_points\"` in phase `{pname}` needs a rocker under each foot; `{}` has a polynomial profile",
+                            cx.segments[s]
+                        ),
+                        "a foot's contact point is its rocker's lowest point: give it `rocker = { radius, centre }`, or use `cop = \"total\"`",
+                    );
+                }
+            }
+        }
         if self.diagnostics.len() != before {
             return None;
         }
@@ -1304,6 +1324,7 @@ impl Validator {
             stance,
             supports,
             heel_strike: heel,
+            cop: p.cop.as_ref().map_or(CopRule::Total, |c| c.value),
         })
     }
 }
@@ -1471,6 +1492,7 @@ fn build(spec: &Spec, r: &Resolved) -> Model {
             stance: new_id[rp.stance],
             supports: rp.supports.iter().map(|&s| new_id[s]).collect(),
             heel_strike: rp.heel_strike.map(|h| new_id[h]),
+            cop: rp.cop,
         })
         .collect();
     let gravity = spec.gravity.as_ref().map_or([0.0, 0.0, -9.81], |g| g.value);

@@ -389,5 +389,38 @@ pub struct PhaseSpec {
     /// on, in the order the generated function takes them.
     pub support: Option<Spanned<Vec<Spanned<String>>>>,
     pub heel_strike: Option<Spanned<String>>,
+    /// Double stance: where each foot's centre of pressure goes (`cop = "contact_points"`).
+    pub cop: Option<Spanned<CopRule>>,
     pub span: Span,
+}
+
+/// Double stance: how the total ground reaction, shared by STA, is placed on the two feet.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum CopRule {
+    /// Seed 000's rule: each foot takes its share of the total force and of its moment about
+    /// the ground origin, so both feet have the total's centre of pressure.
+    #[default]
+    Total,
+    /// Each foot takes its share of the force at its own contact point (its rocker's lowest
+    /// point) moved by the common offset that makes the feet's wrenches add up to the total.
+    ContactPoints,
+}
+
+impl CopRule {
+    pub const HINT: &'static str = "`cop = \"total\"` (both feet at the total's centre of pressure, the default) or `\"contact_points\"` (each foot at its own contact point plus the common offset)";
+
+    pub fn parse(name: &str) -> Option<CopRule> {
+        match name {
+            "total" => Some(CopRule::Total),
+            "contact_points" => Some(CopRule::ContactPoints),
+            _ => None,
+        }
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            CopRule::Total => "total",
+            CopRule::ContactPoints => "contact_points",
+        }
+    }
 }

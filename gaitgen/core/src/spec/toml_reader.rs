@@ -1063,7 +1063,15 @@ impl Reader {
             table: t,
             span,
             what: "a phase".into(),
-            known: &["name", "kind", "stance", "support", "heel_strike", "loads"],
+            known: &[
+                "name",
+                "kind",
+                "stance",
+                "support",
+                "heel_strike",
+                "loads",
+                "cop",
+            ],
         };
         let name = self.string(&cx, "name", "every phase needs a `name`");
         cx.what = format!("phase `{}`", name.value);
@@ -1110,12 +1118,23 @@ impl Reader {
             "the feet on the ground: `support = [\"right_foot\"]`",
         );
         let heel_strike = self.opt_string_or_placeholder(&cx, "heel_strike");
+        let cop = self
+            .opt_string(&cx, "cop")
+            .and_then(|c| match CopRule::parse(&c.value) {
+                Some(rule) => Some(Spanned::new(rule, c.span)),
+                None => {
+                    let message = format!("unknown centre-of-pressure rule `{}`", c.value);
+                    self.error_hint(c.span, message, CopRule::HINT);
+                    None
+                }
+            });
         PhaseSpec {
             name,
             kind,
             stance,
             support,
             heel_strike,
+            cop,
             span,
         }
     }
@@ -1129,7 +1148,7 @@ impl Reader {
         kind: Option<Spanned<PhaseKind>>,
         span: Span,
     ) -> PhaseSpec {
-        for key in ["stance", "support", "heel_strike"] {
+        for key in ["stance", "support", "heel_strike", "cop"] {
             if let Some(v) = cx.get(key) {
                 self.error_hint(
                     span_of(v),
@@ -1150,6 +1169,7 @@ impl Reader {
             stance: Spanned::new(String::new(), span),
             support: loads,
             heel_strike: None,
+            cop: None,
             span,
         }
     }
