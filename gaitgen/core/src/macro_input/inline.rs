@@ -2314,6 +2314,32 @@ phase left_single_stance: single_stance on left_foot, support [left_foot];
     }
 
     #[test]
+    fn the_cop_rule_is_read_and_checked() {
+        let two = |clause: &str| {
+            format!(
+                "name: q,
+                segment a {{ mass: 1.0, com: [0.0, 0.0, 0.0], inertia: [1.0, 1.0, 1.0] }}
+                segment b: a {{ joint j: Z at [0.1, 0.0, -0.4] (j_z), mass: 1.0, com: [0.0, 0.0, 0.0], inertia: [1.0, 1.0, 1.0] }}
+                segment c: a {{ joint k: Z at [-0.1, 0.0, -0.4] (k_z), mass: 1.0, com: [0.0, 0.0, 0.0], inertia: [1.0, 1.0, 1.0] }}
+                rollover roll {{ b: rocker {{ radius: 0.2, centre: [0.0, 0.0, 0.2] }}, c: rocker {{ radius: 0.2, centre: [0.0, 0.0, 0.2] }} }}
+                phase p: double_stance on b, support [b, c], heel_strike b{clause};"
+            )
+        };
+        let (spec, _) = parse(&two(", cop contact_points")).expect("reads");
+        assert_eq!(
+            spec.phases[0].cop.as_ref().map(|c| c.value),
+            Some(CopRule::ContactPoints)
+        );
+        let model = Model::from_spec(&spec).expect("validates");
+        assert_eq!(model.phases[0].cop, CopRule::ContactPoints);
+        let e = errors(&two(", cop middle"));
+        assert_eq!(
+            e,
+            ["unknown centre-of-pressure rule `middle`; write `cop total` or `cop contact_points`"]
+        );
+    }
+
+    #[test]
     fn the_ground_frame_is_read_and_checked() {
         let spec =
             parse(&SMALL.replace("name: pendulum,", "name: pendulum, ground_frame: opensim,"))
