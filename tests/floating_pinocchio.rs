@@ -7,10 +7,9 @@
 
 mod common;
 
-use common::{default_floating, error, numbers, wrenches};
-use gaitgen::Model;
+use common::pinocchio::fixture;
+use common::{default_floating, error, wrenches};
 use gaitgen::dynamics::{Input, Reference};
-use serde_json::Value;
 
 mod floating {
     #![allow(dead_code)]
@@ -23,73 +22,10 @@ const FIXTURE: &str = include_str!("fixtures/pinocchio_floating.json");
 /// gaitgen sum in different orders: 1e-12 leaves room for that (6.6e-14 is found) and nothing else.
 const TOLERANCE: f64 = 1e-12;
 
-struct State {
-    q: Vec<f64>,
-    qd: Vec<f64>,
-    qdd: Vec<f64>,
-    loads: Vec<[f64; 9]>,
-    tau: Vec<f64>,
-    /// Per joint name: force then moment.
-    joint_loads: Vec<(String, [f64; 6])>,
-}
-
-fn fixture(model: &Model) -> (usize, Vec<State>) {
-    let f: Value = serde_json::from_str(FIXTURE).expect("the fixture is JSON");
-    let dofs: Vec<&str> = f["dofs"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|d| d.as_str().unwrap())
-        .collect();
-    let names: Vec<&str> = model.dofs.iter().map(|d| d.name.as_str()).collect();
-    assert_eq!(dofs, names, "the fixture's DOFs are the model's, in order");
-    let phase = model
-        .phases
-        .iter()
-        .position(|p| p.name == f["phase"].as_str().unwrap())
-        .expect("the fixture's phase");
-    let loaded: Vec<&str> = f["loaded_segments"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|s| s.as_str().unwrap())
-        .collect();
-    let supports: Vec<&str> = model.phases[phase]
-        .supports
-        .iter()
-        .map(|&b| model.segments[b].name.as_str())
-        .collect();
-    assert_eq!(loaded, supports, "loads in the phase's order");
-    let states = f["states"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|s| State {
-            q: numbers(&s["q"]),
-            qd: numbers(&s["qd"]),
-            qdd: numbers(&s["qdd"]),
-            loads: s["loads"]
-                .as_array()
-                .unwrap()
-                .iter()
-                .map(|l| numbers(l).try_into().expect("nine values per load"))
-                .collect(),
-            tau: numbers(&s["tau"]),
-            joint_loads: s["joint_loads"]
-                .as_object()
-                .unwrap()
-                .iter()
-                .map(|(k, v)| (k.clone(), numbers(v).try_into().expect("six values")))
-                .collect(),
-        })
-        .collect();
-    (phase, states)
-}
-
 #[test]
 fn the_floating_phase_agrees_with_pinocchio() {
     let model = default_floating();
-    let (phase, states) = fixture(&model);
+    let (phase, states) = fixture(&model, FIXTURE);
     assert!(states.len() >= 20);
     let base = model.floating.clone().expect("a floating base");
     let mut reference = Reference::new(&model);

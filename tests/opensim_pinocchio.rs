@@ -10,10 +10,9 @@
 
 mod common;
 
-use common::{numbers, wrenches};
-use gaitgen::Model;
+use common::pinocchio::fixture;
+use common::wrenches;
 use gaitgen::dynamics::{Input, Reference};
-use serde_json::Value;
 
 mod gait23 {
     #![allow(dead_code, clippy::all)]
@@ -32,68 +31,6 @@ const SPEC: &str = concat!(
 /// near 1e-15 (printed), 1e-12 leaves room for rounding and nothing else.
 const TOLERANCE: f64 = 1e-12;
 
-struct State {
-    q: Vec<f64>,
-    qd: Vec<f64>,
-    qdd: Vec<f64>,
-    loads: Vec<[f64; 9]>,
-    tau: Vec<f64>,
-    /// Per joint name: force then moment.
-    joint_loads: Vec<(String, [f64; 6])>,
-}
-
-fn fixture(model: &Model) -> (usize, Vec<State>) {
-    let f: Value = serde_json::from_str(FIXTURE).expect("the fixture is JSON");
-    assert_eq!(f["model"], model.name.as_str());
-    let dofs: Vec<&str> = f["dofs"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|d| d.as_str().unwrap())
-        .collect();
-    let names: Vec<&str> = model.dofs.iter().map(|d| d.name.as_str()).collect();
-    assert_eq!(dofs, names, "the fixture's DOFs are the model's, in order");
-    let phase = model
-        .phase_id(f["phase"].as_str().unwrap())
-        .expect("the fixture's phase");
-    let loaded: Vec<&str> = f["loaded_segments"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|s| s.as_str().unwrap())
-        .collect();
-    let supports: Vec<&str> = model.phases[phase]
-        .supports
-        .iter()
-        .map(|&b| model.segments[b].name.as_str())
-        .collect();
-    assert_eq!(loaded, supports, "loads in the phase's order");
-    let states = f["states"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|s| State {
-            q: numbers(&s["q"]),
-            qd: numbers(&s["qd"]),
-            qdd: numbers(&s["qdd"]),
-            loads: s["loads"]
-                .as_array()
-                .unwrap()
-                .iter()
-                .map(|l| numbers(l).try_into().expect("nine values per load"))
-                .collect(),
-            tau: numbers(&s["tau"]),
-            joint_loads: s["joint_loads"]
-                .as_object()
-                .unwrap()
-                .iter()
-                .map(|(k, v)| (k.clone(), numbers(v).try_into().expect("six values")))
-                .collect(),
-        })
-        .collect();
-    (phase, states)
-}
-
 /// The largest `|x|` of `values`, at least 1.
 fn scale<'a>(values: impl IntoIterator<Item = &'a f64>) -> f64 {
     values.into_iter().fold(1.0f64, |m, x| m.max(x.abs()))
@@ -102,7 +39,7 @@ fn scale<'a>(values: impl IntoIterator<Item = &'a f64>) -> f64 {
 #[test]
 fn the_imported_full_body_model_agrees_with_pinocchio() {
     let model = gaitgen::load_spec_file(SPEC).unwrap_or_else(|e| panic!("{e}"));
-    let (phase, states) = fixture(&model);
+    let (phase, states) = fixture(&model, FIXTURE);
     assert!(states.len() >= 20);
     assert_eq!(
         states[0].joint_loads.len(),

@@ -3,6 +3,7 @@
 #![allow(dead_code)]
 
 pub mod dual;
+pub mod pinocchio;
 
 use gaitgen::Model;
 use gaitgen::dynamics::{Input, Reference, Workspace, Wrench};
