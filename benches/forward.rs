@@ -174,10 +174,15 @@ fn integrate(c: &mut Criterion) {
     group.finish();
 }
 
-/// The generated floating phase as a tracking plant: inverse and forward dynamics with no loads,
-/// the forward dynamics' tangent by dual numbers.
+/// The generated floating phase as a tracking plant: inverse and forward dynamics with the
+/// loads on the feet, the forward dynamics' tangent by dual numbers.
 struct GeneratedPlant {
     moved: Vec<usize>,
+}
+
+/// The plant's loads as the generated functions take them (missing ones zero).
+fn feet(loads: &[gaitgen::track::Load]) -> [[f64; 9]; 2] {
+    std::array::from_fn(|i| loads.get(i).copied().unwrap_or([0.0; 9]))
 }
 
 impl gaitgen::track::Plant for GeneratedPlant {
@@ -187,18 +192,35 @@ impl gaitgen::track::Plant for GeneratedPlant {
     fn moved(&self) -> &[usize] {
         &self.moved
     }
-    fn inverse(&mut self, q: &[f64], qd: &[f64], qdd: &[f64], tau: &mut [f64]) {
+    fn loads(&self) -> usize {
+        2
+    }
+    fn inverse(
+        &mut self,
+        q: &[f64],
+        qd: &[f64],
+        qdd: &[f64],
+        loads: &[gaitgen::track::Load],
+        tau: &mut [f64],
+    ) {
         let a = |x: &[f64]| -> [f64; N] { x.try_into().expect("N values") };
-        let out = floating::floating(&a(q), &a(qd), &a(qdd), &[[0.0; 9]; 2]);
+        let out = floating::floating(&a(q), &a(qd), &a(qdd), &feet(loads));
         tau.copy_from_slice(&out.tau);
     }
-    fn forward(&mut self, q: &[f64], qd: &[f64], tau: &[f64], qdd: &mut [f64]) {
+    fn forward(
+        &mut self,
+        q: &[f64],
+        qd: &[f64],
+        tau: &[f64],
+        loads: &[gaitgen::track::Load],
+        qdd: &mut [f64],
+    ) {
         let a = |x: &[f64]| -> [f64; N] { x.try_into().expect("N values") };
         qdd.copy_from_slice(&floating::floating_forward_dynamics(
             &a(q),
             &a(qd),
             &a(tau),
-            &[[0.0; 9]; 2],
+            &feet(loads),
         ));
     }
     fn forward_tangent(
@@ -206,6 +228,7 @@ impl gaitgen::track::Plant for GeneratedPlant {
         q: &[f64],
         qd: &[f64],
         tau: &[f64],
+        loads: &[gaitgen::track::Load],
         dq: &[f64],
         dqd: &[f64],
         dtau: &[f64],
@@ -216,7 +239,7 @@ impl gaitgen::track::Plant for GeneratedPlant {
             &d(q, dq),
             &d(qd, dqd),
             &d(tau, dtau),
-            &[[Dual(0.0, 0.0); 9]; 2],
+            &feet(loads).map(|l| l.map(|x| Dual(x, 0.0))),
         );
         for (o, x) in dqdd.iter_mut().zip(a) {
             *o = x.1;

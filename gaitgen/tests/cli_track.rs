@@ -139,6 +139,14 @@ fn bad_arguments_say_what_is_wrong() {
             "--perturbation applies to `--actuation joints` only",
         ),
         (
+            vec!["--reactions", "base", "-o", o],
+            "--reactions applies to `--actuation joints` only",
+        ),
+        (
+            vec!["--actuation", "joints", "--reactions", "hands", "-o", o],
+            "--reactions `hands`: give `feet`",
+        ),
+        (
             vec!["--actuation", "joints", "--controller", "pd", "-o", o],
             "give `--controller ctc`",
         ),
@@ -298,6 +306,23 @@ fn a_run_s_states_are_a_trial_reference_for_the_next() {
     assert!(!out.status.success());
     assert!(err.contains("pelvis_ty"), "{err}");
     assert!(!dir.join("third").exists());
+    // A trial carries no ground reactions to apply at the feet: refused, naming the way out.
+    let out = gaitgen(&[
+        "track",
+        "--reference",
+        s(&states),
+        "--actuation",
+        "joints",
+        "-o",
+        s(&dir.join("fourth")),
+    ]);
+    let err = text(&out.stderr);
+    assert!(!out.status.success());
+    assert!(
+        err.contains("carry no ground reactions") && err.contains("--reactions base"),
+        "{err}"
+    );
+    assert!(!dir.join("fourth").exists());
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -306,7 +331,8 @@ fn joints_actuated_a_push_drifts_the_base_and_the_swap_moves_it_to_the_trunk() {
     // `--actuation joints` over 0.1 s at 1 ms: the base never actuated (tau.* zero at its six
     // DOFs, the push and the reactions in ext.*), the pelvis's forward position running ahead
     // with the joints tracked; with the swap of outputs the pelvis follows and the trunk
-    // flexion is the one that drifts, forward (negative).
+    // flexion is the one that drifts, forward (negative). The reactions at the feet (default)
+    // and, for the push, on the base: the same drifts.
     let dir = scratch_dir("track-joints");
     let last_row = |out_dir: &std::path::Path| -> (Vec<String>, Vec<f64>) {
         let csv = std::fs::read_to_string(out_dir.join("tracking.csv")).unwrap();
@@ -320,12 +346,13 @@ fn joints_actuated_a_push_drifts_the_base_and_the_swap_moves_it_to_the_trunk() {
         row[k] - row[k + 1]
     };
     let mut drifts = Vec::new();
-    for (label, outputs) in [
-        ("push", "joints"),
-        ("swap", "joints,-lumbosacral_x,pelvis_ty"),
+    for (label, outputs, reactions) in [
+        ("push", "joints", "feet"),
+        ("swap", "joints,-lumbosacral_x,pelvis_ty", "feet"),
+        ("push-base", "joints", "base"),
     ] {
         let out_dir = dir.join(label);
-        let out = gaitgen(&[
+        let mut args = vec![
             "track",
             "--actuation",
             "joints",
@@ -337,7 +364,11 @@ fn joints_actuated_a_push_drifts_the_base_and_the_swap_moves_it_to_the_trunk() {
             "0.1",
             "-o",
             s(&out_dir),
-        ]);
+        ];
+        if reactions == "base" {
+            args.extend(["--reactions", "base"]);
+        }
+        let out = gaitgen(&args);
         let report = text(&out.stdout);
         assert!(out.status.success(), "{}{}", report, text(&out.stderr));
         assert!(
@@ -347,6 +378,12 @@ fn joints_actuated_a_push_drifts_the_base_and_the_swap_moves_it_to_the_trunk() {
             "{report}"
         );
         assert!(report.contains("perturbing force (0, 1, 0) N"), "{report}");
+        let place = if reactions == "feet" {
+            "the reactions at the feet"
+        } else {
+            "the reactions on the base"
+        };
+        assert!(report.contains(place), "{report}");
         assert!(report.contains("completed 0.100 s"), "{report}");
         let (header, row) = last_row(&out_dir);
         for base in [
@@ -368,7 +405,11 @@ fn joints_actuated_a_push_drifts_the_base_and_the_swap_moves_it_to_the_trunk() {
             .iter()
             .position(|h| h == "tau.pelvis_ty.reference")
             .unwrap();
-        assert!((row[k] - row[reaction] - 1.0).abs() < 1e-9, "{label}");
+        // On the base the reaction is imposed as it is; at the feet its total force is the
+        // interpolated loads', the reference's to within a hundredth of a newton.
+        let tolerance = if reactions == "feet" { 1e-2 } else { 1e-9 };
+        let push = row[k] - row[reaction];
+        assert!((push - 1.0).abs() < tolerance, "{label}: {push}");
         drifts.push((
             error(&header, &row, "pelvis_ty"),
             error(&header, &row, "lumbosacral_x"),
@@ -377,12 +418,13 @@ fn joints_actuated_a_push_drifts_the_base_and_the_swap_moves_it_to_the_trunk() {
     }
     // The centre of mass ahead by t^2 / (2 m) = 0.01 / 150 m at 0.1 s.
     let closed = 0.01 / 150.0;
-    let (ty, lx, knee) = drifts[0];
-    assert!(
-        ty > 0.5 * closed && lx.abs() < 1e-5 && knee.abs() < 1e-5,
-        "{:?}",
-        drifts[0]
-    );
+    for drift in [drifts[0], drifts[2]] {
+        let (ty, lx, knee) = drift;
+        assert!(
+            ty > 0.5 * closed && lx.abs() < 1e-5 && knee.abs() < 1e-5,
+            "{drift:?}"
+        );
+    }
     let (ty, lx, knee) = drifts[1];
     assert!(
         ty.abs() < 1e-6 && lx < -1e-4 && knee.abs() < 1e-5,

@@ -9,7 +9,7 @@ use gaitgen::integrate::{Method, System};
 use gaitgen::model::{DofId, Model};
 use gaitgen::spec::PhaseKind;
 use gaitgen::track::{
-    Controller, InterpretedPlant, Plant, ReferenceMotion, TrackOptions, TrackRun, Tracking,
+    Controller, InterpretedPlant, Load, Plant, ReferenceMotion, TrackOptions, TrackRun, Tracking,
     default_floating_model, track,
 };
 
@@ -54,7 +54,7 @@ fn the_base_carries_the_stance_phases_ground_reactions() {
         }
         compared += 1;
         let [rq, rqd, rqdd] = reference.sample(k);
-        plant.inverse(rq, rqd, rqdd, &mut tau);
+        plant.inverse(rq, rqd, rqdd, &[], &mut tau);
         let (phase, sta) = motion.state(
             t.min(motion.period * (1.0 - 1e-12)),
             &mut q,
@@ -138,23 +138,28 @@ impl Plant for Columns {
     fn moved(&self) -> &[DofId] {
         self.0.moved()
     }
-    fn inverse(&mut self, q: &[f64], qd: &[f64], qdd: &[f64], tau: &mut [f64]) {
-        self.0.inverse(q, qd, qdd, tau)
+    fn loads(&self) -> usize {
+        self.0.loads()
     }
-    fn forward(&mut self, q: &[f64], qd: &[f64], tau: &[f64], qdd: &mut [f64]) {
-        self.0.forward(q, qd, tau, qdd)
+    fn inverse(&mut self, q: &[f64], qd: &[f64], qdd: &[f64], loads: &[Load], tau: &mut [f64]) {
+        self.0.inverse(q, qd, qdd, loads, tau)
+    }
+    fn forward(&mut self, q: &[f64], qd: &[f64], tau: &[f64], loads: &[Load], qdd: &mut [f64]) {
+        self.0.forward(q, qd, tau, loads, qdd)
     }
     fn forward_tangent(
         &mut self,
         q: &[f64],
         qd: &[f64],
         tau: &[f64],
+        loads: &[Load],
         dq: &[f64],
         dqd: &[f64],
         dtau: &[f64],
         dqdd: &mut [f64],
     ) {
-        self.0.forward_tangent(q, qd, tau, dq, dqd, dtau, dqdd)
+        self.0
+            .forward_tangent(q, qd, tau, loads, dq, dqd, dtau, dqdd)
     }
 }
 

@@ -211,8 +211,8 @@ pub struct TrackArgs {
     pub controller: String,
     /// `full` (every DOF actuated, the base's included) or `joints` (computed torque control
     /// of an underactuated model, seed 001 section 6: the joint DOFs actuated, the base not,
-    /// the ground reactions those of the reference's inverse dynamics; needs `--controller
-    /// ctc`).
+    /// the ground reactions those of the reference's inverse dynamics, see `--reactions`;
+    /// needs `--controller ctc`).
     #[arg(long, value_name = "full|joints", default_value = "full")]
     pub actuation: String,
     /// With `--actuation joints`: the coordinates tracked, a comma-separated list of DOF names,
@@ -230,6 +230,12 @@ pub struct TrackArgs {
     /// the ground frame (X right, Y forward, Z up), e.g. `0,1,0` (seed 001 section 6.2).
     #[arg(long, value_name = "FX,FY,FZ", allow_hyphen_values = true)]
     pub perturbation: Option<String>,
+    /// With `--actuation joints`: where the reference's ground reactions act, `feet` (each
+    /// foot's reaction from the stance phases' inverse dynamics applied to it as a load, seed
+    /// 001 section 6.1; needs a cycle reference) or `base` (the reference's inverse-dynamics
+    /// generalised forces imposed on the base's six DOFs). Default: `feet`.
+    #[arg(long, value_name = "feet|base")]
+    pub reactions: Option<String>,
     /// Computed torque control's proportional gain c_P (1/s²); c_D = 2 sqrt(c_P).
     #[arg(
         long,

@@ -1,9 +1,9 @@
 //! `gaitgen track [SPEC] [--reference CYCLE.toml|TRIAL.mot] [--controller ff|pd|ctc] [--cp C]
 //! [--kp K --kd K] [--actuation full|joints] [--outputs DOF,...] [--weights W,NAME=W,...]
-//! [--perturbation FX,FY,FZ] [--step S] [--integrator trapezoidal|rk4|euler] [--duration S]
+//! [--perturbation FX,FY,FZ] [--reactions feet|base] [--step S] [--integrator trapezoidal|rk4|euler] [--duration S]
 //! [-o DIR]`: forward dynamics of the model's floating phase tracking a gait cycle with every
 //! DOF actuated, or (`--actuation joints`) with the joints only, the ground reactions those of
-//! the reference's inverse dynamics ([`crate::track`]).
+//! the reference's inverse dynamics, at the feet or on the base ([`crate::track`]).
 //!
 //! The reference is a cycle file, or a trial's coordinates (`.mot` / `.sto`, read, filtered
 //! and differentiated as `gaitgen id` does). Prints the RMS errors in the form of seed 001's
@@ -26,8 +26,8 @@ use crate::model::{Axis, DofOwner, JointKind, Model};
 use crate::output::{check_dir, create_dir, write_atomic};
 use crate::plot::{Chart, Series, stacked_svg};
 use crate::track::{
-    Controller, DEFAULT_FLOATING, InterpretedPlant, MAX_STEPS, ReferenceMotion, TrackOptions,
-    TrackRun, Underactuated, default_floating_model, joint_dofs, track,
+    Controller, DEFAULT_FLOATING, InterpretedPlant, MAX_STEPS, Plant, Reactions, ReferenceMotion,
+    TrackOptions, TrackRun, Underactuated, default_floating_model, joint_dofs, track,
 };
 use gaitgen_lab::storage::Storage;
 
@@ -141,6 +141,16 @@ pub(super) fn run(args: &TrackArgs, out: &mut dyn Write) -> Result<(), CliError>
             (origin, reference)
         }
     };
+    if let Controller::Underactuated(c) = &controller
+        && c.reactions() == Reactions::Feet
+        && reference.loads() != plant.loads()
+    {
+        return Err(message(format!(
+            "{origin}: a trial's coordinates carry no ground reactions to apply at the feet; \
+             give `--reactions base` (the reactions from the inverse dynamics imposed on the \
+             base)"
+        )));
+    }
     let mut options = TrackOptions::new(&reference, step);
     options.method = method;
     if let Some(d) = args.duration {
@@ -218,6 +228,7 @@ fn actuation(args: &TrackArgs, model: &Model, full: Controller) -> Result<Contro
                 ("--outputs", args.outputs.is_some()),
                 ("--weights", args.weights.is_some()),
                 ("--perturbation", args.perturbation.is_some()),
+                ("--reactions", args.reactions.is_some()),
             ];
             match given.iter().find(|(_, g)| *g) {
                 Some((name, _)) => Err(message(format!(
@@ -242,9 +253,17 @@ fn actuation(args: &TrackArgs, model: &Model, full: Controller) -> Result<Contro
                 Some(text) => perturbation(text)?,
                 None => [0.0; 3],
             };
+            let reactions = args.reactions.as_deref().unwrap_or("feet");
+            let reactions = Reactions::parse(reactions).ok_or_else(|| {
+                message(format!(
+                    "--reactions `{reactions}`: give `feet` (each foot's reaction applied to it) \
+                     or `base` (the reactions' generalised forces imposed on the base)"
+                ))
+            })?;
             let c =
                 Underactuated::joints(model, Some(&outputs), weights.as_deref(), cp, perturbation)
-                    .map_err(|e| message(format!("--actuation joints: {e}")))?;
+                    .map_err(|e| message(format!("--actuation joints: {e}")))?
+                    .with_reactions(reactions);
             Ok(Controller::Underactuated(c))
         }
         other => Err(message(format!(
@@ -448,7 +467,8 @@ fn states(model: &Model, run: &TrackRun) -> Result<String, CliError> {
 
 /// `time`, then per DOF its coordinate, the reference's, the controller's generalised force
 /// and the reference's inverse dynamics; with the joints actuated (`external`), also the
-/// external loads' generalised force (`ext.NAME`: the imposed reactions and perturbation).
+/// external loads' generalised force (`ext.NAME`: the reactions', at the feet or on the base,
+/// and the perturbation's).
 fn tracking_csv(model: &Model, run: &TrackRun, external: bool) -> String {
     let n = model.dofs.len();
     let dofs = moved(model);

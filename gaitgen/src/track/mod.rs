@@ -8,7 +8,8 @@
 //! * [`plant`]: the floating phase's inverse and forward dynamics the controllers drive, the
 //!   interpreted one for any model with a floating base;
 //! * [`underactuated`]: section 6's computed torque control with the joints actuated and the
-//!   base not (eq. 11-16), the ground reactions from the reference's inverse dynamics;
+//!   base not (eq. 11-16), the ground reactions from the reference's inverse dynamics at the
+//!   feet (or on the base);
 //! * [`simulate`]: the closed loop integrated at a fixed step, and its errors in the form of
 //!   the seed's Table 4.
 
@@ -21,10 +22,10 @@ pub mod underactuated;
 use std::fmt;
 
 pub use controller::Controller;
-pub use plant::{InterpretedPlant, Plant};
+pub use plant::{InterpretedPlant, Load, Plant};
 pub use reference::ReferenceMotion;
 pub use simulate::{Failure, TrackErrors, TrackOptions, TrackRun, Tracking, track};
-pub use underactuated::{TrackedOutput, Underactuated, joint_dofs};
+pub use underactuated::{Reactions, TrackedOutput, Underactuated, joint_dofs};
 
 use crate::anthropometry::{Sex, default_skeleton_toml};
 use crate::dynamics::ForwardError;

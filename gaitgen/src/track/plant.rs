@@ -1,7 +1,13 @@
-//! What a tracking simulation drives: a floating phase's inverse and forward dynamics with no
-//! external loads (the ground's push appears as the base's generalised forces, as with the
-//! pelvis as base body in seed 001's section 4), and the forward dynamics' directional
-//! derivative for the implicit integrator's Jacobian.
+//! What a tracking simulation drives: a floating phase's inverse and forward dynamics, with
+//! the phase's measured loads on its loaded segments (the feet) or none (then the ground's
+//! push appears as the base's generalised forces, as with the pelvis as base body in seed 001's
+//! section 4), and the forward dynamics' directional derivative for the implicit integrator's
+//! Jacobian.
+//!
+//! A load is [`LOAD_VALUES`] numbers in the ground frame (force, its point of application,
+//! a free torque), as the floating phase's `loads` and the generated floating functions take
+//! them. Loads are functions of time, not of the state: the derivatives with respect to `q`
+//! and `qd` carry how their generalised forces change with the loaded segments' pose, exactly.
 //!
 //! [`InterpretedPlant`] runs any model with a floating base through the interpreted recursion
 //! (f64, and [`Dual`] for the derivatives); generated code implements the same trait in a few
@@ -11,20 +17,28 @@ use super::TrackError;
 use crate::dynamics::crba::DofTree;
 use crate::dynamics::forward::{ForwardPlan, ForwardWorkspace, floating_plan, ltdl_solve};
 use crate::dynamics::plan::PhasePlan;
-use crate::dynamics::rnea::{State, inverse_dynamics};
-use crate::dynamics::{Dual, ForwardError, Numbers, Output, Workspace};
-use crate::model::{DofId, Model, Value};
+use crate::dynamics::rnea::{LOAD_VALUES, State, Wrench, inverse_dynamics};
+use crate::dynamics::{Dual, ForwardError, Numbers, Output, Real, Workspace};
+use crate::model::{DofId, Model, SegmentId, Value};
 
-/// A floating phase's dynamics, no external loads. Slices have the model's DOF count.
+/// One load: force (N), point of application (m), free torque (N m), all in the ground frame.
+pub type Load = [f64; LOAD_VALUES];
+
+/// A floating phase's dynamics under its measured loads. Slices have the model's DOF count;
+/// `loads` is empty (no loads) or holds a load per loaded segment ([`Plant::loads`], in the
+/// phase's order); missing ones are taken as zero, extra ones ignored.
 pub trait Plant {
     /// The number of DOFs (the model's, the rollover's included).
     fn dofs(&self) -> usize;
     /// The DOFs the forward dynamics move (all but the rollover's).
     fn moved(&self) -> &[DofId];
-    /// The generalised forces `tau = M qdd + C(q, qd)` (gravity in `C`).
-    fn inverse(&mut self, q: &[f64], qd: &[f64], qdd: &[f64], tau: &mut [f64]);
-    /// The accelerations `qdd = M^-1 (tau - C(q, qd))`.
-    fn forward(&mut self, q: &[f64], qd: &[f64], tau: &[f64], qdd: &mut [f64]);
+    /// The number of loaded segments the floating phase takes loads on.
+    fn loads(&self) -> usize;
+    /// The generalised forces `tau = M qdd + C(q, qd) - Q(q, loads)` (gravity in `C`, `Q` the
+    /// loads' generalised forces).
+    fn inverse(&mut self, q: &[f64], qd: &[f64], qdd: &[f64], loads: &[Load], tau: &mut [f64]);
+    /// The accelerations `qdd = M^-1 (tau + Q(q, loads) - C(q, qd))`.
+    fn forward(&mut self, q: &[f64], qd: &[f64], tau: &[f64], loads: &[Load], qdd: &mut [f64]);
 
     /// `x <- M(q)^-1 x` on the moved DOFs (model order; the rollover's entry ignored and left
     /// 0). By default one forward dynamics at rest, `M^-1 ((x + g) - g)` with `g` the
@@ -33,21 +47,23 @@ pub trait Plant {
     fn solve_mass(&mut self, q: &[f64], x: &mut [f64]) {
         let n = q.len();
         let (zeros, mut g, mut out) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-        self.inverse(q, &zeros, &zeros, &mut g);
+        self.inverse(q, &zeros, &zeros, &[], &mut g);
         for (gi, xi) in g.iter_mut().zip(x.iter()) {
             *gi += xi;
         }
-        self.forward(q, &zeros, &g, &mut out);
+        self.forward(q, &zeros, &g, &[], &mut out);
         x.copy_from_slice(&out);
     }
-    /// The forward dynamics' derivative along `(dq, dqd, dtau)` at `(q, qd, tau)`, into `dqdd`
-    /// (exact: forward-mode duals through the recursion).
+    /// The forward dynamics' derivative along `(dq, dqd, dtau)` at `(q, qd, tau)` under
+    /// `loads` (held: functions of time), into `dqdd` (exact: forward-mode duals through the
+    /// recursion).
     #[allow(clippy::too_many_arguments)]
     fn forward_tangent(
         &mut self,
         q: &[f64],
         qd: &[f64],
         tau: &[f64],
+        loads: &[Load],
         dq: &[f64],
         dqd: &[f64],
         dtau: &[f64],
@@ -55,15 +71,17 @@ pub trait Plant {
     );
 
     /// The Jacobians `jq = d qdd / d q`, `jqd = d qdd / d qd` (row-major `n x n`, row: the
-    /// acceleration) of `qdd = M^-1 (tau(q, qd) - C(q, qd))` at `(q, qd)`, for generalised
-    /// forces whose own derivatives are diagonal: `d tau_i / d q_i = kq[i]`, `d tau_i / d qd_i
-    /// = kqd[i]`. By default a column per [`Plant::forward_tangent`].
+    /// acceleration) of `qdd = M^-1 (tau(q, qd) + Q(q, loads) - C(q, qd))` at `(q, qd)`, the
+    /// loads held (functions of time; their generalised forces' change with `q` included),
+    /// for generalised forces whose own derivatives are diagonal: `d tau_i / d q_i = kq[i]`,
+    /// `d tau_i / d qd_i = kqd[i]`. By default a column per [`Plant::forward_tangent`].
     #[allow(clippy::too_many_arguments)]
     fn forward_jacobian(
         &mut self,
         q: &[f64],
         qd: &[f64],
         tau: &[f64],
+        loads: &[Load],
         kq: &[f64],
         kqd: &[f64],
         jq: &mut [f64],
@@ -82,13 +100,36 @@ pub trait Plant {
                 stau.fill(0.0);
                 [&mut sq, &mut sqd][wrt][j] = 1.0;
                 stau[j] = k[j];
-                self.forward_tangent(q, qd, tau, &sq, &sqd, &stau, &mut column);
+                self.forward_tangent(q, qd, tau, loads, &sq, &sqd, &stau, &mut column);
                 for i in 0..n {
                     jac[i * n + j] = column[i];
                 }
             }
         }
     }
+}
+
+/// The wrenches of `loads` on the segments `loaded` into `external` (one per segment, zero on
+/// the others; [`crate::dynamics::rnea::measured_wrenches`] without allocating); `false` (and
+/// `external` untouched) when there are no loads.
+fn load_wrenches<S: Real>(
+    loaded: &[SegmentId],
+    loads: &[Load],
+    value: impl Fn(f64) -> S,
+    external: &mut [Wrench<S>],
+) -> bool {
+    if loads.is_empty() {
+        return false;
+    }
+    external.fill(Wrench::zero());
+    for (&b, v) in loaded.iter().zip(loads) {
+        let v3 = |i: usize| nalgebra::Vector3::new(value(v[i]), value(v[i + 1]), value(v[i + 2]));
+        let load = Wrench::applied(v3(0), v3(3), v3(6));
+        let w = &mut external[b];
+        w.force += load.force;
+        w.moment += load.moment;
+    }
+    true
 }
 
 /// The floating phase of a model through the interpreted recursion.
@@ -108,6 +149,9 @@ pub struct InterpretedPlant {
     accelerations: Vec<f64>,
     /// The coordinates the factors of `M` in `work` are of, if any.
     factored: Option<Vec<f64>>,
+    /// The loads' wrenches per segment, in f64 and as constant duals.
+    external: Vec<Wrench<f64>>,
+    dual_external: Vec<Wrench<Dual>>,
 }
 
 impl InterpretedPlant {
@@ -129,6 +173,8 @@ impl InterpretedPlant {
             dual: std::array::from_fn(|_| vec![Dual::default(); n]),
             accelerations: vec![0.0; n],
             factored: None,
+            external: vec![Wrench::zero(); model.segments.len()],
+            dual_external: vec![Wrench::zero(); model.segments.len()],
             model: model.clone(),
             plan,
             tree,
@@ -149,13 +195,18 @@ impl Plant for InterpretedPlant {
         &self.tree.order
     }
 
-    fn inverse(&mut self, q: &[f64], qd: &[f64], qdd: &[f64], tau: &mut [f64]) {
+    fn loads(&self) -> usize {
+        self.plan.loaded.len()
+    }
+
+    fn inverse(&mut self, q: &[f64], qd: &[f64], qdd: &[f64], loads: &[Load], tau: &mut [f64]) {
+        let loaded = load_wrenches(&self.plan.loaded, loads, |x| x, &mut self.external);
         let st = State {
             q,
             qd,
             qdd,
             sta: 0.0,
-            external: None,
+            external: loaded.then_some(&self.external[..]),
         };
         inverse_dynamics(
             &self.model,
@@ -168,14 +219,16 @@ impl Plant for InterpretedPlant {
         tau.copy_from_slice(&self.output.tau);
     }
 
-    fn forward(&mut self, q: &[f64], qd: &[f64], tau: &[f64], qdd: &mut [f64]) {
+    fn forward(&mut self, q: &[f64], qd: &[f64], tau: &[f64], loads: &[Load], qdd: &mut [f64]) {
+        let loaded = load_wrenches(&self.plan.loaded, loads, |x| x, &mut self.external);
         let plan = ForwardPlan {
             model: &self.model,
             nums: &self.numbers,
             plan: &self.plan,
             tree: &self.tree,
         };
-        plan.forward_dynamics(q, qd, tau, None, &mut self.work, qdd);
+        let external = loaded.then_some(&self.external[..]);
+        plan.forward_dynamics(q, qd, tau, external, &mut self.work, qdd);
         match &mut self.factored {
             Some(at) => at.copy_from_slice(q),
             None => self.factored = Some(q.to_vec()),
@@ -188,7 +241,7 @@ impl Plant for InterpretedPlant {
         if self.factored.as_deref() != Some(q) {
             let n = q.len();
             let (zeros, mut out) = (vec![0.0; n], vec![0.0; n]);
-            self.forward(q, &zeros, &zeros, &mut out);
+            self.forward(q, &zeros, &zeros, &[], &mut out);
         }
         let y = &mut self.work.x;
         for (i, &d) in self.tree.order.iter().enumerate() {
@@ -206,11 +259,18 @@ impl Plant for InterpretedPlant {
         q: &[f64],
         qd: &[f64],
         tau: &[f64],
+        loads: &[Load],
         dq: &[f64],
         dqd: &[f64],
         dtau: &[f64],
         dqdd: &mut [f64],
     ) {
+        let loaded = load_wrenches(
+            &self.plan.loaded,
+            loads,
+            Dual::constant,
+            &mut self.dual_external,
+        );
         let [xq, xqd, xtau, out] = &mut self.dual;
         for i in 0..q.len() {
             xq[i] = Dual(q[i], dq[i]);
@@ -223,7 +283,8 @@ impl Plant for InterpretedPlant {
             plan: &self.plan,
             tree: &self.tree,
         };
-        plan.forward_dynamics(xq, xqd, xtau, None, &mut self.dual_work, out);
+        let external = loaded.then_some(&self.dual_external[..]);
+        plan.forward_dynamics(xq, xqd, xtau, external, &mut self.dual_work, out);
         for (d, x) in dqdd.iter_mut().zip(out.iter()) {
             *d = x.1;
         }
@@ -237,6 +298,7 @@ impl Plant for InterpretedPlant {
         q: &[f64],
         qd: &[f64],
         tau: &[f64],
+        loads: &[Load],
         kq: &[f64],
         kqd: &[f64],
         jq: &mut [f64],
@@ -245,7 +307,13 @@ impl Plant for InterpretedPlant {
         let n = q.len();
         let mut f = std::mem::take(&mut self.accelerations);
         // Leaves M's factors in the workspace.
-        self.forward(q, qd, tau, &mut f);
+        self.forward(q, qd, tau, loads, &mut f);
+        let loaded = load_wrenches(
+            &self.plan.loaded,
+            loads,
+            Dual::constant,
+            &mut self.dual_external,
+        );
         let [xq, xqd, xqdd, _] = &mut self.dual;
         for i in 0..n {
             xq[i] = Dual::constant(q[i]);
@@ -268,7 +336,7 @@ impl Plant for InterpretedPlant {
                     qd: xqd,
                     qdd: xqdd,
                     sta: Dual::constant(0.0),
-                    external: None,
+                    external: loaded.then_some(&self.dual_external[..]),
                 };
                 inverse_dynamics(
                     &self.model,

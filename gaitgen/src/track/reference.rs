@@ -13,6 +13,7 @@ use nalgebra::{Matrix3, Vector3};
 use super::TrackError;
 use crate::cycle::{CyclePhase, Motion};
 use crate::dynamics::joint::rotation_joint;
+use crate::dynamics::rnea::Wrench;
 use crate::dynamics::{Input, Reference};
 use crate::measured::coordinates::tait_bryan;
 use crate::model::{AxisSeq, Model};
@@ -27,6 +28,13 @@ pub struct ReferenceMotion {
     pub q: Vec<f64>,
     pub qd: Vec<f64>,
     pub qdd: Vec<f64>,
+    /// The ground reactions on the floating phase's loaded segments ([`ReferenceMotion::loads`]
+    /// of them, in the phase's order) as wrenches (force, then moment about the ground origin;
+    /// ground frame, the frame of the base's translations), a quintic Hermite piece per
+    /// interval and load (row-major): the value, first and second derivative at the
+    /// interval's start, then at its end. Empty for a reference without reactions.
+    pieces: Vec<[[f64; 6]; 6]>,
+    loads: usize,
 }
 
 impl ReferenceMotion {
@@ -79,7 +87,96 @@ impl ReferenceMotion {
             q,
             qd,
             qdd,
+            pieces: Vec::new(),
+            loads: 0,
         })
+    }
+
+    /// The same motion carrying ground reactions given at its samples: `reactions` has a row
+    /// per sample of `loads` wrenches (force, then moment about the ground origin; ground
+    /// frame), every value finite. Interpolated by quintic Hermite pieces whose derivatives at
+    /// each sample are those of the parabola through it and its neighbours (at an end, the two
+    /// next to it): exact at the samples, continuously differentiable.
+    pub fn with_reactions(
+        self,
+        loads: usize,
+        reactions: Vec<[f64; 6]>,
+    ) -> Result<ReferenceMotion, TrackError> {
+        let rows = self.times.len();
+        if reactions.len() != rows * loads {
+            return Err(TrackError::Reference(format!(
+                "{} reactions; {rows} samples of {loads} loads are {}",
+                reactions.len(),
+                rows * loads
+            )));
+        }
+        let derivatives = |k: usize, l: usize| -> [[f64; 6]; 3] {
+            let w = |j: usize| reactions[j * loads + l];
+            let j1 = k.clamp(1, rows - 2);
+            let (j0, j2) = (j1 - 1, j1 + 1);
+            let [t0, t1, t2, t] = [j0, j1, j2, k].map(|j| self.times[j]);
+            // The Lagrange basis's first and second derivatives at t.
+            let d = [
+                ((t - t1) + (t - t2)) / ((t0 - t1) * (t0 - t2)),
+                ((t - t0) + (t - t2)) / ((t1 - t0) * (t1 - t2)),
+                ((t - t0) + (t - t1)) / ((t2 - t0) * (t2 - t1)),
+            ];
+            let e = [
+                2.0 / ((t0 - t1) * (t0 - t2)),
+                2.0 / ((t1 - t0) * (t1 - t2)),
+                2.0 / ((t2 - t0) * (t2 - t1)),
+            ];
+            let (a, b, c) = (w(j0), w(j1), w(j2));
+            [
+                w(k),
+                std::array::from_fn(|i| d[0] * a[i] + d[1] * b[i] + d[2] * c[i]),
+                std::array::from_fn(|i| e[0] * a[i] + e[1] * b[i] + e[2] * c[i]),
+            ]
+        };
+        let mut pieces = Vec::with_capacity((rows - 1) * loads);
+        for k in 0..rows - 1 {
+            for l in 0..loads {
+                let ([p0, m0, c0], [p1, m1, c1]) = if rows == 2 {
+                    let (a, b) = (reactions[l], reactions[loads + l]);
+                    let h = self.times[1] - self.times[0];
+                    let m = std::array::from_fn(|i| (b[i] - a[i]) / h);
+                    ([a, m, [0.0; 6]], [b, m, [0.0; 6]])
+                } else {
+                    (derivatives(k, l), derivatives(k + 1, l))
+                };
+                pieces.push([p0, m0, c0, p1, m1, c1]);
+            }
+        }
+        self.with_pieces(loads, pieces)
+    }
+
+    /// The same motion carrying reactions as Hermite pieces (see the field `pieces`).
+    fn with_pieces(
+        mut self,
+        loads: usize,
+        pieces: Vec<[[f64; 6]; 6]>,
+    ) -> Result<ReferenceMotion, TrackError> {
+        let intervals = self.times.len() - 1;
+        if pieces.len() != intervals * loads {
+            return Err(TrackError::Reference(format!(
+                "{} reaction pieces; {intervals} intervals of {loads} loads are {}",
+                pieces.len(),
+                intervals * loads
+            )));
+        }
+        if let Some(k) = pieces
+            .iter()
+            .position(|p| p.iter().flatten().any(|x| !x.is_finite()))
+        {
+            return Err(TrackError::Reference(format!(
+                "the reaction of interval {} (load {}) is not finite",
+                k / loads,
+                k % loads
+            )));
+        }
+        self.pieces = pieces;
+        self.loads = loads;
+        Ok(self)
     }
 
     /// A gait cycle of a model with a floating base (XYZ rotations) and its stance phases, as
@@ -113,7 +210,7 @@ impl ReferenceMotion {
             motion.state_in(part, t, &mut q, &mut qd, &mut qdd);
             let phase = motion.phases.phase(part);
             let sta = if model.phases[phase].kind == PhaseKind::DoubleStance {
-                motion.events.at(t / period).sta
+                sta_in(motion, part, t)
             } else {
                 0.0
             };
@@ -128,7 +225,17 @@ impl ReferenceMotion {
                 .solve(phase, &input)
                 .map_err(|e| TrackError::Reference(format!("the cycle at {t} s: {e}")))?;
             let m = solver.workspace().motion[model.root()];
+            let ground = solver
+                .output()
+                .ground
+                .iter()
+                .map(|g| Wrench {
+                    force: g.force,
+                    moment: g.moment,
+                })
+                .collect();
             Ok(RootState {
+                ground,
                 joints: [q.clone(), qd.clone(), qdd.clone()],
                 rotation: m.rotation,
                 position: m.position,
@@ -156,8 +263,22 @@ impl ReferenceMotion {
         let after = base_state(&base.rotation, &after, gravity).ok_or_else(|| gimbal(strike))?;
         let join: [[f64; 6]; 2] =
             [0, 1].map(|o| std::array::from_fn(|i| before[o][i] - after[o][i]));
+        // The floating phase's loaded segments as rollover feet (`None`: not a foot, no
+        // reaction).
+        let feet: Vec<Option<usize>> = model
+            .phases
+            .iter()
+            .find(|p| p.kind == PhaseKind::Floating)
+            .map(|p| {
+                p.supports
+                    .iter()
+                    .map(|&s| model.rollover.foot_index(s))
+                    .collect()
+            })
+            .unwrap_or_default();
         let mut times = Vec::with_capacity(samples + 1);
         let (mut rq, mut rqd, mut rqdd) = (Vec::new(), Vec::new(), Vec::new());
+
         for k in 0..=samples {
             let t = period * k as f64 / samples as f64;
             // The end of the cycle is in its last part, not the first of the next.
@@ -182,7 +303,62 @@ impl ReferenceMotion {
             rqd.extend(jqd);
             rqdd.extend(jqdd);
         }
-        ReferenceMotion::new(n, times, rq, rqd, rqdd)
+        // The reactions, a quintic piece per interval in the part of the cycle that holds it:
+        // each end's value, and its first and second derivatives by one-sided differences
+        // from inside the interval along the cycle itself (the reactions' slopes change at
+        // the events, which the pieces then meet at their ends when the events fall on
+        // samples, as the default cycle's do at 100 samples).
+        let mut pieces = Vec::with_capacity(samples * feet.len());
+        let mut wrenches = |part: CyclePhase, t: f64| -> Result<Vec<[f64; 6]>, TrackError> {
+            let s = root(part, t)?;
+            Ok(feet
+                .iter()
+                .map(|foot| match foot.and_then(|f| s.ground.get(f)) {
+                    Some(g) => {
+                        // The left foot's ground frame shifted onto the right's: every point
+                        // by the step, so a moment about the origin gains `step x force`.
+                        let m = if part.right_stance() {
+                            g.moment
+                        } else {
+                            g.moment + step.cross(&g.force)
+                        };
+                        [g.force.x, g.force.y, g.force.z, m.x, m.y, m.z]
+                    }
+                    None => [0.0; 6],
+                })
+                .collect())
+        };
+        for k in 0..samples {
+            let (t0, t1) = (times[k], times[k + 1]);
+            let part = motion.phase_at(0.5 * (t0 + t1)).0;
+            let delta = REACTION_DIFFERENCE.min((t1 - t0) / 8.0);
+            let mut ends = [Vec::new(), Vec::new()];
+            for (end, (t, sign)) in [(t0, 1.0), (t1, -1.0)].into_iter().enumerate() {
+                let mut f = Vec::with_capacity(4);
+                for j in 0..4 {
+                    f.push(wrenches(part, t + sign * delta * j as f64)?);
+                }
+                ends[end] = (0..feet.len())
+                    .map(|l| {
+                        let v = |j: usize, i: usize| f[j][l][i];
+                        let d1 = std::array::from_fn(|i| {
+                            sign * (-11.0 * v(0, i) + 18.0 * v(1, i) - 9.0 * v(2, i)
+                                + 2.0 * v(3, i))
+                                / (6.0 * delta)
+                        });
+                        let d2 = std::array::from_fn(|i| {
+                            (2.0 * v(0, i) - 5.0 * v(1, i) + 4.0 * v(2, i) - v(3, i))
+                                / (delta * delta)
+                        });
+                        [f[0][l], d1, d2]
+                    })
+                    .collect::<Vec<_>>();
+            }
+            for ([p0, m0, c0], [p1, m1, c1]) in ends[0].iter().zip(&ends[1]) {
+                pieces.push([*p0, *m0, *c0, *p1, *m1, *c1]);
+            }
+        }
+        ReferenceMotion::new(n, times, rq, rqd, rqdd)?.with_pieces(feet.len(), pieces)
     }
 
     /// A measured trial's coordinates as `gaitgen id` reads them: an OpenSim `.mot` / `.sto`
@@ -237,17 +413,68 @@ impl ReferenceMotion {
         [&self.q[r.clone()], &self.qd[r.clone()], &self.qdd[r]]
     }
 
-    /// The motion at `t` (clamped to the samples' span) into `q`, `qd`, `qdd`.
-    pub fn at(&self, t: f64, q: &mut [f64], qd: &mut [f64], qdd: &mut [f64]) {
+    /// The number of loads whose reactions the reference carries (the floating phase's loaded
+    /// segments; 0 without reactions).
+    pub fn loads(&self) -> usize {
+        self.loads
+    }
+
+    /// Sample `k`'s reaction on load `load`: force, then moment about the ground origin.
+    pub fn reaction(&self, k: usize, load: usize) -> Option<[f64; 6]> {
+        if load >= self.loads || k >= self.times.len() {
+            return None;
+        }
+        let last = self.times.len() - 1;
+        Some(if k < last {
+            self.pieces[k * self.loads + load][0]
+        } else {
+            self.pieces[(last - 1) * self.loads + load][3]
+        })
+    }
+
+    /// The reactions at `t` (clamped to the samples' span) as the floating phase's loads
+    /// (force, point of application, free torque; ground frame): the wrenches interpolated by
+    /// their quintic Hermite pieces and applied at the ground origin with their moment as the
+    /// torque (the same load as the force at the centre of pressure with the free moment, and
+    /// defined where the force vanishes, on a swing foot). Loads past those carried are left
+    /// untouched.
+    pub fn loads_at(&self, t: f64, loads: &mut [[f64; 9]]) {
+        if self.loads == 0 {
+            return;
+        }
+        let (k, h, s) = self.interval(t);
+        let b = quintic_basis(s);
+        let h2 = h * h;
+        for (l, load) in loads.iter_mut().enumerate().take(self.loads) {
+            let [p0, m0, c0, p1, m1, c1] = &self.pieces[k * self.loads + l];
+            let w: [f64; 6] = std::array::from_fn(|i| {
+                b[0] * p0[i]
+                    + b[1] * m0[i] * h
+                    + b[2] * c0[i] * h2
+                    + b[3] * p1[i]
+                    + b[4] * m1[i] * h
+                    + b[5] * c1[i] * h2
+            });
+            *load = [w[0], w[1], w[2], 0.0, 0.0, 0.0, w[3], w[4], w[5]];
+        }
+    }
+
+    /// The interval `[k, k + 1]` holding `t` (clamped to the samples' span), its length and
+    /// `t`'s place in it from 0 to 1.
+    fn interval(&self, t: f64) -> (usize, f64, f64) {
         let last = self.times.len() - 1;
         let t = t.clamp(self.times[0], self.times[last]);
-        // The interval [k, k + 1] holding t.
         let k = match self.times.partition_point(|&x| x <= t) {
             0 => 0,
             p => (p - 1).min(last - 1),
         };
         let h = self.times[k + 1] - self.times[k];
-        let s = (t - self.times[k]) / h;
+        (k, h, (t - self.times[k]) / h)
+    }
+
+    /// The motion at `t` (clamped to the samples' span) into `q`, `qd`, `qdd`.
+    pub fn at(&self, t: f64, q: &mut [f64], qd: &mut [f64], qdd: &mut [f64]) {
+        let (k, h, s) = self.interval(t);
         let [b0, b1, b2, b3, b4, b5] = quintic_basis(s);
         let [d0, d1, d2, d3, d4, d5] = quintic_basis_d1(s);
         let [e0, e1, e2, e3, e4, e5] = quintic_basis_d2(s);
@@ -322,6 +549,22 @@ fn fade(b: &mut [[f64; 6]; 3], join: &[[f64; 6]; 2], tau: f64, span: f64) {
     }
 }
 
+/// The step of the one-sided differences that give the reactions' derivatives (s).
+const REACTION_DIFFERENCE: f64 = 1e-4;
+
+/// The STA of `part` of the cycle at `t`: in double stance rising linearly over the part from 0
+/// to 1 (clamped), else 0. Unlike the events' own, it stays the part's at the part's end.
+fn sta_in(motion: &Motion, part: CyclePhase, t: f64) -> f64 {
+    let e = &motion.events;
+    let s = t / motion.period;
+    let ramp = |from: f64, to: f64| ((s - from) / (to - from)).clamp(0.0, 1.0);
+    match part {
+        CyclePhase::RightDoubleStance => ramp(0.0, e.left_toe_off),
+        CyclePhase::LeftDoubleStance => ramp(e.left_heel_strike, e.right_toe_off),
+        _ => 0.0,
+    }
+}
+
 fn xyz() -> AxisSeq {
     AxisSeq::parse("XYZ").expect("XYZ is an axis sequence")
 }
@@ -330,6 +573,9 @@ fn xyz() -> AxisSeq {
 /// root), position (ground frame), and angular velocity, angular acceleration, velocity and
 /// acceleration less gravity (root frame).
 struct RootState {
+    /// Per rollover foot: the stance phase's ground reaction (ground frame, moment about its
+    /// origin).
+    ground: Vec<Wrench<f64>>,
     joints: [Vec<f64>; 3],
     rotation: Matrix3<f64>,
     position: Vector3<f64>,

@@ -5,9 +5,9 @@
 use std::fmt;
 
 use super::controller::Controller;
-use super::plant::Plant;
+use super::plant::{Load, Plant};
 use super::reference::ReferenceMotion;
-use super::underactuated::Solver;
+use super::underactuated::{Reactions, Solver};
 use crate::integrate::{IntegrateError, Integrator, Method, System};
 use crate::model::{DofOwner, Model};
 
@@ -139,9 +139,9 @@ pub struct TrackRun {
     pub tau: Vec<f64>,
     pub tau_ref: Vec<f64>,
     /// The external loads' generalised forces the plant is driven with besides the
-    /// controller's (underactuated: the reference's ground reactions at the base and the
-    /// perturbation; zero with full actuation). The errors in forces are of `tau + external`
-    /// against `tau_ref`.
+    /// controller's (underactuated: the reference's ground reactions, at the feet or at the
+    /// base, and the perturbation; zero with full actuation). The errors in forces are of
+    /// `tau + external` against `tau_ref`.
     pub external: Vec<f64>,
     pub errors: TrackErrors,
     pub failure: Option<Failure>,
@@ -159,6 +159,14 @@ pub struct Tracking<'a, P: Plant> {
     /// The external generalised forces, and `tau_u` plus them (what the plant is given).
     external: Vec<f64>,
     applied: Vec<f64>,
+    /// The reference's reactions at the feet as the plant's loads, and the time they are of.
+    loads: Vec<Load>,
+    loads_at: Option<f64>,
+    /// Zeros (the state at rest), a scratch row, and the generalised forces held with the
+    /// loads for the Jacobian (`tau_u` and the perturbation's).
+    rest: Vec<f64>,
+    scratch: Vec<f64>,
+    held: Vec<f64>,
     a: Vec<f64>,
     /// The underactuated controller's solver.
     solver: Option<Solver>,
@@ -175,7 +183,7 @@ impl<'a, P: Plant> Tracking<'a, P> {
         reference: &'a ReferenceMotion,
         controller: &'a Controller,
     ) -> Tracking<'a, P> {
-        let n = plant.dofs();
+        let (n, loads) = (plant.dofs(), plant.loads());
         let zeros = || vec![0.0; n];
         Tracking {
             plant,
@@ -186,6 +194,11 @@ impl<'a, P: Plant> Tracking<'a, P> {
             tau_u: zeros(),
             external: zeros(),
             applied: zeros(),
+            loads: vec![[0.0; 9]; loads],
+            loads_at: None,
+            rest: zeros(),
+            scratch: zeros(),
+            held: zeros(),
             a: zeros(),
             solver: match controller {
                 Controller::Underactuated(c) => Some(Solver::new(n, c)),
@@ -207,8 +220,8 @@ impl<'a, P: Plant> Tracking<'a, P> {
     }
 
     /// The controller's generalised forces at `(t, q, qd)` and the external ones the plant is
-    /// driven with besides (underactuated: the reference's ground reactions at the base and
-    /// the perturbation; zero with full actuation).
+    /// driven with besides (underactuated: the reference's ground reactions' generalised
+    /// forces, at the feet or at the base, and the perturbation's; zero with full actuation).
     pub fn forces(&mut self, t: f64, q: &[f64], qd: &[f64]) -> (&[f64], &[f64]) {
         self.actuation(t, q, qd);
         (&self.tau_u, &self.external)
@@ -219,7 +232,7 @@ impl<'a, P: Plant> Tracking<'a, P> {
         self.motion_at(t);
         if self.tau_m_at != Some(t) {
             let [q, qd, qdd] = &self.r;
-            self.plant.inverse(q, qd, qdd, &mut self.tau_m);
+            self.plant.inverse(q, qd, qdd, &[], &mut self.tau_m);
             self.tau_m_at = Some(t);
         }
     }
@@ -254,11 +267,29 @@ impl<'a, P: Plant> Tracking<'a, P> {
                 for i in 0..q.len() {
                     self.a[i] = rqdd[i] + cd * (rqd[i] - qd[i]) + cp * (rq[i] - q[i]);
                 }
-                self.plant.inverse(q, qd, &self.a, &mut self.tau_u);
+                self.plant.inverse(q, qd, &self.a, &[], &mut self.tau_u);
             }
             Controller::Underactuated(c) => {
                 self.reference_at(t);
-                Solver::external(c, &self.tau_m, &mut self.external);
+                match c.reactions() {
+                    Reactions::Base => Solver::external(c, &self.tau_m, &mut self.external),
+                    Reactions::Feet => {
+                        if self.loads_at != Some(t) {
+                            self.reference.loads_at(t, &mut self.loads);
+                            self.loads_at = Some(t);
+                        }
+                        // The loads' generalised forces at q: the inverse dynamics at rest
+                        // without them less that with them.
+                        let (rest, scratch) = (&self.rest, &mut self.scratch);
+                        self.plant.inverse(q, rest, rest, &[], scratch);
+                        let external = &mut self.external;
+                        self.plant.inverse(q, rest, rest, &self.loads, external);
+                        for (e, s) in external.iter_mut().zip(scratch.iter()) {
+                            *e = s - *e;
+                        }
+                        Solver::push(c, external);
+                    }
+                }
                 if let Some(solver) = &mut self.solver {
                     solver.actuation(
                         self.plant,
@@ -287,7 +318,7 @@ impl<P: Plant> System for Tracking<'_, P> {
         self.actuation(t, q, qd);
         match (self.controller, &self.solver) {
             (Controller::Underactuated(c), Some(solver)) => solver.accelerations(c, qdd),
-            _ => self.plant.forward(q, qd, &self.applied, qdd),
+            _ => self.plant.forward(q, qd, &self.applied, &[], qdd),
         }
     }
 
@@ -296,7 +327,9 @@ impl<P: Plant> System for Tracking<'_, P> {
     /// and `-C_D` exactly. Otherwise the plant's forward-dynamics Jacobian with the
     /// controller's own derivatives (`-K_P`, `-K_D` for PD, none for feedforward); for the
     /// underactuated control, that at fixed forces corrected for the actuations' change
-    /// (exact for the square solve, see [`super::underactuated`]).
+    /// (exact for the square solve, see [`super::underactuated`]), the reactions at the feet
+    /// held as loads (functions of time) so that their generalised forces' change with the
+    /// state is in it.
     fn jacobian(&mut self, t: f64, q: &[f64], qd: &[f64], dq: &mut [f64], dqd: &mut [f64]) {
         let n = q.len();
         dq.fill(0.0);
@@ -321,8 +354,22 @@ impl<P: Plant> System for Tracking<'_, P> {
                 kqd.fill(0.0);
             }
         }
+        let loads: &[Load] = match self.controller {
+            Controller::Underactuated(c) if c.reactions() == Reactions::Feet => {
+                self.held.fill(0.0);
+                Solver::push(c, &mut self.held);
+                for (h, u) in self.held.iter_mut().zip(&self.tau_u) {
+                    *h += u;
+                }
+                &self.loads
+            }
+            _ => {
+                self.held.copy_from_slice(&self.applied);
+                &[]
+            }
+        };
         self.plant
-            .forward_jacobian(q, qd, &self.applied, kq, kqd, dq, dqd);
+            .forward_jacobian(q, qd, &self.held, loads, kq, kqd, dq, dqd);
         if let (Controller::Underactuated(c), Some(solver)) = (self.controller, &mut self.solver) {
             solver.jacobian(c, self.plant.moved(), dq, dqd);
         }
@@ -332,7 +379,9 @@ impl<P: Plant> System for Tracking<'_, P> {
 /// Runs `controller` on `plant` along `reference` from the reference's start, recording every
 /// step, until the duration, a divergence or the loss of the reference. `progress(fraction)`
 /// is called after each step. A reference or PD gains of another length than the plant's
-/// DOFs are an [`IntegrateError::Length`].
+/// DOFs are an [`IntegrateError::Length`], and so is, with the reactions at the feet, a
+/// reference carrying reactions for another number of loads than the plant's (none, from a
+/// trial: see [`ReferenceMotion::loads`]).
 pub fn track<P: Plant>(
     model: &Model,
     plant: &mut P,
@@ -352,6 +401,16 @@ pub fn track<P: Plant>(
         && c.max_dof() >= n
     {
         lengths.push(c.max_dof() + 1);
+    }
+    // With the reactions at the feet, the reference carries one per load of the plant.
+    if let Controller::Underactuated(c) = controller
+        && c.reactions() == Reactions::Feet
+        && reference.loads() != plant.loads()
+    {
+        return Err(IntegrateError::Length {
+            expected: plant.loads(),
+            found: reference.loads(),
+        });
     }
     if let Some(&found) = lengths.iter().find(|&&l| l != n) {
         return Err(IntegrateError::Length { expected: n, found });

@@ -17,13 +17,28 @@
 //! dynamics for `D M^-1 (Q_r - C)` and one solve per actuator for the columns of `M^-1 B`.
 //!
 //! The external loads here are the ground reactions of the reference's inverse dynamics
-//! (section 6.1): the floating phase with no loads puts the whole ground reaction on the base,
-//! so `Q_r` is the reference's inverse-dynamics generalised forces at the base's six DOFs at
-//! the same instant (zero at the joints), plus an optional constant force on the base's origin
-//! (section 6.2's perturbation; ground frame, N), whose generalised forces are the force itself
-//! along the base's translations (ground X, Y, Z) and nothing about its rotations (the force
-//! acts at the rotations' centre). The controller knows `Q_r`, the perturbation included, as the
-//! seed's adds it to the reactions it imposes.
+//! (section 6.1), applied one of two ways ([`Reactions`]):
+//!
+//! * at the feet (the default, as the seed): each foot takes the reaction the cycle's stance
+//!   phases give it at that instant (force, centre of pressure, free moment; in double stance
+//!   the STA share), a fixed function of time, as a load of the floating phase. `Q_r` is then
+//!   the loads' generalised forces at the current state, the inverse dynamics at rest without
+//!   the loads less that with them: off the reference the moment arms from the centres of
+//!   pressure to the joints and the pelvis change with the state, and the joints feel the
+//!   reactions;
+//! * on the base: the floating phase with no loads puts the whole ground reaction on the base,
+//!   so `Q_r` is the reference's inverse-dynamics generalised forces at the base's six DOFs at
+//!   the same instant (zero at the joints), whatever the state.
+//!
+//! At the reference's samples the two give the base the same generalised forces (the reactions
+//! are those the motion needs); the joints' actuations differ by the reactions' generalised
+//! forces at the joints, which the feet variant includes in `Q_r`.
+//!
+//! Either way an optional constant force on the base's origin (section 6.2's perturbation;
+//! ground frame, N) joins `Q_r`: its generalised forces are the force itself along the base's
+//! translations (ground X, Y, Z) and nothing about its rotations (the force acts at the
+//! rotations' centre). The controller knows `Q_r`, the perturbation included, as the seed's
+//! adds it to the reactions it imposes.
 //!
 //! The outputs are a list of [`TrackedOutput`] so that ground-reaction outputs (`y2`, first
 //! order, with the gain `K_P`) can join the coordinates.
@@ -34,6 +49,26 @@ use super::TrackError;
 use super::plant::Plant;
 use crate::integrate::{lu_factor, lu_solve, off_diagonal};
 use crate::model::{DofId, DofOwner, Model};
+
+/// Where the reference's ground reactions act.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Reactions {
+    /// On the feet, as the floating phase's loads (the seed's section 6.1).
+    Feet,
+    /// On the base, as the reference's inverse-dynamics generalised forces at its six DOFs.
+    Base,
+}
+
+impl Reactions {
+    /// `feet` or `base`.
+    pub fn parse(text: &str) -> Option<Reactions> {
+        match text {
+            "feet" => Some(Reactions::Feet),
+            "base" => Some(Reactions::Base),
+            _ => None,
+        }
+    }
+}
 
 /// One tracked output.
 #[derive(Clone, Debug, PartialEq)]
@@ -54,6 +89,7 @@ pub struct Underactuated {
     cp: f64,
     cd: f64,
     perturbation: [f64; 3],
+    reactions: Reactions,
 }
 
 /// The joint DOFs of a model (owned by a joint: neither the base's nor the rollover's), in
@@ -148,7 +184,25 @@ impl Underactuated {
             cp,
             cd: 2.0 * cp.sqrt(),
             perturbation,
+            reactions: Reactions::Feet,
         })
+    }
+
+    /// The same control with the reactions applied as `reactions` says (default: at the
+    /// feet).
+    pub fn with_reactions(mut self, reactions: Reactions) -> Underactuated {
+        self.reactions = reactions;
+        self
+    }
+
+    /// Where the reactions act.
+    pub fn reactions(&self) -> Reactions {
+        self.reactions
+    }
+
+    /// The base's DOFs (translations along ground X, Y, Z, then the rotations).
+    pub fn base(&self) -> [DofId; 6] {
+        self.base
     }
 
     /// The actuated DOFs (the columns of `B`).
@@ -208,6 +262,14 @@ impl fmt::Display for Underactuated {
             self.cp,
             self.cd
         )?;
+        write!(
+            f,
+            ", the reactions {}",
+            match self.reactions {
+                Reactions::Feet => "at the feet",
+                Reactions::Base => "on the base",
+            }
+        )?;
         if self.perturbation != [0.0; 3] {
             let [x, y, z] = self.perturbation;
             write!(f, ", perturbing force ({x}, {y}, {z}) N on the base")?;
@@ -254,12 +316,21 @@ impl Solver {
         }
     }
 
-    /// The external generalised forces `Q_r` into `external`: the reference's
-    /// inverse-dynamics forces `tau_m` at the base, the perturbation on its translations.
+    /// The external generalised forces `Q_r` of the base variant into `external`: the
+    /// reference's inverse-dynamics forces `tau_m` at the base, the perturbation on its
+    /// translations.
     pub(crate) fn external(c: &Underactuated, tau_m: &[f64], external: &mut [f64]) {
         external.fill(0.0);
-        for (i, &d) in c.base.iter().enumerate() {
-            external[d] = tau_m[d] + if i < 3 { c.perturbation[i] } else { 0.0 };
+        for &d in &c.base {
+            external[d] = tau_m[d];
+        }
+        Solver::push(c, external);
+    }
+
+    /// Adds the perturbation's generalised forces to `external`.
+    pub(crate) fn push(c: &Underactuated, external: &mut [f64]) {
+        for (i, &d) in c.base[..3].iter().enumerate() {
+            external[d] += c.perturbation[i];
         }
     }
 
@@ -280,7 +351,7 @@ impl Solver {
         let n = q.len();
         let m = c.actuated.len();
         // M^-1 (Q_r - C), leaving the plant's factors of M at q.
-        plant.forward(q, qd, external, &mut self.drift);
+        plant.forward(q, qd, external, &[], &mut self.drift);
         for (j, &a) in c.actuated.iter().enumerate() {
             self.column.fill(0.0);
             self.column[a] = 1.0;
