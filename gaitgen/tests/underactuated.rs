@@ -345,22 +345,18 @@ fn variants(model: &Model, outputs: Option<&[String]>, push: [f64; 3]) -> [Contr
 
 #[test]
 fn at_the_reference_the_reactions_at_the_feet_give_the_base_the_reference_s_forces() {
-    // At the reference's samples, outside the double stance after left heel strike (where the
-    // reference fades out the cycle's inconsistency at the join and the base's motion is not
-    // the stance kinematics'), the loads on the feet put on the base's six DOFs the
+    // At every sample of the reference the loads on the feet put on the base's six DOFs the
     // generalised forces of the floating phase's inverse dynamics without loads (the stance
-    // phases' reactions against the floating phase's: two computations), within 1e-9 of the
-    // body's weight; both variants' total generalised forces B u + Q_r are then the
-    // reference's Q_m. At the joints the feet variant's Q_r is the reactions' (the stance
-    // ankle's tens of Nm), the base variant's zero. Between samples the reactions are
-    // interpolated: the base's forces agree within 1e-3 of the weight there.
+    // phases' reactions against the floating phase's: two computations; in the double stance
+    // after left heel strike, where the reference fades out the cycle's inconsistency at the
+    // join, with the fade's own wrench shared between the feet), within 1e-9 of the body's
+    // weight; both variants' total generalised forces B u + Q_r are then the reference's Q_m.
+    // At the joints the feet variant's Q_r is the reactions' (the stance ankle's tens of Nm),
+    // the base variant's zero. Between samples the reactions are interpolated: the base's
+    // forces agree within 5e-4 of the weight there (the most just before left heel strike,
+    // where the join leaves the sample's acceleration that of the left foot's kinematics).
     let (model, reference) = setup(100);
     let n = model.dofs.len();
-    let (_, motion) = default_cycle(&model).unwrap();
-    let fade = [
-        motion.events.left_heel_strike * motion.period,
-        motion.events.right_toe_off * motion.period,
-    ];
     let weight = model.total_mass() * 9.81;
     let base: Vec<DofId> = model.floating.as_ref().unwrap().dofs().collect();
     let ankle = dof(&model, "right_ankle_x");
@@ -381,9 +377,6 @@ fn at_the_reference_the_reactions_at_the_feet_give_the_base_the_reference_s_forc
         } else {
             0.5 * (times[k / 2] + times[k / 2 + 1])
         };
-        if t >= fade[0] && t <= fade[1] {
-            continue;
-        }
         let (mut q, mut qd, mut qdd) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
         reference.at(t, &mut q, &mut qd, &mut qdd);
         let (u1, e1) = s1.forces(t, &q, &qd);
@@ -409,7 +402,11 @@ fn at_the_reference_the_reactions_at_the_feet_give_the_base_the_reference_s_forc
         assert_eq!(joint_dofs(&model).iter().map(|&d| e2[d]).sum::<f64>(), 0.0);
         ankle_load = ankle_load.max(e1[ankle].abs());
     }
-    assert!(compared > 80, "{compared}");
+    assert_eq!(compared, times.len());
+    eprintln!(
+        "at the samples {:e}, between {between:e} of the weight",
+        worst[0]
+    );
     assert!(
         worst[0] < 1e-9,
         "the base's Q_r: {:e} of the weight",
@@ -417,7 +414,7 @@ fn at_the_reference_the_reactions_at_the_feet_give_the_base_the_reference_s_forc
     );
     assert!(worst[1] < 1e-9 && worst[2] < 1e-9, "B u + Q_r: {worst:?}");
     assert!(ankle_load > 10.0, "{ankle_load}");
-    assert!(between < 1e-3, "between samples {between:e}");
+    assert!(between < 5e-4, "between samples {between:e}");
 }
 
 #[test]
@@ -574,7 +571,7 @@ fn section_6_2_a_push_on_the_uncontrolled_base_drifts_it_ahead() {
         assert!(joints < 1e-5, "{reactions:?}: {joints:e}");
         // The base is never actuated; the push is on the external side, on top of the
         // reactions (the loads' total force at the feet: the reference's between samples within
-        // 1e-3 of the weight).
+        // 5e-4 of the weight).
         let base: Vec<DofId> = model.floating.as_ref().unwrap().dofs().collect();
         let weight = model.total_mass() * 9.81;
         for r in 0..run.times.len() {
@@ -582,7 +579,7 @@ fn section_6_2_a_push_on_the_uncontrolled_base_drifts_it_ahead() {
                 assert_eq!(run.tau[r * n + d], 0.0);
             }
             let push = run.external[r * n + ty] - run.tau_ref[r * n + ty];
-            assert!((push - 1.0).abs() < 1e-3 * weight, "{reactions:?}: {push}");
+            assert!((push - 1.0).abs() < 5e-4 * weight, "{reactions:?}: {push}");
         }
     }
 }
@@ -663,8 +660,10 @@ fn the_whole_cycle_with_and_without_the_push() {
             rms(&pushed, n, &joints),
             rms(&swap, n, &[ty])
         );
+        // At the feet the base follows the reactions, which match the interpolated motion
+        // to 3e-4 of the weight between samples: a little more error than on the base.
         assert!(
-            free.errors.translation < 1e-4 && free.errors.angle < 1e-3,
+            free.errors.translation < 1e-5 && free.errors.angle < 2e-5,
             "{reactions:?}: {:?}",
             free.errors
         );

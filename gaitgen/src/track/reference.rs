@@ -7,6 +7,18 @@
 //! From a gait cycle: a cycle's stance phases root the kinematics at the stance foot, each in
 //! its own ground frame, so the pelvis pose comes from the stance kinematics and the ground
 //! frames are joined at the left heel strike by the step between them.
+//!
+//! A reference from a cycle also carries the ground reactions of the stance phases' inverse
+//! dynamics on each of the floating phase's loaded segments (the feet): each foot's
+//! `Output.ground` (force, and moment about the origin: the centre of pressure and free
+//! moment), both feet in double stance by the STA share, zero on a swing foot, in the joined
+//! ground frame (the left foot's points shifted by the step). They are interpolated as the
+//! motion is, by quintic Hermite pieces, with each piece's end derivatives from one-sided
+//! differences along the cycle inside the piece's part of it, so that between samples they
+//! stay those the interpolated motion needs (within 3e-4 of the body weight on the default
+//! cycle at 100 samples). Where the reference fades out the cycle's inconsistency at the join
+//! (the double stance after left heel strike), the wrench the fade itself needs is added,
+//! shared between the feet as the phase shares the reactions.
 
 use nalgebra::{Matrix3, Vector3};
 
@@ -309,23 +321,98 @@ impl ReferenceMotion {
         // the events, which the pieces then meet at their ends when the events fall on
         // samples, as the default cycle's do at 100 samples).
         let mut pieces = Vec::with_capacity(samples * feet.len());
+        // Where the join's inconsistency fades out, the base's motion is not the stance
+        // kinematics': the wrench its fade needs (the floating phase's inverse dynamics of the
+        // faded state less that of the unfaded one, as a total wrench on the ground) is shared
+        // between the feet as the phase shares the reactions, so that the reactions stay those
+        // the reference's motion needs.
+        let floating = model
+            .phases
+            .iter()
+            .position(|p| p.kind == PhaseKind::Floating);
+        let mut floating_solver = Reference::new(model);
+        let mut fade_wrench = |s: &RootState, t: f64| -> Result<Wrench<f64>, TrackError> {
+            let (Some(phase), true) = (floating, feet.iter().any(Option::is_some)) else {
+                return Ok(Wrench::zero());
+            };
+            let mut shifted = RootState {
+                ground: Vec::new(),
+                joints: s.joints.clone(),
+                rotation: s.rotation,
+                position: s.position + step,
+                motion: s.motion,
+            };
+            let unfaded = base_state(&base.rotation, &shifted, gravity).ok_or_else(|| gimbal(t))?;
+            let mut faded = unfaded;
+            fade(&mut faded, &join, t - strike, right_toe_off - strike);
+            let mut total = [Wrench::zero(); 2];
+            for (w, b) in total.iter_mut().zip([unfaded, faded]) {
+                let [jq, jqd, jqdd] = &mut shifted.joints;
+                for (i, d) in base.dofs().enumerate() {
+                    (jq[d], jqd[d], jqdd[d]) = (b[0][i], b[1][i], b[2][i]);
+                }
+                let roll = model.rollover.dof;
+                (jq[roll], jqd[roll], jqdd[roll]) = (0.0, 0.0, 0.0);
+                let input = Input {
+                    q: jq,
+                    qd: jqd,
+                    qdd: jqdd,
+                    sta: 0.0,
+                    external: None,
+                };
+                let out = floating_solver
+                    .solve(phase, &input)
+                    .map_err(|e| TrackError::Reference(format!("the cycle at {t} s: {e}")))?;
+                let residual = out.residual;
+                let m = floating_solver.workspace().motion[model.root()];
+                let force = m.rotation * residual.force;
+                *w = Wrench {
+                    force,
+                    moment: m.rotation * residual.moment + m.position.cross(&force),
+                };
+            }
+            Ok(Wrench {
+                force: total[1].force - total[0].force,
+                moment: total[1].moment - total[0].moment,
+            })
+        };
+        let left_double = motion.phases.phase(CyclePhase::LeftDoubleStance);
+        let heel_strike = model.phases[left_double].heel_strike;
         let mut wrenches = |part: CyclePhase, t: f64| -> Result<Vec<[f64; 6]>, TrackError> {
             let s = root(part, t)?;
+            let extra = if part == CyclePhase::LeftDoubleStance && t < right_toe_off {
+                Some((fade_wrench(&s, t)?, sta_in(motion, part, t)))
+            } else {
+                None
+            };
             Ok(feet
                 .iter()
-                .map(|foot| match foot.and_then(|f| s.ground.get(f)) {
-                    Some(g) => {
-                        // The left foot's ground frame shifted onto the right's: every point
-                        // by the step, so a moment about the origin gains `step x force`.
-                        let m = if part.right_stance() {
-                            g.moment
-                        } else {
-                            g.moment + step.cross(&g.force)
-                        };
-                        [g.force.x, g.force.y, g.force.z, m.x, m.y, m.z]
-                    }
-                    None => [0.0; 6],
-                })
+                .map(
+                    |foot| match foot.and_then(|f| s.ground.get(f).map(|g| (f, g))) {
+                        Some((f, g)) => {
+                            // The left foot's ground frame shifted onto the right's: every point
+                            // by the step, so a moment about the origin gains `step x force`.
+                            let mut m = if part.right_stance() {
+                                g.moment
+                            } else {
+                                g.moment + step.cross(&g.force)
+                            };
+                            let mut force = g.force;
+                            if let Some((w, sta)) = &extra {
+                                let segment = model.rollover.feet[f].segment;
+                                let share = if Some(segment) == heel_strike {
+                                    *sta
+                                } else {
+                                    1.0 - sta
+                                };
+                                force += w.force * share;
+                                m += w.moment * share;
+                            }
+                            [force.x, force.y, force.z, m.x, m.y, m.z]
+                        }
+                        None => [0.0; 6],
+                    },
+                )
                 .collect())
         };
         for k in 0..samples {
