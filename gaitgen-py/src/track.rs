@@ -1,8 +1,10 @@
-//! `gaitgen.track`: forward dynamics tracking a gait with full actuation, as `gaitgen track`
-//! runs it (the interpreted plant of a floating-base model, a controller, a fixed-step rule).
+//! `gaitgen.track`: forward dynamics tracking a gait with every DOF actuated or the joints
+//! only, as `gaitgen track` runs it (the interpreted plant of a floating-base model, a
+//! controller, a fixed-step rule).
 
 use std::path::PathBuf;
 
+use gaitgen::cli::WeightsArg;
 use gaitgen::cycle::{DEFAULT_CYCLE_PATH, DEFAULT_CYCLE_TOML};
 use gaitgen::integrate::Method;
 use gaitgen::track::{
@@ -34,12 +36,22 @@ fn positive(name: &str, x: f64) -> PyResult<f64> {
 /// Table 1 gains from `kp`, `kd`) or `ff` (feedforward), at a fixed `step` (s) of `method`
 /// (`trapezoidal`, `rk4`, `euler`) for `duration` seconds (default: the reference's span).
 ///
+/// `actuation` `full` (every DOF, the base's included) or `joints` (seed 001 section 6: the
+/// joints actuated, the base not; needs `ctc`), and with `joints`, as `gaitgen track`'s
+/// options of the same names: `outputs` (a list of DOF names, or the command's text, e.g.
+/// `"joints,-lumbosacral_x,pelvis_ty"`; default every joint DOF), `weights` (a list, one per
+/// output, or the command's `"W,NAME=W"` text), `perturbation` (a constant force on the
+/// pelvis, `(FX, FY, FZ)` N in the ground frame) and `reactions` (`feet`, the default: the
+/// reference's ground reactions applied at the feet; `base`: imposed on the base).
+///
 /// Returns a dict: `time` (T,), `q` and `q_ref` (T, DOFs), `tau` (the controller's
-/// generalised forces) and `tau_ref` (the reference's) (T, DOFs), `errors` (RMS as the seed's
-/// Table 4: `translation` m, `angle` rad, `force` N, `moment` Nm, `torque` Nm), `failure`
-/// (None, or why and when the run ended early) and `dofs`. The GIL is released while it runs.
+/// generalised forces) and `tau_ref` (the reference's) (T, DOFs), `external` (T, DOFs; the
+/// external loads' generalised forces with the joints actuated: the reactions' and the
+/// perturbation's; zero with full actuation), `errors` (RMS as the seed's Table 4:
+/// `translation` m, `angle` rad, `force` N, `moment` Nm, `torque` Nm), `failure` (None, or
+/// why and when the run ended early) and `dofs`. The GIL is released while it runs.
 #[pyfunction]
-#[pyo3(signature = (model=None, reference=None, controller="ctc", cp=1e3, kp=350.0, kd=1.0, step=1e-3, method="trapezoidal", duration=None, samples=100, cutoff=Some(6.0)))]
+#[pyo3(signature = (model=None, reference=None, controller="ctc", cp=1e3, kp=350.0, kd=1.0, step=1e-3, method="trapezoidal", duration=None, samples=100, cutoff=Some(6.0), actuation="full", outputs=None, weights=None, perturbation=None, reactions=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn track<'py>(
     py: Python<'py>,
@@ -54,6 +66,11 @@ pub fn track<'py>(
     duration: Option<f64>,
     samples: usize,
     cutoff: Option<f64>,
+    actuation: &str,
+    outputs: Option<&Bound<'py, PyAny>>,
+    weights: Option<&Bound<'py, PyAny>>,
+    perturbation: Option<[f64; 3]>,
+    reactions: Option<&str>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let (owned, name);
     let model = match model {
@@ -81,6 +98,60 @@ pub fn track<'py>(
             return Err(error(format!(
                 "controller = '{other}': give 'ff' (computed feedforward), 'pd' (PD with \
                  feedforward) or 'ctc' (computed torque control)"
+            )));
+        }
+    };
+    let controller = match actuation {
+        "full" => {
+            let given = [
+                ("outputs", outputs.is_some()),
+                ("weights", weights.is_some()),
+                ("perturbation", perturbation.is_some()),
+                ("reactions", reactions.is_some()),
+            ];
+            if let Some((name, _)) = given.iter().find(|(_, g)| *g) {
+                return Err(error(format!(
+                    "{name} applies to actuation = 'joints' only"
+                )));
+            }
+            controller
+        }
+        "joints" => {
+            let Controller::ComputedTorque { cp, .. } = controller else {
+                return Err(error(
+                    "actuation = 'joints' is computed torque control: give controller = 'ctc'"
+                        .to_string(),
+                ));
+            };
+            let outputs = outputs.map(names_text).transpose()?;
+            let (text, values): (Option<String>, Option<Vec<f64>>) = match weights {
+                None => (None, None),
+                Some(w) => match w.extract::<String>() {
+                    Ok(text) => (Some(text), None),
+                    Err(_) => (None, Some(w.extract()?)),
+                },
+            };
+            let weights = match (&text, &values) {
+                (Some(t), _) => Some(WeightsArg::Text(t)),
+                (_, Some(v)) => Some(WeightsArg::Values(v)),
+                _ => None,
+            };
+            let perturbation = perturbation.map(|[x, y, z]| format!("{x},{y},{z}"));
+            let c = gaitgen::cli::underactuated(
+                model,
+                cp,
+                outputs.as_deref(),
+                weights,
+                perturbation.as_deref(),
+                reactions,
+            )
+            .map_err(|e| error(e.to_string().trim_start_matches("error: ").to_string()))?;
+            Controller::Underactuated(c)
+        }
+        other => {
+            return Err(error(format!(
+                "actuation = '{other}': give 'full' (every DOF, the base's included) or \
+                 'joints' (the joint DOFs only)"
             )));
         }
     };
@@ -131,6 +202,7 @@ pub fn track<'py>(
         ("q_ref", &run.q_ref),
         ("tau", &run.tau),
         ("tau_ref", &run.tau_ref),
+        ("external", &run.external),
     ] {
         dict.set_item(key, array(py, vec![rows, n], values.clone())?)?;
     }
@@ -150,4 +222,14 @@ pub fn track<'py>(
     let dofs: Vec<String> = model.dofs.iter().map(|d| d.name.clone()).collect();
     dict.set_item("dofs", dofs)?;
     Ok(dict)
+}
+
+/// Names as a text in the command's syntax, or a list of them (joined by commas, as the
+/// command would read them).
+fn names_text(value: &Bound<'_, PyAny>) -> PyResult<String> {
+    if let Ok(text) = value.extract::<String>() {
+        return Ok(text);
+    }
+    let names: Vec<String> = value.extract()?;
+    Ok(names.join(","))
 }

@@ -42,3 +42,73 @@ def test_track_errors():
         gaitgen.track(method="leapfrog")
     with pytest.raises(gaitgen.GaitgenError, match=r"floating"):
         gaitgen.track(gaitgen.Model.default())
+
+
+def _tracking_csv(path):
+    with open(path / "tracking.csv") as f:
+        return list(csv.DictReader(f))
+
+
+@pytest.mark.parametrize("reactions", [None, "base"])
+def test_joints_actuated_equals_the_command(gaitgen_cli, tmp_path, reactions):
+    # The section 6.2 swap with the push, the reactions at the feet (default) and on the base:
+    # the binding's run is the command's, to the bit, the external loads' generalised forces
+    # included.
+    outputs = "joints,-lumbosacral_x,pelvis_ty"
+    kw = {} if reactions is None else {"reactions": reactions}
+    got = gaitgen.track(actuation="joints", outputs=outputs, perturbation=(0, 1, 0), duration=0.02, **kw)
+    out = tmp_path / "track"
+    cmd = [gaitgen_cli, "track", "--actuation", "joints", "--outputs", outputs, "--perturbation", "0,1,0"]
+    cmd += ["--duration", "0.02", "-o", out] + ([] if reactions is None else ["--reactions", reactions])
+    done = run(cmd)
+    assert done.returncode == 0, done.stderr
+    where = "on the base" if reactions == "base" else "at the feet"
+    assert f"the reactions {where}" in done.stdout
+    rows = _tracking_csv(out)
+    assert len(rows) == len(got["time"]) == 21
+    assert got["failure"] is None
+    dofs = got["dofs"]
+    for i, row in enumerate(rows):
+        for name in dofs:
+            if name not in row:
+                continue
+            d = dofs.index(name)
+            assert float(row[name]) == got["q"][i, d]
+            assert float(row[f"tau.{name}"]) == got["tau"][i, d]
+            assert float(row[f"ext.{name}"]) == got["external"][i, d]
+    # The base is never actuated; the push is in the external loads on top of the reactions.
+    for name in ["pelvis_tx", "pelvis_ty", "pelvis_tz", "pelvis_tilt", "pelvis_list", "pelvis_rotation"]:
+        assert not got["tau"][:, dofs.index(name)].any()
+    ty = dofs.index("pelvis_ty")
+    push = got["external"][:, ty] - got["tau_ref"][:, ty]
+    # At the feet the loads' total force is the reference's to a few hundredths of a newton
+    # (interpolated between samples).
+    assert np.abs(push - 1.0).max() < (5e-2 if reactions is None else 1e-9)
+
+
+def test_weights_and_outputs_as_lists_are_the_texts():
+    # Every coordinate an output (the least squares), the weights as a list and as the
+    # command's text: the same run.
+    model = gaitgen.track(actuation="joints", duration=0.001)
+    moved = [n for n in model["dofs"] if n != "rollover"]
+    weights = [2.0 if n.startswith("pelvis") else 1.0 for n in moved]
+    text = "1," + ",".join(f"{n}=2" for n in moved if n.startswith("pelvis"))
+    a = gaitgen.track(actuation="joints", outputs=moved, weights=weights, duration=0.005)
+    b = gaitgen.track(actuation="joints", outputs="all", weights=text, duration=0.005)
+    assert a["failure"] is None
+    assert np.array_equal(a["q"], b["q"]) and np.array_equal(a["tau"], b["tau"])
+
+
+def test_joints_actuated_errors():
+    with pytest.raises(gaitgen.GaitgenError, match=r"actuation = 'pelvis'"):
+        gaitgen.track(actuation="pelvis")
+    with pytest.raises(gaitgen.GaitgenError, match=r"reactions applies to actuation = 'joints' only"):
+        gaitgen.track(reactions="base")
+    with pytest.raises(gaitgen.GaitgenError, match=r"give controller = 'ctc'"):
+        gaitgen.track(actuation="joints", controller="pd")
+    with pytest.raises(gaitgen.GaitgenError, match=r"--reactions `hands`"):
+        gaitgen.track(actuation="joints", reactions="hands")
+    with pytest.raises(gaitgen.GaitgenError, match=r"give three finite numbers"):
+        gaitgen.track(actuation="joints", perturbation=(0, float("nan"), 0))
+    with pytest.raises(gaitgen.GaitgenError, match=r"the model has no DOF `nonesuch`"):
+        gaitgen.track(actuation="joints", outputs=["nonesuch"])

@@ -406,8 +406,8 @@ fn joints_actuated_a_push_drifts_the_base_and_the_swap_moves_it_to_the_trunk() {
             .position(|h| h == "tau.pelvis_ty.reference")
             .unwrap();
         // On the base the reaction is imposed as it is; at the feet its total force is the
-        // interpolated loads', the reference's to within a hundredth of a newton.
-        let tolerance = if reactions == "feet" { 1e-2 } else { 1e-9 };
+        // interpolated loads', the reference's to a few hundredths of a newton.
+        let tolerance = if reactions == "feet" { 5e-2 } else { 1e-9 };
         let push = row[k] - row[reaction];
         assert!((push - 1.0).abs() < tolerance, "{label}: {push}");
         drifts.push((

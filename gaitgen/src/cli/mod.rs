@@ -14,6 +14,8 @@ mod predict;
 mod skeleton;
 mod track;
 
+pub use track::{WeightsArg, underactuated};
+
 use std::fmt;
 use std::io::Write;
 use std::path::{Path, PathBuf};

@@ -244,26 +244,14 @@ fn actuation(args: &TrackArgs, model: &Model, full: Controller) -> Result<Contro
                     args.controller
                 )));
             };
-            let outputs = outputs(model, args.outputs.as_deref().unwrap_or("joints"))?;
-            let weights = match &args.weights {
-                Some(text) => Some(weights(text, &outputs)?),
-                None => None,
-            };
-            let perturbation = match &args.perturbation {
-                Some(text) => perturbation(text)?,
-                None => [0.0; 3],
-            };
-            let reactions = args.reactions.as_deref().unwrap_or("feet");
-            let reactions = Reactions::parse(reactions).ok_or_else(|| {
-                message(format!(
-                    "--reactions `{reactions}`: give `feet` (each foot's reaction applied to it) \
-                     or `base` (the reactions' generalised forces imposed on the base)"
-                ))
-            })?;
-            let c =
-                Underactuated::joints(model, Some(&outputs), weights.as_deref(), cp, perturbation)
-                    .map_err(|e| message(format!("--actuation joints: {e}")))?
-                    .with_reactions(reactions);
+            let c = underactuated(
+                model,
+                cp,
+                args.outputs.as_deref(),
+                args.weights.as_deref().map(WeightsArg::Text),
+                args.perturbation.as_deref(),
+                args.reactions.as_deref(),
+            )?;
             Ok(Controller::Underactuated(c))
         }
         other => Err(message(format!(
@@ -271,6 +259,48 @@ fn actuation(args: &TrackArgs, model: &Model, full: Controller) -> Result<Contro
              (the joint DOFs only)"
         ))),
     }
+}
+
+/// The weights of the least squares: the text of `--weights`, or one value per output.
+#[derive(Clone, Copy, Debug)]
+pub enum WeightsArg<'a> {
+    Text(&'a str),
+    Values(&'a [f64]),
+}
+
+/// The underactuated control of `--actuation joints` from the texts of `--outputs` (default
+/// `joints`), `--weights`, `--perturbation` and `--reactions` (default `feet`) as the command
+/// reads them, with `C_P = cp` (also what the Python binding's `track` reads).
+pub fn underactuated(
+    model: &Model,
+    cp: f64,
+    outputs_text: Option<&str>,
+    weights_arg: Option<WeightsArg<'_>>,
+    perturbation_text: Option<&str>,
+    reactions: Option<&str>,
+) -> Result<Underactuated, CliError> {
+    let outputs = outputs(model, outputs_text.unwrap_or("joints"))?;
+    let weights = match weights_arg {
+        Some(WeightsArg::Text(text)) => Some(weights(text, &outputs)?),
+        Some(WeightsArg::Values(w)) => Some(w.to_vec()),
+        None => None,
+    };
+    let perturbation = match perturbation_text {
+        Some(text) => perturbation(text)?,
+        None => [0.0; 3],
+    };
+    let reactions = reactions.unwrap_or("feet");
+    let reactions = Reactions::parse(reactions).ok_or_else(|| {
+        message(format!(
+            "--reactions `{reactions}`: give `feet` (each foot's reaction applied to it) or \
+             `base` (the reactions' generalised forces imposed on the base)"
+        ))
+    })?;
+    Ok(
+        Underactuated::joints(model, Some(&outputs), weights.as_deref(), cp, perturbation)
+            .map_err(|e| message(format!("--actuation joints: {e}")))?
+            .with_reactions(reactions),
+    )
 }
 
 /// The names of `--outputs`: DOF names, `joints`, `all`, `-NAME`; in order, each once.
