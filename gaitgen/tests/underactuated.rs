@@ -404,8 +404,9 @@ fn at_the_reference_the_reactions_at_the_feet_give_the_base_the_reference_s_forc
     }
     assert_eq!(compared, times.len());
     eprintln!(
-        "at the samples {:e}, between {between:e} of the weight",
-        worst[0]
+        "the base's Q_r at the samples {:e}, between {between:e} of the weight; B u + Q_r \
+         against Q_m {:e} (feet), {:e} (base); ankle {ankle_load} Nm",
+        worst[0], worst[1], worst[2]
     );
     assert!(
         worst[0] < 1e-9,
@@ -485,6 +486,7 @@ fn the_reactions_generalised_forces_deliver_the_loads_power() {
                 .fold(0.0, f64::max),
         );
     }
+    eprintln!("power {worst:e}, base force {force:e} N, base moments moved {moved} Nm");
     assert!(worst < 1e-9, "power {worst:e}");
     assert!(force < 1e-9, "force {force:e}");
     assert!(

@@ -5,8 +5,8 @@
 //!   cycle through the stance kinematics;
 //! * [`controller`]: computed feedforward, PD with feedforward (the seed's Table 1 gains),
 //!   computed torque control;
-//! * [`plant`]: the floating phase's inverse and forward dynamics the controllers drive, the
-//!   interpreted one for any model with a floating base;
+//! * [`plant`]: the floating phase's inverse and forward dynamics, with its loads on the feet,
+//!   that the controllers drive, the interpreted one for any model with a floating base;
 //! * [`underactuated`]: section 6's computed torque control with the joints actuated and the
 //!   base not (eq. 11-16), the ground reactions from the reference's inverse dynamics at the
 //!   feet (or on the base);
