@@ -1,9 +1,9 @@
 //! `gaitgen track [SPEC] [--reference CYCLE.toml|TRIAL.mot] [--controller ff|pd|ctc] [--cp C]
 //! [--kp K --kd K] [--actuation full|joints] [--outputs DOF,...] [--weights W,NAME=W,...]
-//! [--perturbation FX,FY,FZ] [--step S] [--integrator trapezoidal|rk4|euler] [--duration S]
+//! [--perturbation FX,FY,FZ] [--reactions feet|base] [--step S] [--integrator trapezoidal|rk4|euler] [--duration S]
 //! [-o DIR]`: forward dynamics of the model's floating phase tracking a gait cycle with every
 //! DOF actuated, or (`--actuation joints`) with the joints only, the ground reactions those of
-//! the reference's inverse dynamics ([`crate::track`]).
+//! the reference's inverse dynamics, at the feet or on the base ([`crate::track`]).
 //!
 //! The reference is a cycle file, or a trial's coordinates (`.mot` / `.sto`, read, filtered
 //! and differentiated as `gaitgen id` does). Prints the RMS errors in the form of seed 001's
@@ -26,8 +26,8 @@ use crate::model::{Axis, DofOwner, JointKind, Model};
 use crate::output::{check_dir, create_dir, write_atomic};
 use crate::plot::{Chart, Series, stacked_svg};
 use crate::track::{
-    Controller, DEFAULT_FLOATING, InterpretedPlant, MAX_STEPS, ReferenceMotion, TrackOptions,
-    TrackRun, Underactuated, default_floating_model, joint_dofs, track,
+    Controller, DEFAULT_FLOATING, InterpretedPlant, MAX_STEPS, Plant, Reactions, ReferenceMotion,
+    TrackOptions, TrackRun, Underactuated, default_floating_model, joint_dofs, track,
 };
 use gaitgen_lab::storage::Storage;
 
@@ -141,6 +141,16 @@ pub(super) fn run(args: &TrackArgs, out: &mut dyn Write) -> Result<(), CliError>
             (origin, reference)
         }
     };
+    if let Controller::Underactuated(c) = &controller
+        && c.reactions() == Reactions::Feet
+        && reference.loads() != plant.loads()
+    {
+        return Err(message(format!(
+            "{origin}: a trial's coordinates carry no ground reactions to apply at the feet; \
+             give `--reactions base` (the reactions from the inverse dynamics imposed on the \
+             base)"
+        )));
+    }
     let mut options = TrackOptions::new(&reference, step);
     options.method = method;
     if let Some(d) = args.duration {
@@ -218,6 +228,7 @@ fn actuation(args: &TrackArgs, model: &Model, full: Controller) -> Result<Contro
                 ("--outputs", args.outputs.is_some()),
                 ("--weights", args.weights.is_some()),
                 ("--perturbation", args.perturbation.is_some()),
+                ("--reactions", args.reactions.is_some()),
             ];
             match given.iter().find(|(_, g)| *g) {
                 Some((name, _)) => Err(message(format!(
@@ -233,18 +244,14 @@ fn actuation(args: &TrackArgs, model: &Model, full: Controller) -> Result<Contro
                     args.controller
                 )));
             };
-            let outputs = outputs(model, args.outputs.as_deref().unwrap_or("joints"))?;
-            let weights = match &args.weights {
-                Some(text) => Some(weights(text, &outputs)?),
-                None => None,
-            };
-            let perturbation = match &args.perturbation {
-                Some(text) => perturbation(text)?,
-                None => [0.0; 3],
-            };
-            let c =
-                Underactuated::joints(model, Some(&outputs), weights.as_deref(), cp, perturbation)
-                    .map_err(|e| message(format!("--actuation joints: {e}")))?;
+            let c = underactuated(
+                model,
+                cp,
+                args.outputs.as_deref(),
+                args.weights.as_deref().map(WeightsArg::Text),
+                args.perturbation.as_deref(),
+                args.reactions.as_deref(),
+            )?;
             Ok(Controller::Underactuated(c))
         }
         other => Err(message(format!(
@@ -252,6 +259,48 @@ fn actuation(args: &TrackArgs, model: &Model, full: Controller) -> Result<Contro
              (the joint DOFs only)"
         ))),
     }
+}
+
+/// The weights of the least squares: the text of `--weights`, or one value per output.
+#[derive(Clone, Copy, Debug)]
+pub enum WeightsArg<'a> {
+    Text(&'a str),
+    Values(&'a [f64]),
+}
+
+/// The underactuated control of `--actuation joints` from the texts of `--outputs` (default
+/// `joints`), `--weights`, `--perturbation` and `--reactions` (default `feet`) as the command
+/// reads them, with `C_P = cp` (also what the Python binding's `track` reads).
+pub fn underactuated(
+    model: &Model,
+    cp: f64,
+    outputs_text: Option<&str>,
+    weights_arg: Option<WeightsArg<'_>>,
+    perturbation_text: Option<&str>,
+    reactions: Option<&str>,
+) -> Result<Underactuated, CliError> {
+    let outputs = outputs(model, outputs_text.unwrap_or("joints"))?;
+    let weights = match weights_arg {
+        Some(WeightsArg::Text(text)) => Some(weights(text, &outputs)?),
+        Some(WeightsArg::Values(w)) => Some(w.to_vec()),
+        None => None,
+    };
+    let perturbation = match perturbation_text {
+        Some(text) => perturbation(text)?,
+        None => [0.0; 3],
+    };
+    let reactions = reactions.unwrap_or("feet");
+    let reactions = Reactions::parse(reactions).ok_or_else(|| {
+        message(format!(
+            "--reactions `{reactions}`: give `feet` (each foot's reaction applied to it) or \
+             `base` (the reactions' generalised forces imposed on the base)"
+        ))
+    })?;
+    Ok(
+        Underactuated::joints(model, Some(&outputs), weights.as_deref(), cp, perturbation)
+            .map_err(|e| message(format!("--actuation joints: {e}")))?
+            .with_reactions(reactions),
+    )
 }
 
 /// The names of `--outputs`: DOF names, `joints`, `all`, `-NAME`; in order, each once.
@@ -448,7 +497,8 @@ fn states(model: &Model, run: &TrackRun) -> Result<String, CliError> {
 
 /// `time`, then per DOF its coordinate, the reference's, the controller's generalised force
 /// and the reference's inverse dynamics; with the joints actuated (`external`), also the
-/// external loads' generalised force (`ext.NAME`: the imposed reactions and perturbation).
+/// external loads' generalised force (`ext.NAME`: the reactions', at the feet or on the base,
+/// and the perturbation's).
 fn tracking_csv(model: &Model, run: &TrackRun, external: bool) -> String {
     let n = model.dofs.len();
     let dofs = moved(model);
