@@ -234,19 +234,6 @@ fn the_reference_refuses_bad_input_and_models_without_a_floating_phase() {
     assert!(forward.bias(&ok, &ok, Some(&[])).is_err());
 }
 
-/// An imported OpenSim model (general joints, a floating phase rooted at its ground joint):
-/// the mass matrix does not take general joints' motion subspaces yet, so the reference
-/// refuses it by name (and the generator, which the build script runs on it, emits no forward
-/// functions for it).
-#[test]
-fn models_with_general_joints_are_refused_by_name() {
-    let text = include_str!("opensim/specs/gait23.toml");
-    let model = gaitgen::load_spec("gait23.toml", text).unwrap_or_else(|e| panic!("{e}"));
-    let e = Forward::new(&model).expect_err("general joints");
-    assert_eq!(e, gaitgen::dynamics::ForwardError::GeneralJoints);
-    assert!(e.to_string().contains("general (OpenSim) joints"), "{e}");
-}
-
 /// The generated functions of the default skeleton with a floating pelvis against the
 /// reference.
 #[test]

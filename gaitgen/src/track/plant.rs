@@ -111,12 +111,11 @@ pub struct InterpretedPlant {
 }
 
 impl InterpretedPlant {
-    /// The model's first floating phase; the model needs a floating base and letter-axis
-    /// joints (the mass matrix's reach).
+    /// The model's first floating phase; the model needs a floating base, or a root with a
+    /// (general) joint to the ground, and a floating phase.
     pub fn new(model: &Model) -> Result<InterpretedPlant, TrackError> {
         let (_, plan, tree) = floating_plan(model).map_err(|e| match e {
             ForwardError::NoFloatingPhase => TrackError::NoFloatingBase,
-            e => TrackError::Forward(e),
         })?;
         let n = model.dofs.len();
         Ok(InterpretedPlant {

@@ -22,6 +22,17 @@
 //!
 //! (zero where neither DOF is on the other's path), each entry computed once. The DOFs of a
 //! multi-axis joint are a chain of their own: its earlier axes carry the later ones.
+//!
+//! General (OpenSim) joints: a DOF's column is the joint's motion subspace column
+//! ([`super::joint::GeneralMotion::columns`], the derivative of the child's pose with respect
+//! to that DOF: a knee angle that turns the knee and moves it along two splines has one column
+//! that combines the three), moved from the parent's frame at the child's origin to the common
+//! frame about its origin. A model without a `[floating_base]` whose root has a general joint
+//! to the ground (an imported model) has that joint as its floating base: the kinematics at `q`
+//! give the segments' poses in the ground frame, spatial quantities are about the root's
+//! origin, and the ground joint's own columns are at that origin already. The columns'
+//! derivatives (a spline's second derivative times the rate squared) are velocity-product
+//! terms: they are in the bias, which is the inverse dynamics at zero acceleration.
 
 use nalgebra::{Matrix3, Vector3};
 
@@ -46,14 +57,17 @@ pub struct DofTree {
 }
 
 impl DofTree {
-    /// The DOF tree of a floating phase's plan; `None` for a stance phase, a model without
-    /// a floating base, or one with general joints (whose motion subspaces the mass matrix
-    /// does not take yet).
+    /// The DOF tree of a floating phase's plan; `None` for a stance phase. The root's DOFs
+    /// are the floating base's, or those of the root's (general) joint to the ground.
     pub fn of(model: &Model, plan: &PhasePlan) -> Option<DofTree> {
-        if plan.base != Base::Floating || model.has_general_joints() {
+        if plan.base != Base::Floating {
             return None;
         }
-        let base = model.floating.as_ref()?;
+        let root_dofs = match (&model.floating, &model.segments[plan.stance].joint) {
+            (Some(base), _) => base.dofs(),
+            (None, Some(j)) => j.dofs(),
+            (None, None) => return None,
+        };
         let mut tree = DofTree {
             order: Vec::with_capacity(model.dofs.len()),
             parent: Vec::with_capacity(model.dofs.len()),
@@ -64,7 +78,7 @@ impl DofTree {
         for step in &plan.kinematics.steps {
             let b = step.segment;
             let (dofs, mut parent) = match step.link {
-                Link::Root => (base.dofs(), None),
+                Link::Root => (root_dofs.clone(), None),
                 Link::FromParent => {
                     let p = model.segments[b].parent?;
                     (model.segments[b].joint.as_ref()?.dofs(), last[p])
@@ -164,11 +178,13 @@ pub fn mass_matrix<S: Real>(
     cw: &mut CrbaWorkspace<S>,
     m: &mut [S],
 ) {
-    let n = model.dofs.len();
     for x in m.iter_mut() {
         *x = S::zero();
     }
     let Some(base) = &model.floating else {
+        if model.segments[plan.stance].joint.is_some() {
+            mass_matrix_ground_joint(model, nums, plan, tree, st, ws, cw, m);
+        }
         return;
     };
     // The floating base's rotation (ground <- root) and axes, then the kinematics with the
@@ -227,12 +243,35 @@ pub fn mass_matrix<S: Real>(
             // the axes through the root's origin, in the root's frame.
             None if k < 3 => (Vector3::zeros(), rt.column(k).into_owned()),
             None => (rt * base_motion.axes[k - 3], Vector3::zeros()),
-            Some(p) => {
-                let u = ws.motion[p].rotation * ws.joints[b].axes[k];
-                (u, motion.position.cross(&u))
-            }
+            Some(p) => match &ws.joints[b].general {
+                None => {
+                    let u = ws.motion[p].rotation * ws.joints[b].axes[k];
+                    (u, motion.position.cross(&u))
+                }
+                Some(g) => general_column(&ws.motion[p].rotation, motion.position, g.columns[k]),
+            },
         };
     }
+    entries(model, tree, cw, m);
+}
+
+/// A general joint's motion subspace column `(ang, lin)` (the parent's frame, the child's
+/// origin) in the frame of the kinematics about its origin: `rp` the parent's rotation, `x`
+/// the child's origin. The body-fixed point at the origin moves at the child origin's
+/// velocity plus `w x (0 - x)`.
+fn general_column<S: Real>(
+    rp: &Matrix3<S>,
+    x: Vector3<S>,
+    (ang, lin): (Vector3<S>, Vector3<S>),
+) -> (Vector3<S>, Vector3<S>) {
+    let u = rp * ang;
+    (u, rp * lin + x.cross(&u))
+}
+
+/// `M[d][e] = M[e][d] = s_e . f_d` for every DOF `d` of the tree and `e` on its path, from the
+/// composite inertias and motion subspaces in `cw`.
+fn entries<S: Real>(model: &Model, tree: &DofTree, cw: &CrbaWorkspace<S>, m: &mut [S]) {
+    let n = model.dofs.len();
     for i in 0..tree.len() {
         let (b, _) = tree.segment[i];
         let d = tree.order[i];
@@ -247,4 +286,73 @@ pub fn mass_matrix<S: Real>(
             m[e * n + d] = x;
         }
     }
+}
+
+/// The mass matrix of a floating phase rooted at the root's (general) joint to the ground, a
+/// model without a `[floating_base]` (an imported OpenSim model): the kinematics at `q` give
+/// every segment's pose in the ground frame; spatial quantities are taken about the root's
+/// origin `o` there (so that the inertias do not carry the root's distance from the ground
+/// origin). The root's own DOFs are general-joint DOFs whose parent is the ground: their
+/// columns are the joint's, at the root's origin already.
+#[allow(clippy::too_many_arguments)]
+fn mass_matrix_ground_joint<S: Real>(
+    model: &Model,
+    nums: &Numbers<S>,
+    plan: &PhasePlan,
+    tree: &DofTree,
+    st: &State<'_, S>,
+    ws: &mut Workspace<S>,
+    cw: &mut CrbaWorkspace<S>,
+    m: &mut [S],
+) {
+    let root = plan.stance;
+    kinematics(model, nums, plan, st, ws);
+    let o = ws.motion[root].position;
+    S::section(|| "mass matrix: segment inertias about the root's origin".to_string());
+    // Each segment's origin relative to the root's (the root's own is zero).
+    let relative = |b: SegmentId, ws: &Workspace<S>| (b != root).then(|| ws.motion[b].position - o);
+    for step in &plan.kinematics.steps {
+        let b = step.segment;
+        let r = &ws.motion[b].rotation;
+        let mass = nums.mass[b];
+        let rc = r * nums.com[b];
+        let c = match relative(b, ws) {
+            Some(x) => x + rc,
+            None => rc,
+        };
+        let cc = c.dot(&c);
+        let shift = Matrix3::from_fn(|i, j| {
+            let diagonal = if i == j { cc } else { S::zero() };
+            (diagonal - c[i] * c[j]) * mass
+        });
+        cw.composite[b] = SpatialInertia {
+            mass,
+            first_moment: c * mass,
+            rotational: r * nums.inertia[b] * r.transpose() + shift,
+        };
+    }
+    S::section(|| "mass matrix: composite inertias".to_string());
+    for step in plan.kinematics.steps.iter().rev() {
+        let b = step.segment;
+        if let (Link::FromParent, Some(p)) = (step.link, model.segments[b].parent) {
+            let child = cw.composite[b];
+            cw.composite[p].add(&child);
+        }
+    }
+    S::section(|| "mass matrix: motion subspaces".to_string());
+    for (i, &(b, k)) in tree.segment.iter().enumerate() {
+        let jm = &ws.joints[b];
+        cw.subspace[i] = match (model.segments[b].parent, relative(b, ws), &jm.general) {
+            // The ground joint: its columns are in the ground frame at the root's origin.
+            (None, _, Some(g)) => g.columns[k],
+            (Some(p), Some(x), Some(g)) => general_column(&ws.motion[p].rotation, x, g.columns[k]),
+            (Some(p), Some(x), None) => {
+                let u = ws.motion[p].rotation * jm.axes[k];
+                (u, x.cross(&u))
+            }
+            // Validated: the root's joint to the ground is a general joint.
+            _ => (Vector3::zeros(), Vector3::zeros()),
+        };
+    }
+    entries(model, tree, cw, m);
 }

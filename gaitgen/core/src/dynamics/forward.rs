@@ -198,12 +198,9 @@ impl<S: Real> ForwardPlan<'_, S> {
 /// Why a model has no forward dynamics here.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum ForwardError {
-    /// The model has no floating phase (the forward dynamics are of the floating base).
+    /// The model has no floating phase (the forward dynamics are of the floating base, or of
+    /// the root's joint to the ground).
     NoFloatingPhase,
-    /// The model's floating phase is rooted at a general joint, or the model has general
-    /// joints: the mass matrix takes its motion subspaces from letter-axis joints and a
-    /// `[floating_base]` so far.
-    GeneralJoints,
 }
 
 impl fmt::Display for ForwardError {
@@ -213,10 +210,6 @@ impl fmt::Display for ForwardError {
                 f,
                 "the model has no floating phase: the mass matrix and forward dynamics are those of a floating base"
             ),
-            ForwardError::GeneralJoints => write!(
-                f,
-                "the mass matrix and forward dynamics cover letter-axis joints and a `[floating_base]` only; this model has general (OpenSim) joints"
-            ),
         }
     }
 }
@@ -224,17 +217,14 @@ impl fmt::Display for ForwardError {
 impl std::error::Error for ForwardError {}
 
 /// A model's first floating phase, its plan and its DOF tree: what the forward dynamics run
-/// on. Models with general joints have none yet (the mass matrix takes its motion subspaces
-/// from letter-axis joints and a floating base).
+/// on. The root moves on the `[floating_base]`, or on its (general) joint to the ground (an
+/// imported OpenSim model), whose DOFs are then the tree's first.
 pub fn floating_plan(model: &Model) -> Result<(usize, PhasePlan, DofTree), ForwardError> {
     let phase = model
         .phases
         .iter()
         .position(|p| p.kind == PhaseKind::Floating)
         .ok_or(ForwardError::NoFloatingPhase)?;
-    if model.has_general_joints() {
-        return Err(ForwardError::GeneralJoints);
-    }
     let plan = PhasePlan::new(model, phase);
     let tree = DofTree::of(model, &plan).ok_or(ForwardError::NoFloatingPhase)?;
     Ok((phase, plan, tree))

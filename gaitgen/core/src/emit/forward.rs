@@ -46,7 +46,8 @@ fn record(model: &Model, phase: usize, what: What) -> Result<Recorded, RecordErr
     let i = inputs(&rec, model, false);
     let nums = numbers(model)?;
     let plan = PhasePlan::new(model, phase);
-    let tree = DofTree::of(model, &plan).expect("a floating phase of a model with a floating base");
+    let tree =
+        DofTree::of(model, &plan).expect("record_forward is called for floating phases only");
     let fp = ForwardPlan {
         model,
         nums: &nums,

@@ -185,7 +185,7 @@ pub fn generate(model: &Model, options: &Options) -> Result<Generated, GenerateE
         .collect();
     let forward = (0..model.phases.len())
         .map(|p| {
-            // Floating phases whose mass matrix the CRBA covers (not yet general joints).
+            // Floating phases: rooted at a floating base or at the root's joint to the ground.
             let plan = crate::dynamics::plan::PhasePlan::new(model, p);
             crate::dynamics::crba::DofTree::of(model, &plan)
                 .is_some()

@@ -29,13 +29,23 @@ impl PhaseWriter<'_> {
         let constant = names::loads_const(&name);
         let stems = self.load_stems(pg);
         let inverse = names::function(&name).to_string();
-        let base = self
+        let ground_joint = self
             .model
             .floating
-            .as_ref()
-            .map_or("floating base".to_string(), |b| {
-                format!("floating base `{}`", b.name)
-            });
+            .is_none()
+            .then(|| self.model.ground_joint());
+        let base = match (&self.model.floating, ground_joint.flatten()) {
+            (Some(b), _) => format!("floating base `{}`", b.name),
+            (None, Some(j)) => format!("joint `{}` to the ground", j.name),
+            (None, None) => "floating base".to_string(),
+        };
+        // Generalised forces: the base's forces and moments, or (general joints) each DOF's
+        // power-conjugate force.
+        let units = if self.model.has_general_joints() {
+            "a translational DOF's force in N, a rotational DOF's moment in N m"
+        } else {
+            "the base's forces in N along the ground axes and moments in N m, the joints' moments"
+        };
         let rollover = &self.model.dofs[self.model.rollover.dof].name;
         let generic = self.generic.clone();
         let [mass_name, bias_name, forward_name] = fns.clone();
@@ -88,7 +98,7 @@ impl PhaseWriter<'_> {
         let f = &fg.forward;
         let docs = [
             format!(
-                " The forward dynamics of phase `{name}`: the accelerations `qdd = M^-1 (tau - bias)` for generalised forces `tau` (per DOF, indexed by [`dof`]: the base's forces in N along the ground axes and moments in N m, the joints' moments), with the measured `loads`, so that the `tau` of [`{inverse}`] at these accelerations is `tau` again. `{rollover}`'s `tau` is ignored and its acceleration 0."
+                " The forward dynamics of phase `{name}`: the accelerations `qdd = M^-1 (tau - bias)` for generalised forces `tau` (per DOF, indexed by [`dof`]: {units}), with the measured `loads`, so that the `tau` of [`{inverse}`] at these accelerations is `tau` again. `{rollover}`'s `tau` is ignored and its acceleration 0."
             ),
             format!(
                 " `M` is factorised along the tree as `L^T D L` (Featherstone's LTDL: `L` has the sparsity of the DOF tree, no fill-in) and solved inwards then outwards. `q`, `qd` and `loads` as for [`{inverse}`]."
