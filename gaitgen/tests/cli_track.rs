@@ -391,3 +391,77 @@ fn joints_actuated_a_push_drifts_the_base_and_the_swap_moves_it_to_the_trunk() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// An imported OpenSim model (`tests/opensim/specs/gait23.toml`: general joints, the root's
+/// six-DOF joint to the ground as its base, ground frame `opensim`) tracks the trial's
+/// coordinates (OpenSim's rows, rotations in degrees) with computed torque control: the run
+/// completes, `states.sto` has the trial's coordinate names and starts at its values (in
+/// radians and metres, the pelvis at its measured height: the base's vertical is OpenSim's
+/// Y), the base's vertical force in the reference's inverse dynamics is near the weight
+/// (75.1646 kg, 737.1 N), and the simulation stays on the reference.
+#[test]
+fn an_imported_model_tracks_the_trial_with_computed_torque_control() {
+    let dir = scratch_dir("track-gait23");
+    let out_dir = dir.join("out");
+    let spec = common::root().join("tests/opensim/specs/gait23.toml");
+    let trial = common::root().join("tests/opensim/trial/coordinates.mot");
+    let out = gaitgen(&[
+        "track",
+        s(&spec),
+        "--reference",
+        s(&trial),
+        "--controller",
+        "ctc",
+        "--duration",
+        "0.02",
+        "-o",
+        s(&out_dir),
+    ]);
+    let report = text(&out.stdout);
+    assert!(out.status.success(), "{}{}", report, text(&out.stderr));
+    assert!(report.contains("20 steps of 0.001 s"), "{report}");
+    assert!(report.contains("completed 0.020 s"), "{report}");
+    let states = Storage::read_file(out_dir.join("states.sto")).unwrap();
+    let measured = Storage::read_file(&trial).unwrap();
+    assert_eq!(states.n_rows(), 21);
+    let mut names = states.labels().to_vec();
+    let mut trial_names = measured.labels().to_vec();
+    names.sort();
+    trial_names.sort();
+    assert_eq!(names, trial_names, "the trial's coordinates, each once");
+    assert_eq!(states.time()[0], measured.time()[0]);
+    for (name, degrees) in [
+        ("pelvis_ty", false),
+        ("pelvis_tx", false),
+        ("pelvis_tilt", true),
+        ("knee_angle_r", true),
+    ] {
+        let start = states.column(name).unwrap()[0];
+        let raw = measured.column(name).unwrap()[0];
+        let raw = if degrees { raw.to_radians() } else { raw };
+        // The reference is the trial filtered: its start within a millimetre or a milliradian.
+        assert!((start - raw).abs() < 1e-3, "{name}: {start} against {raw}");
+    }
+    let csv = std::fs::read_to_string(out_dir.join("tracking.csv")).unwrap();
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let column = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let weight = 75.1646 * 9.80665;
+    for line in csv.lines().skip(1) {
+        let row: Vec<f64> = line.split(',').map(|x| x.parse().unwrap()).collect();
+        let vertical = row[column("tau.pelvis_ty.reference")];
+        assert!(
+            (vertical - weight).abs() < 0.2 * weight,
+            "the base's vertical force {vertical} N against the weight {weight} N"
+        );
+        for name in [
+            "pelvis_ty",
+            "pelvis_tilt",
+            "knee_angle_r",
+            "lumbar_extension",
+        ] {
+            let (q, q_ref) = (row[column(name)], row[column(&format!("{name}.reference"))]);
+            assert!((q - q_ref).abs() < 1e-6, "{name}: {q} against {q_ref}");
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -22,7 +22,7 @@ use super::{CliError, TrackArgs, load, message, write_err};
 use crate::cycle::{DEFAULT_CYCLE_PATH, DEFAULT_CYCLE_TOML};
 use crate::integrate::Method;
 use crate::measured::{Frame, model_frame, to_model};
-use crate::model::{Axis, DofOwner, JointKind, Model};
+use crate::model::{Amount, Axis, DofOwner, Function, GeneralJoint, JointKind, Model, StepKind};
 use crate::output::{check_dir, create_dir, write_atomic};
 use crate::plot::{Chart, Series, stacked_svg};
 use crate::track::{
@@ -480,7 +480,29 @@ fn tracking_csv(model: &Model, run: &TrackRun, external: bool) -> String {
     s
 }
 
-/// The sagittal DOFs (the base's forward and vertical translations and every X rotation), or
+/// Whether DOF `k` of a general joint is sagittal: its own step (the DOF itself, not a
+/// function of it) rotates about the ground's lateral axis, or (the root's joint to the
+/// ground) translates along its forward or vertical axis.
+fn sagittal_general(model: &Model, joint: &GeneralJoint, k: usize, ground: bool) -> bool {
+    let ax = model.ground_frame.axes();
+    let along =
+        |axis: &[f64; 3], i: usize| (0..3).all(|c| axis[c] == if c == i { 1.0 } else { 0.0 });
+    joint.steps.iter().any(|step| match &step.amount {
+        Amount::Dof {
+            dof,
+            function: Function::Identity,
+        } if *dof == k => match step.kind {
+            StepKind::Rotation => along(&step.axis, ax[0]),
+            StepKind::Translation => {
+                ground && (along(&step.axis, ax[1]) || along(&step.axis, ax[2]))
+            }
+        },
+        _ => false,
+    })
+}
+
+/// The sagittal DOFs (the base's forward and vertical translations and every X rotation; a
+/// general joint's, [`sagittal_general`]), or
 /// their generalised forces, simulated against the reference.
 fn plot(model: &Model, run: &TrackRun, torques: bool) -> Result<String, CliError> {
     let n = model.dofs.len();
@@ -491,7 +513,12 @@ fn plot(model: &Model, run: &TrackRun, torques: bool) -> Result<String, CliError
             DofOwner::Joint { axis, segment } => match model.segments[segment].joint.as_ref() {
                 Some(j) => match j.kind {
                     JointKind::Rotation(axes) => axes.axes().get(axis) == Some(&Axis::X),
-                    JointKind::General { .. } => false,
+                    JointKind::General { index, .. } => sagittal_general(
+                        model,
+                        &model.general_joints[index],
+                        axis,
+                        model.segments[segment].parent.is_none(),
+                    ),
                 },
                 None => false,
             },

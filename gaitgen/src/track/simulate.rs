@@ -118,12 +118,25 @@ impl TrackErrors {
 
 /// The groups of [`TrackErrors`] a DOF belongs to: (coordinate group, force group), `None`
 /// for the rollover DOF. Coordinates: 0 translation, 1 angle; forces: 0 force, 1 moment, 2
-/// torque.
+/// torque. A model without a `[floating_base]` whose root has a (general) joint to the ground
+/// (an imported model) has that joint as its base: its translations and rotations group as
+/// the floating base's. A general joint's translational DOF elsewhere is a translation whose
+/// force counts with the drive torques.
 fn groups(model: &Model, d: usize) -> Option<(usize, usize)> {
     match model.dofs[d].owner {
         DofOwner::Rollover => None,
         DofOwner::Floating { index } if index < 3 => Some((0, 0)),
         DofOwner::Floating { .. } => Some((1, 1)),
+        DofOwner::Joint { segment, .. }
+            if model.floating.is_none() && model.segments[segment].parent.is_none() =>
+        {
+            Some(if model.is_translational(d) {
+                (0, 0)
+            } else {
+                (1, 1)
+            })
+        }
+        DofOwner::Joint { .. } if model.is_translational(d) => Some((0, 2)),
         DofOwner::Joint { .. } => Some((1, 2)),
     }
 }
