@@ -11,7 +11,9 @@
 //!   kinematics' segment velocities (1e-12);
 //! * the bias is the inverse dynamics at zero acceleration, and the inverse dynamics of the
 //!   forward result give back `tau` (1e-10);
-//! * gait23's generated functions against the reference.
+//! * gait23's generated functions against the reference;
+//! * gait23 against Pinocchio (CRBA through the chain rule for the coupled knees, RNEA, kinetic
+//!   energy, forward dynamics): `tests/fixtures/pinocchio_gait23_forward.json`.
 //!
 //! The knees' splines are only smooth inside their knots: a DOF that drives a spline is drawn
 //! within its splines' knots and within [-1.5, -0.1] rad (the knee angles' walking range).
@@ -334,4 +336,109 @@ fn the_generated_functions_agree_with_the_reference() {
     assert!(worst_m < 1e-13, "M {worst_m:e}");
     assert!(worst_b < 1e-12, "bias {worst_b:e}");
     assert!(worst_f < 1e-10, "forward {worst_f:e}");
+}
+
+/// Against Pinocchio (`tests/fixtures/pinocchio_gait23_forward.json`, written by
+/// `tools/pinref/imported_forward_fixture.py` from `gaitgen describe --json` of gait23; Pinocchio
+/// is not needed to run this test): its CRBA through the chain rule `M = J^T M_pin J` (every
+/// step a Pinocchio joint, the knees' spline translations driven by the knee angle, `J` the
+/// steps' slopes), its RNEA at zero acceleration through `J^T` (the bias, with the measured
+/// loads), its kinetic energy, and the forward dynamics solved from those; the reference and the
+/// generated functions.
+#[test]
+fn the_mass_matrix_bias_and_forward_dynamics_agree_with_pinocchio() {
+    const N: usize = gait23::DOFS;
+    let model = spec("gait23");
+    let f: serde_json::Value =
+        serde_json::from_str(include_str!("fixtures/pinocchio_gait23_forward.json")).unwrap();
+    assert_eq!(f["model"], "gait23");
+    let names: Vec<&str> = model.dofs.iter().map(|d| d.name.as_str()).collect();
+    let dofs: Vec<&str> = f["dofs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|d| d.as_str().unwrap())
+        .collect();
+    assert_eq!(dofs, names, "the fixture's DOFs are the model's, in order");
+    let mut forward = Forward::new(&model).unwrap();
+    let phase = forward.phase();
+    assert_eq!(f["phase"], model.phases[phase].name.as_str());
+    let n = model.dofs.len();
+    let (mut worst_m, mut worst_b, mut worst_e, mut worst_f, mut worst_g) =
+        (0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64);
+    let states = f["states"].as_array().unwrap();
+    assert!(states.len() >= 20);
+    let knee = model.dof_id("knee_angle_r").unwrap();
+    let mut coupled = 0.0f64;
+    for s in states {
+        let (q, qd, tau) = (
+            common::numbers(&s["q"]),
+            common::numbers(&s["qd"]),
+            common::numbers(&s["tau"]),
+        );
+        let loads: Vec<[f64; 9]> = s["loads"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|l| common::numbers(l).try_into().unwrap())
+            .collect();
+        let external = wrenches(&model, phase, &loads);
+        let theirs_m: Vec<f64> = s["mass_matrix"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .flat_map(common::numbers)
+            .collect();
+        let m = forward.mass_matrix(&q).unwrap().to_vec();
+        let scale = theirs_m.iter().fold(1.0f64, |a, x| a.max(x.abs()));
+        for (k, (&ours, &theirs)) in m.iter().zip(&theirs_m).enumerate() {
+            let e = (ours - theirs).abs() / scale;
+            assert!(
+                e < 1e-12,
+                "M[{}][{}] = {ours} against Pinocchio's {theirs}",
+                names[k / n],
+                names[k % n]
+            );
+            worst_m = worst_m.max(e);
+        }
+        // The knee's diagonal entry carries the splines' slopes: the comparison covers them.
+        coupled = coupled.max(m[knee * n + knee]);
+        let mqd: f64 = (0..n)
+            .map(|i| (0..n).map(|j| qd[i] * m[i * n + j] * qd[j]).sum::<f64>())
+            .sum();
+        let ke = s["kinetic_energy"].as_f64().unwrap();
+        worst_e = worst_e.max((0.5 * mqd - ke).abs() / ke);
+        let theirs_b = common::numbers(&s["bias"]);
+        let b = forward.bias(&q, &qd, Some(&external)).unwrap().to_vec();
+        let scale = theirs_b.iter().fold(1.0f64, |a, x| a.max(x.abs()));
+        for (d, (&ours, &theirs)) in b.iter().zip(&theirs_b).enumerate() {
+            let e = (ours - theirs).abs() / scale;
+            assert!(e < 1e-12, "bias of `{}`: {ours} against {theirs}", names[d]);
+            worst_b = worst_b.max(e);
+        }
+        let theirs_f = common::numbers(&s["qdd"]);
+        let qdd = forward
+            .forward_dynamics(&q, &qd, &tau, Some(&external))
+            .unwrap()
+            .to_vec();
+        let scale = theirs_f.iter().fold(1.0f64, |a, x| a.max(x.abs()));
+        for (d, (&ours, &theirs)) in qdd.iter().zip(&theirs_f).enumerate() {
+            let e = (ours - theirs).abs() / scale;
+            assert!(e < 1e-9, "qdd of `{}`: {ours} against {theirs}", names[d]);
+            worst_f = worst_f.max(e);
+        }
+        let arr = |v: &[f64]| -> [f64; N] { v.try_into().unwrap() };
+        let la: [[f64; 9]; 2] = loads.clone().try_into().unwrap();
+        let generated = gait23::floating_forward_dynamics(&arr(&q), &arr(&qd), &arr(&tau), &la);
+        for (&ours, &theirs) in generated.iter().zip(&theirs_f) {
+            worst_g = worst_g.max((ours - theirs).abs() / scale);
+        }
+    }
+    assert!(coupled > 0.0);
+    assert!(worst_e < 1e-12, "kinetic energy {worst_e:e}");
+    assert!(worst_g < 1e-9, "generated forward dynamics {worst_g:e}");
+    eprintln!(
+        "gait23 against Pinocchio, {} states: M {worst_m:.1e}, bias {worst_b:.1e}, kinetic energy {worst_e:.1e}, qdd {worst_f:.1e} (generated {worst_g:.1e})",
+        states.len()
+    );
 }

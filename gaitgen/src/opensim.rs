@@ -1350,7 +1350,7 @@ fn stance_rockers(floating_only: &str, feet: &[String], leaves: &[&str]) -> Opti
             hip = p;
         }
         let leg = ws.motion[hip].position[up] - sole;
-        if !(leg > 0.0) || hip == f {
+        if leg.is_nan() || leg <= 0.0 || hip == f {
             return None;
         }
         let m = &ws.motion[f];
