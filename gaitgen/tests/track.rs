@@ -448,3 +448,45 @@ fn gains_or_a_reference_of_another_length_are_errors() {
     );
     assert!(e.is_err());
 }
+
+/// The seed's PD gains on an imported model (`tests/opensim/specs/gait23.toml`, no
+/// `[floating_base]`, the root's general joint to the ground as its base, OpenSim's axes: X
+/// forward, Y up, Z lateral): the ground joint's translations take the base's translation
+/// gains by the ground axis they move along (gaitgen's lateral 8, forward 1, up 6, times the
+/// total mass), its rotations and every joint `0.009 kp` times the mass they turn.
+#[test]
+fn the_seed_pd_gains_of_an_imported_model_treat_its_ground_joint_as_the_base() {
+    let spec = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../tests/opensim/specs/gait23.toml"
+    );
+    let model = gaitgen::load_spec_file(spec).unwrap_or_else(|e| panic!("{e}"));
+    let Controller::Pd { kp, kd } = Controller::seed_pd(&model, 350.0, 1.0) else {
+        panic!("a PD controller");
+    };
+    let total = model.total_mass();
+    let dof = |name: &str| model.dof_id(name).unwrap();
+    let pelvis = model.segments[model.root()].mass.nominal(&model);
+    let femur = model.segments[model.segment_id("femur_r").unwrap()]
+        .mass
+        .nominal(&model);
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * b.abs();
+    for (name, p, d) in [
+        ("pelvis_tz", 8.0 * 350.0 * total, 8.0 * total),
+        ("pelvis_tx", 350.0 * total, total),
+        ("pelvis_ty", 6.0 * 350.0 * total, total),
+        ("pelvis_tilt", 0.009 * 350.0 * pelvis, 0.003 * pelvis),
+        ("hip_flexion_r", 0.009 * 350.0 * femur, 0.003 * femur),
+    ] {
+        assert!(
+            close(kp[dof(name)], p),
+            "{name}: k_p {} against {p}",
+            kp[dof(name)]
+        );
+        assert!(
+            close(kd[dof(name)], d),
+            "{name}: k_D {} against {d}",
+            kd[dof(name)]
+        );
+    }
+}

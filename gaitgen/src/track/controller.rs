@@ -47,22 +47,29 @@ impl Controller {
     /// and Z up, so the base's translation gains per unit mass are X `8 kp, 8 kd`, Y `kp, kd`,
     /// Z `6 kp, kd`, times the body's total mass (the mass the translations carry); each
     /// rotation's are `0.009 kp, 0.003 kd` times the mass of the segment it turns (the pelvis
-    /// for the base's rotations).
+    /// for the base's rotations). A model without a `[floating_base]` whose root has a
+    /// (general) joint to the ground has that joint as its base: a translation of it along a
+    /// ground axis takes that axis's gains.
     pub fn seed_pd(model: &Model, kp: f64, kd: f64) -> Controller {
         let total = model.total_mass();
         let root = model.root();
         let mass = |s: usize| model.segments[s].mass.nominal(model);
+        let translation = |axis: usize| match axis {
+            0 => (8.0 * kp * total, 8.0 * kd * total),
+            1 => (kp * total, kd * total),
+            _ => (6.0 * kp * total, kd * total),
+        };
         let (mut p, mut d) = (vec![0.0; model.dofs.len()], vec![0.0; model.dofs.len()]);
         for (i, dof) in model.dofs.iter().enumerate() {
             (p[i], d[i]) = match dof.owner {
                 DofOwner::Rollover => (0.0, 0.0),
-                DofOwner::Floating { index: 0 } => (8.0 * kp * total, 8.0 * kd * total),
-                DofOwner::Floating { index: 1 } => (kp * total, kd * total),
-                DofOwner::Floating { index: 2 } => (6.0 * kp * total, kd * total),
+                DofOwner::Floating { index } if index < 3 => translation(index),
                 DofOwner::Floating { .. } => (0.009 * kp * mass(root), 0.003 * kd * mass(root)),
-                DofOwner::Joint { segment, .. } => {
-                    (0.009 * kp * mass(segment), 0.003 * kd * mass(segment))
-                }
+                DofOwner::Joint { segment, axis } => match ground_translation(model, segment, axis)
+                {
+                    Some(k) => translation(k),
+                    None => (0.009 * kp * mass(segment), 0.003 * kd * mass(segment)),
+                },
             };
         }
         Controller::Pd { kp: p, kd: d }
@@ -77,6 +84,44 @@ impl Controller {
             Controller::ComputedTorque { .. } | Controller::Underactuated(_) => "ctc",
         }
     }
+}
+
+/// For DOF `k` of the joint of `segment`: if that is the root's general joint to the ground
+/// (no `[floating_base]`) and the DOF translates the root along a ground axis by its own step,
+/// that axis among gaitgen's (0 lateral, 1 forward, 2 up; [`crate::model::GroundFrame::axes`]).
+fn ground_translation(model: &Model, segment: usize, k: usize) -> Option<usize> {
+    use crate::model::{Amount, Function, JointKind, StepKind};
+    if model.floating.is_some() || model.segments[segment].parent.is_some() {
+        return None;
+    }
+    let JointKind::General { index, .. } = model.segments[segment].joint.as_ref()?.kind else {
+        return None;
+    };
+    let joint = &model.general_joints[index];
+    let r = joint.parent_frame.rotation;
+    // Translation steps before the first rotation step are along the parent frame's axes.
+    for step in &joint.steps {
+        match (&step.kind, &step.amount) {
+            (StepKind::Rotation, _) => return None,
+            (
+                StepKind::Translation,
+                Amount::Dof {
+                    dof,
+                    function: Function::Identity,
+                },
+            ) if *dof == k => {
+                let u: [f64; 3] =
+                    std::array::from_fn(|i| (0..3).map(|j| r[i][j] * step.axis[j]).sum());
+                let c = (0..3).find(|&c| (u[c] - 1.0).abs() < 1e-12)?;
+                if (0..3).any(|o| o != c && u[o].abs() > 1e-12) {
+                    return None;
+                }
+                return model.ground_frame.axes().iter().position(|&a| a == c);
+            }
+            _ => {}
+        }
+    }
+    None
 }
 
 impl fmt::Display for Controller {
