@@ -67,22 +67,33 @@ fn generated_evaluations_do_not_allocate() {
     assert_eq!(allocations() - before, 0, "the generated code allocated");
 }
 
+/// On a letter-axis model with a floating base and on an imported one (general joints, the
+/// root's joint to the ground as its base).
 #[test]
 fn forward_dynamics_evaluations_do_not_allocate() {
-    let model = model("floating_leg");
-    let mut forward = gaitgen::dynamics::Forward::new(&model).unwrap();
-    let mut rng = Rng::new(11);
-    let states: Vec<_> = (0..20).map(|_| random_state(&model, &mut rng)).collect();
-    let external = vec![Wrench::zero(); model.segments.len()];
-    let before = allocations();
-    for (q, qd, tau) in &states {
-        std::hint::black_box(forward.mass_matrix(q).unwrap());
-        std::hint::black_box(forward.bias(q, qd, Some(&external)).unwrap());
-        std::hint::black_box(forward.forward_dynamics(q, qd, tau, None).unwrap());
-    }
-    assert_eq!(
-        allocations() - before,
-        0,
-        "the forward dynamics' reference allocated"
+    let gait23 = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/opensim/specs/gait23.toml"
     );
+    for model in [
+        model("floating_leg"),
+        gaitgen::load_spec_file(gait23).unwrap(),
+    ] {
+        let mut forward = gaitgen::dynamics::Forward::new(&model).unwrap();
+        let mut rng = Rng::new(11);
+        let states: Vec<_> = (0..20).map(|_| random_state(&model, &mut rng)).collect();
+        let external = vec![Wrench::zero(); model.segments.len()];
+        let before = allocations();
+        for (q, qd, tau) in &states {
+            std::hint::black_box(forward.mass_matrix(q).unwrap());
+            std::hint::black_box(forward.bias(q, qd, Some(&external)).unwrap());
+            std::hint::black_box(forward.forward_dynamics(q, qd, tau, None).unwrap());
+        }
+        assert_eq!(
+            allocations() - before,
+            0,
+            "{}: the forward dynamics' reference allocated",
+            model.name
+        );
+    }
 }
