@@ -3,7 +3,8 @@
 //! knee translations that are splines of the knee angle), reference and generated, on
 //! `tests/opensim/specs/gait23.toml` (the root's six-step `ground_pelvis`) and
 //! `tests/opensim/specs/chain_custom.toml` (a three-DOF ground joint, a spline knee, an ankle
-//! with a spline, a translation DOF and a fixed rotation):
+//! with a spline, a translation DOF and a fixed rotation), and on `tests/models/general_legs.toml`
+//! given a `[floating_base]` (ZXY) and a floating phase (general joints on a letter-axis base):
 //!
 //! * `M` against the inverse dynamics with unit accelerations, column by column (1e-12);
 //! * `M` symmetric (to the bit) and positive definite on the moved DOFs, zero on the idle one;
@@ -41,10 +42,34 @@ fn spec(name: &str) -> Model {
     gaitgen::load_spec_file(&path).unwrap_or_else(|e| panic!("{e}"))
 }
 
+/// `tests/models/general_legs.toml` (general joints under a free root, stance phases only)
+/// with a `[floating_base]` and a floating phase appended: a letter-axis base carrying general
+/// joints.
+fn general_legs_floating() -> Model {
+    let text = format!(
+        "{}{}",
+        include_str!("models/general_legs.toml"),
+        r#"
+[floating_base]
+name = "ground_link1"
+translations = ["link1_tx", "link1_ty", "link1_tz"]
+axes = "ZXY"
+rotations = ["link1_rz", "link1_rx", "link1_ry"]
+
+[[phase]]
+name = "floating"
+kind = "floating"
+loads = ["link3b", "link3"]
+"#
+    );
+    gaitgen::load_spec("general_legs+floating", &text).unwrap_or_else(|e| panic!("{e}"))
+}
+
 fn models() -> Vec<(&'static str, Model)> {
     vec![
         ("gait23", spec("gait23")),
         ("chain_custom", spec("chain_custom")),
+        ("general_legs+floating", general_legs_floating()),
     ]
 }
 
