@@ -192,8 +192,9 @@ pub enum Command {
 /// The options of `gaitgen track`.
 #[derive(clap::Args, Debug, Clone)]
 pub struct TrackArgs {
-    /// The model: a spec with a floating base, a phase of kind `floating` and the stance phases
-    /// the cycle runs through (default: the default model with a floating pelvis,
+    /// The model: a spec with a floating base (or an imported model, whose root's joint to the
+    /// ground is its base), a phase of kind `floating` and the stance phases the cycle runs
+    /// through (default: the default model with a floating pelvis,
     /// gaitgen/data/floating_base.toml appended).
     #[arg(value_name = "SPEC.toml")]
     pub spec: Option<PathBuf>,

@@ -69,8 +69,9 @@ impl fmt::Display for TrackError {
         match self {
             TrackError::NoFloatingBase => write!(
                 f,
-                "tracking needs a model with a `[floating_base]` and a `[[phase]]` of kind \
-                 `floating` (see gaitgen/data/floating_base.toml)"
+                "tracking needs a model with a `[floating_base]` (or a root with a joint to the \
+                 ground, as an imported model has) and a `[[phase]]` of kind `floating` (see \
+                 gaitgen/data/floating_base.toml)"
             ),
             TrackError::Forward(e) => write!(f, "{e}"),
             TrackError::Reference(why) | TrackError::Model(why) | TrackError::Controller(why) => {
