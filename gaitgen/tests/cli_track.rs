@@ -90,6 +90,14 @@ fn bad_arguments_say_what_is_wrong() {
     let bad_cycle = dir.join("bad_cycle.toml");
     std::fs::write(&bad_cycle, "period = 1.1\n[dof.nonesuch]\na0 = 0.0\n").unwrap();
     let spec = default_spec();
+    let gait23 = common::root()
+        .join("tests/opensim/specs/gait23.toml")
+        .display()
+        .to_string();
+    let trial = common::root()
+        .join("tests/opensim/trial/coordinates.mot")
+        .display()
+        .to_string();
     let file = dir.join("a_file");
     std::fs::write(&file, "x").unwrap();
     let cases: Vec<(Vec<&str>, &str)> = vec![
@@ -126,6 +134,18 @@ fn bad_arguments_say_what_is_wrong() {
             "body mass must be a positive finite number",
         ),
         (vec![&spec, "-o", o], "`[floating_base]`"),
+        (
+            vec![
+                &gait23,
+                "--reference",
+                &trial,
+                "--actuation",
+                "joints",
+                "-o",
+                o,
+            ],
+            "its root's joint to the ground `ground_pelvis`",
+        ),
         (
             vec!["--actuation", "pelvis", "-o", o],
             "--actuation `pelvis`",

@@ -82,7 +82,16 @@ impl Underactuated {
         perturbation: [f64; 3],
     ) -> Result<Underactuated, TrackError> {
         let Some(floating) = &model.floating else {
-            return Err(TrackError::NoFloatingBase);
+            // An imported model's base is its root's joint to the ground, whose six DOFs need
+            // not be translations along the ground axes then rotations (the perturbation and
+            // the reactions are applied there).
+            return Err(match model.ground_joint() {
+                Some(j) => TrackError::Controller(format!(
+                    "the underactuated control needs a `[floating_base]`; this model's base is                      its root's joint to the ground `{}`, which it does not take: track with                      `--actuation full`",
+                    j.name
+                )),
+                None => TrackError::NoFloatingBase,
+            });
         };
         let base = std::array::from_fn(|i| floating.first_dof + i);
         let bad = |why: String| Err(TrackError::Controller(why));
