@@ -3,8 +3,10 @@
 //! knee translations that are splines of the knee angle), reference and generated, on
 //! `tests/opensim/specs/gait23.toml` (the root's six-step `ground_pelvis`) and
 //! `tests/opensim/specs/chain_custom.toml` (a three-DOF ground joint, a spline knee, an ankle
-//! with a spline, a translation DOF and a fixed rotation), and on `tests/models/general_legs.toml`
-//! given a `[floating_base]` (ZXY) and a floating phase (general joints on a letter-axis base):
+//! with a spline, a translation DOF and a fixed rotation), the other imported test models
+//! (`chain_joints_a`, `chain_joints_b`, `osim3_chain`: OpenSim's other joint types, child
+//! frames, linear and polynomial functions), and on `tests/models/general_legs.toml` given a
+//! `[floating_base]` (ZXY) and a floating phase (general joints on a letter-axis base):
 //!
 //! * `M` against the inverse dynamics with unit accelerations, column by column (1e-12);
 //! * `M` symmetric (to the bit) and positive definite on the moved DOFs, zero on the idle one;
@@ -69,6 +71,9 @@ fn models() -> Vec<(&'static str, Model)> {
     vec![
         ("gait23", spec("gait23")),
         ("chain_custom", spec("chain_custom")),
+        ("chain_joints_a", spec("chain_joints_a")),
+        ("chain_joints_b", spec("chain_joints_b")),
+        ("osim3_chain", spec("osim3_chain")),
         ("general_legs+floating", general_legs_floating()),
     ]
 }
