@@ -457,8 +457,9 @@ fn gains_or_a_reference_of_another_length_are_errors() {
 /// The seed's PD gains on an imported model (`tests/opensim/specs/gait23.toml`, no
 /// `[floating_base]`, the root's general joint to the ground as its base, OpenSim's axes: X
 /// forward, Y up, Z lateral): the ground joint's translations take the base's translation
-/// gains by the ground axis they move along (gaitgen's lateral 8, forward 1, up 6, times the
-/// total mass), its rotations and every joint `0.009 kp` times the mass they turn.
+/// gains by the ground axis they move along (lateral 6, forward 1, up 8 for k_p and 1, 1, 8
+/// for k_D, times the total mass), its rotations and every joint `0.009 kp` times the mass
+/// they turn.
 #[test]
 fn the_seed_pd_gains_of_an_imported_model_treat_its_ground_joint_as_the_base() {
     let spec = concat!(
@@ -477,9 +478,9 @@ fn the_seed_pd_gains_of_an_imported_model_treat_its_ground_joint_as_the_base() {
         .nominal(&model);
     let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * b.abs();
     for (name, p, d) in [
-        ("pelvis_tz", 8.0 * 350.0 * total, 8.0 * total),
+        ("pelvis_tz", 6.0 * 350.0 * total, total),
         ("pelvis_tx", 350.0 * total, total),
-        ("pelvis_ty", 6.0 * 350.0 * total, total),
+        ("pelvis_ty", 8.0 * 350.0 * total, 8.0 * total),
         ("pelvis_tilt", 0.009 * 350.0 * pelvis, 0.003 * pelvis),
         ("hip_flexion_r", 0.009 * 350.0 * femur, 0.003 * femur),
     ] {

@@ -43,9 +43,9 @@ impl Controller {
     }
 
     /// PD with feedforward, gains as the seed's Table 1 from the basic `kp` and `kd` (350 and
-    /// 1 there). The seed's axes are x forward, y up, z lateral; here X is lateral, Y forward
-    /// and Z up, so the base's translation gains per unit mass are X `8 kp, 8 kd`, Y `kp, kd`,
-    /// Z `6 kp, kd`, times the body's total mass (the mass the translations carry); each
+    /// 1 there). The seed's 3D model's axes are x forward, y lateral, z up (its section 2.1);
+    /// here X is lateral, Y forward and Z up, so the base's translation gains per unit mass are
+    /// X `6 kp, kd`, Y `kp, kd`, Z `8 kp, 8 kd`, times the body's total mass (the mass the translations carry); each
     /// rotation's are `0.009 kp, 0.003 kd` times the mass of the segment it turns (the pelvis
     /// for the base's rotations). A model without a `[floating_base]` whose root has a
     /// (general) joint to the ground has that joint as its base: a translation of it along a
@@ -55,9 +55,9 @@ impl Controller {
         let root = model.root();
         let mass = |s: usize| model.segments[s].mass.nominal(model);
         let translation = |axis: usize| match axis {
-            0 => (8.0 * kp * total, 8.0 * kd * total),
+            0 => (6.0 * kp * total, kd * total),
             1 => (kp * total, kd * total),
-            _ => (6.0 * kp * total, kd * total),
+            _ => (8.0 * kp * total, 8.0 * kd * total),
         };
         let (mut p, mut d) = (vec![0.0; model.dofs.len()], vec![0.0; model.dofs.len()]);
         for (i, dof) in model.dofs.iter().enumerate() {
