@@ -15,8 +15,6 @@ use crate::error;
 /// A checked input: `rows` rows of `inner` values (one row when the array had no row axis).
 pub struct Rows<'py> {
     array: PyReadonlyArrayDyn<'py, f64>,
-    /// The array's shape.
-    pub shape: Vec<usize>,
     pub rows: usize,
     /// The array had no leading row axis (one state).
     pub single: bool,
@@ -45,82 +43,7 @@ fn shape_text(shape: &[usize]) -> String {
 }
 
 /// The bound on an input's magnitudes, and how messages state it.
-#[derive(Clone, Copy)]
 pub struct Limit(pub f64, pub &'static str);
-
-/// An input array's values checked where they are used: `name`, its `shape`, the `labels` of
-/// its last axis and its `limit` (see [`Scan::check`]).
-pub struct Scan<'a> {
-    pub name: &'a str,
-    pub shape: &'a [usize],
-    pub labels: &'a [String],
-    pub limit: Limit,
-}
-
-impl Scan<'_> {
-    /// The message about the first value of `values[range]` (`values` the whole array) that
-    /// is not finite or not within the limit, if any.
-    pub fn check(&self, values: &[f64], range: std::ops::Range<usize>) -> Result<(), String> {
-        let from = range.start;
-        match first_bad(&values[range], self.limit.0) {
-            None => Ok(()),
-            Some(k) => Err(bad_value(
-                self.name,
-                self.shape,
-                self.labels,
-                self.limit,
-                from + k,
-                values[from + k],
-            )),
-        }
-    }
-}
-
-/// The index of the first value of `values` that is not finite or not within `bound`.
-/// Branch-free over blocks (so that it vectorises: the scan is a part of every call's
-/// overhead), then the place of the first bad value where a block has one. A NaN fails the
-/// comparison, and infinity the bound below it.
-fn first_bad(values: &[f64], bound: f64) -> Option<usize> {
-    let bound = bound.min(f64::MAX);
-    let fine = |c: &[f64]| c.iter().fold(true, |ok, x| ok & (x.abs() <= bound));
-    values.chunks(256).position(|c| !fine(c)).and_then(|block| {
-        let from = block * 256;
-        let k = values[from..]
-            .iter()
-            .position(|x| !fine(std::slice::from_ref(x)))?;
-        Some(from + k)
-    })
-}
-
-/// "`name[i, j]` (label) is x; ..." for the element `k` (row-major) of an array of `shape`.
-fn bad_value(
-    name: &str,
-    shape: &[usize],
-    labels: &[String],
-    limit: Limit,
-    k: usize,
-    x: f64,
-) -> String {
-    // The element's index along every axis of the array (no axis is empty, as it holds the
-    // element).
-    let mut index = vec![0; shape.len()];
-    let mut rest = k;
-    for (slot, n) in index.iter_mut().zip(shape).rev() {
-        *slot = rest % n;
-        rest /= n;
-    }
-    let label = index
-        .last()
-        .and_then(|&i| labels.get(i))
-        .map_or(String::new(), |l| format!(" ({l})"));
-    let at: Vec<String> = index.iter().map(|i| i.to_string()).collect();
-    let rule = if x.is_finite() {
-        format!("give {}", limit.1)
-    } else {
-        "every input must be finite".to_string()
-    };
-    format!("`{name}[{}]`{label} is {x}; {rule}", at.join(", "))
-}
 
 /// No bound but finiteness.
 pub const FINITE: Option<Limit> = Some(Limit(f64::INFINITY, ""));
@@ -184,21 +107,50 @@ pub fn rows<'py>(
     let rows = if single { 1 } else { shape[0] };
     let checked = Rows {
         array,
-        shape,
         rows,
         single,
     };
     let Some(limit) = limit else {
         return Ok(checked);
     };
-    let scan = Scan {
-        name,
-        shape: &checked.shape,
-        labels,
-        limit,
-    };
+    // Branch-free over blocks (so that it vectorises: the scan is a part of every call's
+    // overhead), then the place of the first bad value where a block has one. A NaN fails
+    // the comparison, and infinity the bound below it.
+    let bound = limit.0.min(f64::MAX);
+    let fine = |c: &[f64]| c.iter().fold(true, |ok, x| ok & (x.abs() <= bound));
     let values = checked.values();
-    scan.check(values, 0..values.len()).map_err(error)?;
+    let first_bad = values.chunks(256).position(|c| !fine(c)).and_then(|block| {
+        let from = block * 256;
+        let k = values[from..]
+            .iter()
+            .position(|x| !fine(std::slice::from_ref(x)))?;
+        Some(from + k)
+    });
+    if let Some(k) = first_bad {
+        // The element's index along every axis of the array (no axis is empty, as it holds
+        // the element).
+        let mut index = vec![0; shape.len()];
+        let mut rest = k;
+        for (slot, n) in index.iter_mut().zip(&shape).rev() {
+            *slot = rest % n;
+            rest /= n;
+        }
+        let label = index
+            .last()
+            .and_then(|&i| labels.get(i))
+            .map_or(String::new(), |l| format!(" ({l})"));
+        let at: Vec<String> = index.iter().map(|i| i.to_string()).collect();
+        let x = values[k];
+        let rule = if x.is_finite() {
+            format!("give {}", limit.1)
+        } else {
+            "every input must be finite".to_string()
+        };
+        return Err(error(format!(
+            "`{name}[{}]`{label} is {x}; {rule}",
+            at.join(", ")
+        )));
+    }
     Ok(checked)
 }
 

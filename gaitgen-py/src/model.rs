@@ -19,7 +19,7 @@ use numpy::{PyArrayDyn, PyArrayMethods, PyReadwriteArrayDyn};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::arrays::{self, Limit, Rows, Scan, lead};
+use crate::arrays::{self, Limit, Rows, lead};
 use crate::cycle::Cycle;
 use crate::error;
 
@@ -215,14 +215,13 @@ const BLOCK: usize = 16;
 
 /// The outputs of `rows` states, `BLOCK` at a time into `scratch` and from there into the
 /// arrays `outs` (row-major, `widths` values per row each); or the message of the first
-/// state that failed or gave a value that is not finite. Each block's `q`, `qd`, `qdd` are
-/// checked by their `scans` just before the block is solved.
+/// state that failed or gave a value that is not finite.
 #[allow(clippy::too_many_arguments)]
 fn solve_rows(
     engine: &mut Engine,
     model: &gaitgen::Model,
     phase: usize,
-    ([q, qd, qdd], scans): ([&[f64]; 3], &[Scan<'_>; 3]),
+    [q, qd, qdd]: [&[f64]; 3],
     sta: &[f64],
     external: Option<&[f64]>,
     outs: &mut [&mut [f64]],
@@ -239,14 +238,6 @@ fn solve_rows(
         let count = BLOCK.min(rows - start);
         let block = &mut scratch[..count * m];
         let states = start * n..(start + count) * n;
-        let checked = scans
-            .iter()
-            .zip([q, qd, qdd])
-            .try_for_each(|(scan, values)| scan.check(values, states.clone()));
-        if let Err(e) = checked {
-            result = Err(e);
-            break;
-        }
         match (&mut engine.generated, external) {
             (Some(g), None) => g.loads_many(
                 phase,
@@ -447,17 +438,22 @@ impl Model {
         let p = self.phase(phase)?;
         let names = self.dof_names();
         let n = names.len();
-        // Their shapes now, their values block by block as they are used (read once, while in
-        // the cache): see `solve_rows`.
         let states: [Rows<'py>; 3] = [
-            arrays::rows("q", q, &[n], &names, None)?,
-            arrays::rows("qd", qd, &[n], &names, None)?,
-            arrays::rows("qdd", qdd, &[n], &names, None)?,
-        ];
-        let limits = [
-            ("q", Limit(Q_LIMIT, "|q| <= 1e6 rad")),
-            ("qd", Limit(QD_LIMIT, "|qd| <= 1e4 rad/s")),
-            ("qdd", Limit(QDD_LIMIT, "|qdd| <= 1e6 rad/s^2")),
+            arrays::rows("q", q, &[n], &names, Some(Limit(Q_LIMIT, "|q| <= 1e6 rad")))?,
+            arrays::rows(
+                "qd",
+                qd,
+                &[n],
+                &names,
+                Some(Limit(QD_LIMIT, "|qd| <= 1e4 rad/s")),
+            )?,
+            arrays::rows(
+                "qdd",
+                qdd,
+                &[n],
+                &names,
+                Some(Limit(QDD_LIMIT, "|qdd| <= 1e6 rad/s^2")),
+            )?,
         ];
         let (rows, single) = (states[0].rows, states[0].single);
         for (name, s) in ["qd", "qdd"].iter().zip(&states[1..]) {
@@ -514,12 +510,6 @@ impl Model {
         let widths = self.widths();
         let mut slices = slices(&mut arrays)?;
         let state = [states[0].values(), states[1].values(), states[2].values()];
-        let scans = [0, 1, 2].map(|k| Scan {
-            name: limits[k].0,
-            shape: &states[k].shape,
-            labels: &names,
-            limit: limits[k].1,
-        });
         let external_values = external.as_ref().map(|e| e.values());
         let model = &self.model;
         py.detach(|| {
@@ -528,7 +518,7 @@ impl Model {
                 &mut engine,
                 model,
                 p,
-                (state, &scans),
+                state,
                 &sta,
                 external_values,
                 &mut slices,
