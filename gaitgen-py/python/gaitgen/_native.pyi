@@ -1,6 +1,7 @@
 """Type stubs of gaitgen's native module (gaitgen-py/src)."""
 
 from os import PathLike
+from collections.abc import Sequence
 from typing import Any, TypedDict
 
 import numpy as np
@@ -180,6 +181,7 @@ class TrackRun(TypedDict):
     q_ref: Array
     tau: Array
     tau_ref: Array
+    external: Array
     errors: TrackErrors
     failure: str | None
     dofs: list[str]
@@ -196,4 +198,9 @@ def track(
     duration: float | None = None,
     samples: int = 100,
     cutoff: float | None = 6.0,
+    actuation: str = "full",
+    outputs: Sequence[str] | str | None = None,
+    weights: Sequence[float] | str | None = None,
+    perturbation: tuple[float, float, float] | None = None,
+    reactions: str | None = None,
 ) -> TrackRun: ...
