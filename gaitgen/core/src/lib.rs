@@ -80,7 +80,9 @@
 //! # Conventions
 //!
 //! * Ground frame: X to the right, Y forward (walking direction), Z up; gravity
-//!   `(0, 0, -9.81)` unless the spec says otherwise.
+//!   `(0, 0, -9.81)` unless the spec says otherwise. `ground_frame = "opensim"` (what
+//!   `gaitgen import` writes) takes OpenSim's X forward, Y up, Z right instead: the rollover
+//!   then turns about Z and rolls on Y = 0.
 //! * Each segment frame has its origin at its proximal joint centre and is parallel to the
 //!   ground frame in the zero pose. A joint with axes `a1 a2 a3` has
 //!   `R = R_a1(q1) R_a2(q2) R_a3(q3)` (intrinsic), mapping distal-frame vectors into the
@@ -91,7 +93,8 @@
 //!   centre, in the distal frame. Ground reactions: on each foot, in the ground frame, moment
 //!   about the ground origin. Generalised forces are power-conjugate to the DOFs.
 //! * Double stance: the heel-strike foot takes the share STA of the total ground reaction,
-//!   the other foot `1 - STA`.
+//!   the other foot `1 - STA`; both at the total's centre of pressure, or with `cop =
+//!   "contact_points"` each at its own contact point plus the common offset.
 //! * DOF 0 is the rollover DOF, then the joints' DOFs in canonical segment order (depth first
 //!   from the root, children by name), whatever the order in the file.
 //!

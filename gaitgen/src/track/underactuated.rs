@@ -123,7 +123,9 @@ impl Underactuated {
             // the reactions are applied there).
             return Err(match model.ground_joint() {
                 Some(j) => TrackError::Controller(format!(
-                    "the underactuated control needs a `[floating_base]`; this model's base is                      its root's joint to the ground `{}`, which it does not take: track with                      `--actuation full`",
+                    "the underactuated control needs a `[floating_base]`; this model's base is \
+                     its root's joint to the ground `{}`, which it does not take: track with \
+                     `--actuation full`",
                     j.name
                 )),
                 None => TrackError::NoFloatingBase,

@@ -1,7 +1,7 @@
 //! The mass matrix, bias and forward dynamics of a floating phase, run symbolically: the same
 //! generic functions the reference runs in f64 ([`crate::dynamics::forward`]), recorded.
 //!
-//! Inputs as in [`InputRef`]: `q`, `qd`, the measured loads; the forward dynamics' generalised
+//! Inputs as in [`InputRef`](crate::emit::record::InputRef): `q`, `qd`, the measured loads; the forward dynamics' generalised
 //! forces `tau` take the places of `qdd` (emitted as the argument `tau`).
 
 use crate::dynamics::Real;
