@@ -213,27 +213,10 @@ pub fn mass_matrix<S: Real>(
         let b = step.segment;
         let motion = &ws.motion[b];
         let r = &motion.rotation;
-        let mass = nums.mass[b];
         let c = motion.position + r * nums.com[b];
-        let cc = c.dot(&c);
-        let shift = Matrix3::from_fn(|i, j| {
-            let diagonal = if i == j { cc } else { S::zero() };
-            (diagonal - c[i] * c[j]) * mass
-        });
-        cw.composite[b] = SpatialInertia {
-            mass,
-            first_moment: c * mass,
-            rotational: r * nums.inertia[b] * r.transpose() + shift,
-        };
+        cw.composite[b] = segment_inertia(nums, b, c, r);
     }
-    S::section(|| "mass matrix: composite inertias".to_string());
-    for step in plan.kinematics.steps.iter().rev() {
-        let b = step.segment;
-        if let (Link::FromParent, Some(p)) = (step.link, model.segments[b].parent) {
-            let child = cw.composite[b];
-            cw.composite[p].add(&child);
-        }
-    }
+    composite_inertias(model, plan, cw);
     S::section(|| "mass matrix: motion subspaces".to_string());
     let rt = base_motion.rotation.transpose();
     for (i, &(b, k)) in tree.segment.iter().enumerate() {
@@ -259,6 +242,39 @@ pub fn mass_matrix<S: Real>(
 /// origin) in the frame of the kinematics about its origin: `rp` the parent's rotation, `x`
 /// the child's origin. The body-fixed point at the origin moves at the child origin's
 /// velocity plus `w x (0 - x)`.
+/// Segment `b`'s spatial inertia about the common origin: its centre of mass at `c` there, its
+/// frame's axes `r` (ground <- segment).
+fn segment_inertia<S: Real>(
+    nums: &Numbers<S>,
+    b: SegmentId,
+    c: Vector3<S>,
+    r: &Matrix3<S>,
+) -> SpatialInertia<S> {
+    let mass = nums.mass[b];
+    let cc = c.dot(&c);
+    let shift = Matrix3::from_fn(|i, j| {
+        let diagonal = if i == j { cc } else { S::zero() };
+        (diagonal - c[i] * c[j]) * mass
+    });
+    SpatialInertia {
+        mass,
+        first_moment: c * mass,
+        rotational: r * nums.inertia[b] * r.transpose() + shift,
+    }
+}
+
+/// Each segment's composite inertia: its own plus its subtree's, leaves first.
+fn composite_inertias<S: Real>(model: &Model, plan: &PhasePlan, cw: &mut CrbaWorkspace<S>) {
+    S::section(|| "mass matrix: composite inertias".to_string());
+    for step in plan.kinematics.steps.iter().rev() {
+        let b = step.segment;
+        if let (Link::FromParent, Some(p)) = (step.link, model.segments[b].parent) {
+            let child = cw.composite[b];
+            cw.composite[p].add(&child);
+        }
+    }
+}
+
 fn general_column<S: Real>(
     rp: &Matrix3<S>,
     x: Vector3<S>,
@@ -314,31 +330,14 @@ fn mass_matrix_ground_joint<S: Real>(
     for step in &plan.kinematics.steps {
         let b = step.segment;
         let r = &ws.motion[b].rotation;
-        let mass = nums.mass[b];
         let rc = r * nums.com[b];
         let c = match relative(b, ws) {
             Some(x) => x + rc,
             None => rc,
         };
-        let cc = c.dot(&c);
-        let shift = Matrix3::from_fn(|i, j| {
-            let diagonal = if i == j { cc } else { S::zero() };
-            (diagonal - c[i] * c[j]) * mass
-        });
-        cw.composite[b] = SpatialInertia {
-            mass,
-            first_moment: c * mass,
-            rotational: r * nums.inertia[b] * r.transpose() + shift,
-        };
+        cw.composite[b] = segment_inertia(nums, b, c, r);
     }
-    S::section(|| "mass matrix: composite inertias".to_string());
-    for step in plan.kinematics.steps.iter().rev() {
-        let b = step.segment;
-        if let (Link::FromParent, Some(p)) = (step.link, model.segments[b].parent) {
-            let child = cw.composite[b];
-            cw.composite[p].add(&child);
-        }
-    }
+    composite_inertias(model, plan, cw);
     S::section(|| "mass matrix: motion subspaces".to_string());
     for (i, &(b, k)) in tree.segment.iter().enumerate() {
         let jm = &ws.joints[b];
