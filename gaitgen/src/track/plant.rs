@@ -17,7 +17,7 @@ use super::TrackError;
 use crate::dynamics::crba::DofTree;
 use crate::dynamics::forward::{ForwardPlan, ForwardWorkspace, floating_plan, ltdl_solve};
 use crate::dynamics::plan::PhasePlan;
-use crate::dynamics::rnea::{LOAD_VALUES, State, Wrench, inverse_dynamics};
+use crate::dynamics::rnea::{LOAD_VALUES, State, Wrench, inverse_dynamics, measured_wrenches_into};
 use crate::dynamics::{Dual, ForwardError, Numbers, Output, Real, Workspace};
 use crate::model::{DofId, Model, SegmentId, Value};
 
@@ -109,9 +109,8 @@ pub trait Plant {
     }
 }
 
-/// The wrenches of `loads` on the segments `loaded` into `external` (one per segment, zero on
-/// the others; [`crate::dynamics::rnea::measured_wrenches`] without allocating); `false` (and
-/// `external` untouched) when there are no loads.
+/// The wrenches of `loads` on the segments `loaded` into `external`
+/// ([`measured_wrenches_into`]); `false` (and `external` untouched) when there are no loads.
 fn load_wrenches<S: Real>(
     loaded: &[SegmentId],
     loads: &[Load],
@@ -121,14 +120,7 @@ fn load_wrenches<S: Real>(
     if loads.is_empty() {
         return false;
     }
-    external.fill(Wrench::zero());
-    for (&b, v) in loaded.iter().zip(loads) {
-        let v3 = |i: usize| nalgebra::Vector3::new(value(v[i]), value(v[i + 1]), value(v[i + 2]));
-        let load = Wrench::applied(v3(0), v3(3), v3(6));
-        let w = &mut external[b];
-        w.force += load.force;
-        w.moment += load.moment;
-    }
+    measured_wrenches_into(loaded, loads, value, external);
     true
 }
 

@@ -27,5 +27,6 @@ pub use forward::{Forward, ForwardError};
 pub use reference::{Input, InputError, Reference};
 pub use rnea::{
     BodyMotion, GroundReaction, LOAD_VALUES, Numbers, Output, Workspace, Wrench, measured_wrenches,
+    measured_wrenches_into,
 };
 pub use scalar::{Dual, MIN_LOAD_FOR_COP, Real};

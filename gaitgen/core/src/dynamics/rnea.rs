@@ -161,17 +161,26 @@ pub fn measured_wrenches<S: Real>(
     loads: &[[S; LOAD_VALUES]],
 ) -> Vec<Wrench<S>> {
     let mut external = vec![Wrench::zero(); segments];
+    measured_wrenches_into(loaded, loads, |x| x, &mut external);
+    external
+}
+
+/// [`measured_wrenches`] into `external` (one per segment, all overwritten), each load value
+/// taken into the scalar type by `value`; allocates nothing.
+pub fn measured_wrenches_into<S: Real, T: Copy>(
+    loaded: &[SegmentId],
+    loads: &[[T; LOAD_VALUES]],
+    value: impl Fn(T) -> S,
+    external: &mut [Wrench<S>],
+) {
+    external.fill(Wrench::zero());
     for (&b, v) in loaded.iter().zip(loads) {
-        let load = Wrench::applied(
-            Vector3::new(v[0], v[1], v[2]),
-            Vector3::new(v[3], v[4], v[5]),
-            Vector3::new(v[6], v[7], v[8]),
-        );
+        let v3 = |i: usize| Vector3::new(value(v[i]), value(v[i + 1]), value(v[i + 2]));
+        let load = Wrench::applied(v3(0), v3(3), v3(6));
         let w = &mut external[b];
         w.force += load.force;
         w.moment += load.moment;
     }
-    external
 }
 
 /// The ground's load on one foot, in the ground frame.
