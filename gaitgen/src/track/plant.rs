@@ -15,7 +15,7 @@
 
 use super::TrackError;
 use crate::dynamics::crba::DofTree;
-use crate::dynamics::forward::{ForwardPlan, ForwardWorkspace, floating_plan, ltdl_solve};
+use crate::dynamics::forward::{ForwardPlan, ForwardWorkspace, floating_plan, solve_factored};
 use crate::dynamics::plan::PhasePlan;
 use crate::dynamics::rnea::{LOAD_VALUES, State, Wrench, inverse_dynamics, measured_wrenches_into};
 use crate::dynamics::{Dual, ForwardError, Numbers, Output, Real, Workspace};
@@ -234,14 +234,13 @@ impl Plant for InterpretedPlant {
             let (zeros, mut out) = (vec![0.0; n], vec![0.0; n]);
             self.forward(q, &zeros, &zeros, &[], &mut out);
         }
-        let y = &mut self.work.x;
         for (i, &d) in self.tree.order.iter().enumerate() {
-            y[i] = x[d];
+            self.work.x[i] = x[d];
         }
-        ltdl_solve(&self.tree, &self.work.factors, &self.work.inv_d, y);
+        solve_factored(&self.tree, &mut self.work);
         x.fill(0.0);
         for (i, &d) in self.tree.order.iter().enumerate() {
-            x[d] = y[i];
+            x[d] = self.work.x[i];
         }
     }
 
@@ -339,14 +338,13 @@ impl Plant for InterpretedPlant {
                 );
                 xq[j].1 = 0.0;
                 xqd[j].1 = 0.0;
-                let x = &mut self.work.x;
                 for (i, &d) in self.tree.order.iter().enumerate() {
                     let own = if d == j { gain[j] } else { 0.0 };
-                    x[i] = own - self.dual_work.output.tau[d].1;
+                    self.work.x[i] = own - self.dual_work.output.tau[d].1;
                 }
-                ltdl_solve(&self.tree, &self.work.factors, &self.work.inv_d, x);
+                solve_factored(&self.tree, &mut self.work);
                 for (i, &d) in self.tree.order.iter().enumerate() {
-                    jac[d * n + j] = x[i];
+                    jac[d * n + j] = self.work.x[i];
                 }
             }
         }

@@ -40,7 +40,7 @@ use super::Real;
 use super::joint::rotation_joint;
 use super::plan::{Base, Link, PhasePlan};
 use super::rnea::{Numbers, State, Workspace, kinematics};
-use crate::model::{DofId, Model, SegmentId};
+use crate::model::{DofId, Model, SegmentId, Value};
 
 /// The DOFs a floating phase moves, in an order where every DOF's parent comes first, with
 /// each DOF's segment and parent: the tree the mass matrix and its factorisation follow.
@@ -143,6 +143,69 @@ impl<S: Real> SpatialInertia<S> {
     }
 }
 
+/// The coordinates of a `[floating_base]`'s six rows and columns of the mass matrix.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BaseCoordinates {
+    /// The base's DOFs: translations along the ground axes, the rotation sequence's angles.
+    Dofs,
+    /// The root's twist in its own frame about its origin, linear then angular components:
+    /// `y = J qd` for the base's DOFs, `J` = [`BaseMap`]. The base's columns are unit twists,
+    /// so its rows of `M` are the momenta `f_d` themselves and its block the whole body's
+    /// composite inertia: `M_twist = J^-T M J^-1`, fewer operations than `M`.
+    Twist,
+}
+
+/// The map `J` from a `[floating_base]`'s DOF rates to the root's twist in its own frame
+/// (linear, angular): block diagonal, `T` (columns `R^T e_k`, the translations) over `E`
+/// (columns `R^T u_k`, the rotation axes), kept with `E`'s adjugate rows and `1 / det E`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BaseMap<S: Real> {
+    /// `T`, orthonormal: `T^-1 = T^T`.
+    pub translations: Matrix3<S>,
+    /// `E`, by columns.
+    pub rotations: Matrix3<S>,
+    /// Rows of `det(E) E^-1`: `e_2 x e_3`, `e_3 x e_1`, `e_1 x e_2`.
+    pub adjugate: [Vector3<S>; 3],
+    pub inv_det: S,
+}
+
+impl<S: Real> BaseMap<S> {
+    fn new(translations: Matrix3<S>, rotations: Matrix3<S>) -> BaseMap<S> {
+        let e = |k: usize| rotations.column(k).into_owned();
+        let adjugate = [e(1).cross(&e(2)), e(2).cross(&e(0)), e(0).cross(&e(1))];
+        let inv_det = S::one() / e(0).dot(&adjugate[0]);
+        BaseMap {
+            translations,
+            rotations,
+            adjugate,
+            inv_det,
+        }
+    }
+
+    /// Generalised forces of the base's DOFs (`b[0..6]`) to the twist's, in place:
+    /// `J^-T b`.
+    pub fn forces_to_twist(&self, b: &mut [S]) {
+        let t = Vector3::new(b[0], b[1], b[2]);
+        let r = Vector3::new(b[3], b[4], b[5]);
+        let lin = self.translations * t;
+        let ang = (self.adjugate[0] * r[0] + self.adjugate[1] * r[1] + self.adjugate[2] * r[2])
+            * self.inv_det;
+        b[..3].copy_from_slice(lin.as_slice());
+        b[3..6].copy_from_slice(ang.as_slice());
+    }
+
+    /// Twist components (`y[0..6]`) to the base's DOF rates, in place: `J^-1 y`.
+    pub fn twist_to_rates(&self, y: &mut [S]) {
+        let lin = Vector3::new(y[0], y[1], y[2]);
+        let ang = Vector3::new(y[3], y[4], y[5]);
+        let t = self.translations.transpose() * lin;
+        for k in 0..3 {
+            y[k] = t[k];
+            y[3 + k] = self.adjugate[k].dot(&ang) * self.inv_det;
+        }
+    }
+}
+
 /// The scratch space of the mass matrix: per segment its composite inertia, per DOF of the
 /// tree its motion subspace, and the coordinates with the floating base at rest.
 #[derive(Clone, Debug, PartialEq)]
@@ -150,8 +213,12 @@ pub struct CrbaWorkspace<S: Real> {
     pub composite: Vec<SpatialInertia<S>>,
     /// Per entry of the tree's `order`: `(w, v)`.
     pub subspace: Vec<(Vector3<S>, Vector3<S>)>,
+
     /// `q` with the floating base's DOFs zero: the kinematics in the root's frame.
     pub q_root: Vec<S>,
+    /// The `[floating_base]`'s map to the root's twist at the last `q` (none for a general
+    /// ground joint).
+    pub base_map: Option<BaseMap<S>>,
 }
 
 impl<S: Real> CrbaWorkspace<S> {
@@ -159,20 +226,25 @@ impl<S: Real> CrbaWorkspace<S> {
         CrbaWorkspace {
             composite: vec![SpatialInertia::zero(); model.segments.len()],
             subspace: vec![(Vector3::zeros(), Vector3::zeros()); tree.len()],
+
             q_root: vec![S::zero(); model.dofs.len()],
+            base_map: None,
         }
     }
 }
 
 /// The mass matrix at `st.q` into `m` (row-major, `n x n` for the model's `n` DOFs; the rows
-/// and columns of DOFs outside the tree, the rollover's, are zero). `st.qd` and `st.qdd`
-/// should be zero: the kinematics run with them, and only positions are read.
+/// and columns of DOFs outside the tree, the rollover's, are zero), a `[floating_base]`'s
+/// rows and columns in `coordinates` (a general ground joint's are its DOFs'). `st.qd` and
+/// `st.qdd` should be zero: the kinematics run with them, and only positions are read. Leaves
+/// the base's map to the root's twist in `cw.base_map`.
 #[allow(clippy::too_many_arguments)]
 pub fn mass_matrix<S: Real>(
     model: &Model,
     nums: &Numbers<S>,
     plan: &PhasePlan,
     tree: &DofTree,
+    coordinates: BaseCoordinates,
     st: &State<'_, S>,
     ws: &mut Workspace<S>,
     cw: &mut CrbaWorkspace<S>,
@@ -181,6 +253,7 @@ pub fn mass_matrix<S: Real>(
     for x in m.iter_mut() {
         *x = S::zero();
     }
+    cw.base_map = None;
     let Some(base) = &model.floating else {
         if model.segments[plan.stance].joint.is_some() {
             mass_matrix_ground_joint(model, nums, plan, tree, st, ws, cw, m);
@@ -214,19 +287,29 @@ pub fn mass_matrix<S: Real>(
         let motion = &ws.motion[b];
         let r = &motion.rotation;
         let c = motion.position + r * nums.com[b];
-        cw.composite[b] = segment_inertia(nums, b, c, r);
+        cw.composite[b] = segment_inertia(model, nums, b, c, r);
     }
     composite_inertias(model, plan, cw);
     S::section(|| "mass matrix: motion subspaces".to_string());
     let rt = base_motion.rotation.transpose();
+    let map = BaseMap::new(rt, Matrix3::from_columns(&base_motion.axes.map(|u| rt * u)));
+    cw.base_map = Some(map);
+    let unit = |k: usize| Vector3::from_fn(|i, _| if i == k { S::one() } else { S::zero() });
     for (i, &(b, k)) in tree.segment.iter().enumerate() {
         let motion = &ws.motion[b];
-        cw.subspace[i] = match model.segments[b].parent {
+        cw.subspace[i] = match (model.segments[b].parent, coordinates) {
             // The floating base: translations along the ground axes, then rotations about
-            // the axes through the root's origin, in the root's frame.
-            None if k < 3 => (Vector3::zeros(), rt.column(k).into_owned()),
-            None => (rt * base_motion.axes[k - 3], Vector3::zeros()),
-            Some(p) => match &ws.joints[b].general {
+            // the axes through the root's origin, in the root's frame; or the twist's unit
+            // columns.
+            (None, BaseCoordinates::Dofs) if k < 3 => {
+                (Vector3::zeros(), map.translations.column(k).into_owned())
+            }
+            (None, BaseCoordinates::Dofs) => {
+                (map.rotations.column(k - 3).into_owned(), Vector3::zeros())
+            }
+            (None, BaseCoordinates::Twist) if k < 3 => (Vector3::zeros(), unit(k)),
+            (None, BaseCoordinates::Twist) => (unit(k - 3), Vector3::zeros()),
+            (Some(p), _) => match &ws.joints[b].general {
                 None => {
                     let u = ws.motion[p].rotation * ws.joints[b].axes[k];
                     (u, motion.position.cross(&u))
@@ -238,28 +321,56 @@ pub fn mass_matrix<S: Real>(
     entries(model, tree, cw, m);
 }
 
-/// A general joint's motion subspace column `(ang, lin)` (the parent's frame, the child's
-/// origin) in the frame of the kinematics about its origin: `rp` the parent's rotation, `x`
-/// the child's origin. The body-fixed point at the origin moves at the child origin's
-/// velocity plus `w x (0 - x)`.
 /// Segment `b`'s spatial inertia about the common origin: its centre of mass at `c` there, its
 /// frame's axes `r` (ground <- segment).
 fn segment_inertia<S: Real>(
+    model: &Model,
     nums: &Numbers<S>,
     b: SegmentId,
     c: Vector3<S>,
     r: &Matrix3<S>,
 ) -> SpatialInertia<S> {
     let mass = nums.mass[b];
-    let cc = c.dot(&c);
-    let shift = Matrix3::from_fn(|i, j| {
-        let diagonal = if i == j { cc } else { S::zero() };
-        (diagonal - c[i] * c[j]) * mass
-    });
+    let h = c * mass;
+    let hc = h.dot(&c);
+    let inertia = &nums.inertia[b];
+    let given = &model.segments[b].inertia;
+    let principal = (0..3).all(|i| (0..3).all(|j| i == j || given[i][j] == Value::Fixed(0.0)));
+    // Principal moments `I_k` about the segment's axes: `r I r^T = I_a 1 + sum over the other
+    // two axes of (I_k - I_a) r_k r_k^T` (`r` orthonormal), with `a` an axis whose moment
+    // another axis shares if one does (a symmetric segment's term then vanishes).
+    let a = [(0, 1), (1, 2), (0, 2)]
+        .into_iter()
+        .find(|&(i, j)| given[i][i] == given[j][j])
+        .map_or(0, |(i, _)| i);
+    let others =
+        [(a + 1) % 3, (a + 2) % 3].map(|k| (k, r.column(k) * (inertia[(k, k)] - inertia[(a, a)])));
+    let ri = (!principal).then(|| r * inertia);
+    // `r I r^T + m (c.c 1 - c c^T)`, symmetric: each entry above the diagonal computed once
+    // and mirrored (so that the composite sums share them too); `m c = h`.
+    let mut rotational = Matrix3::zeros();
+    for i in 0..3 {
+        for j in i..3 {
+            let spin = if let Some(ri) = &ri {
+                let x = ri.row(i).dot(&r.row(j));
+                if i == j { x + hc } else { x }
+            } else {
+                let mut x =
+                    others[0].1[i] * r[(j, others[0].0)] + others[1].1[i] * r[(j, others[1].0)];
+                if i == j {
+                    x += inertia[(a, a)] + hc;
+                }
+                x
+            };
+            let x = spin - h[i] * c[j];
+            rotational[(i, j)] = x;
+            rotational[(j, i)] = x;
+        }
+    }
     SpatialInertia {
         mass,
-        first_moment: c * mass,
-        rotational: r * nums.inertia[b] * r.transpose() + shift,
+        first_moment: h,
+        rotational,
     }
 }
 
@@ -275,6 +386,10 @@ fn composite_inertias<S: Real>(model: &Model, plan: &PhasePlan, cw: &mut CrbaWor
     }
 }
 
+/// A general joint's motion subspace column `(ang, lin)` (the parent's frame, the child's
+/// origin) in the frame of the kinematics about its origin: `rp` the parent's rotation, `x`
+/// the child's origin. The body-fixed point at the origin moves at the child origin's
+/// velocity plus `w x (0 - x)`.
 fn general_column<S: Real>(
     rp: &Matrix3<S>,
     x: Vector3<S>,
@@ -335,7 +450,7 @@ fn mass_matrix_ground_joint<S: Real>(
             Some(x) => x + rc,
             None => rc,
         };
-        cw.composite[b] = segment_inertia(nums, b, c, r);
+        cw.composite[b] = segment_inertia(model, nums, b, c, r);
     }
     composite_inertias(model, plan, cw);
     S::section(|| "mass matrix: motion subspaces".to_string());
@@ -354,4 +469,51 @@ fn mass_matrix_ground_joint<S: Real>(
         };
     }
     entries(model, tree, cw, m);
+}
+
+#[cfg(test)]
+mod tests {
+    use nalgebra::{Matrix3, Rotation3, Vector3};
+
+    use super::BaseMap;
+
+    /// `J` of a base map, 6 x 6 (rows: twist linear then angular; columns: translations then
+    /// rotations), applied to `x`.
+    fn j_times(map: &BaseMap<f64>, x: &[f64; 6]) -> [f64; 6] {
+        let t = map.translations * Vector3::new(x[0], x[1], x[2]);
+        let r = map.rotations * Vector3::new(x[3], x[4], x[5]);
+        [t[0], t[1], t[2], r[0], r[1], r[2]]
+    }
+
+    fn jt_times(map: &BaseMap<f64>, y: &[f64; 6]) -> [f64; 6] {
+        let t = map.translations.transpose() * Vector3::new(y[0], y[1], y[2]);
+        let r = map.rotations.transpose() * Vector3::new(y[3], y[4], y[5]);
+        [t[0], t[1], t[2], r[0], r[1], r[2]]
+    }
+
+    #[test]
+    fn the_base_map_inverts_j_and_its_transpose() {
+        // A rotation and the axes of a ZXY sequence in the root's frame: not orthogonal.
+        let (a, b, c) = (0.7, -0.4, 1.1);
+        let rz = Rotation3::from_axis_angle(&Vector3::z_axis(), a);
+        let rx = Rotation3::from_axis_angle(&Vector3::x_axis(), b);
+        let ry = Rotation3::from_axis_angle(&Vector3::y_axis(), c);
+        let r = (rz * rx * ry).into_inner();
+        let rt = r.transpose();
+        let axes = [Vector3::z(), rz * Vector3::x(), (rz * rx) * Vector3::y()];
+        let e = Matrix3::from_columns(&axes.map(|u| rt * u));
+        let map = BaseMap::new(rt, e);
+        let x = [0.3, -1.2, 2.5, 0.8, -0.6, 1.9];
+        let mut back = j_times(&map, &x);
+        map.twist_to_rates(&mut back);
+        let mut forces = jt_times(&map, &x);
+        map.forces_to_twist(&mut forces);
+        for k in 0..6 {
+            assert!((back[k] - x[k]).abs() < 1e-14, "J^-1 J x, {k}: {back:?}");
+            assert!(
+                (forces[k] - x[k]).abs() < 1e-14,
+                "J^-T J^T x, {k}: {forces:?}"
+            );
+        }
+    }
 }

@@ -5,13 +5,19 @@
 //! LTDL: `L` unit lower triangular with the sparsity of the DOF tree, no fill-in) and solved
 //! by one pass inwards and one outwards.
 //!
+//! A `[floating_base]`'s rows and columns are taken in the coordinates of the root's twist
+//! ([`BaseCoordinates::Twist`]): with `y = J qdd` (`J` block diagonal, [`BaseMap`](super::crba::BaseMap)),
+//! `M = J^T M_twist J`, so `M qdd = b` is `M_twist y = J^-T b`. The base's entries of
+//! `M_twist` are the subtree momenta the other entries need anyway, where `M`'s cost six dot
+//! products per DOF; `J^-T` and `J^-1` are applied once each.
+//!
 //! [`Forward`] runs it interpreted in f64 (the reference); the generator records the same
 //! functions.
 
 use std::fmt;
 
 use super::Real;
-use super::crba::{CrbaWorkspace, DofTree, mass_matrix};
+use super::crba::{BaseCoordinates, CrbaWorkspace, DofTree, mass_matrix};
 use super::plan::PhasePlan;
 use super::reference::{InputError, check_arrays, check_external};
 use super::rnea::{Numbers, Output, State, Workspace, Wrench, inverse_dynamics};
@@ -65,6 +71,21 @@ pub fn ltdl_solve<S: Real>(tree: &DofTree, h: &[S], inv_d: &[S], x: &mut [S]) {
     }
 }
 
+/// Solves `M x = b` in place on `fw.x` (the tree's order) with the factors the last
+/// [`ForwardPlan::forward_dynamics`] left in `fw`: through the root's twist for a
+/// `[floating_base]` (`x = J^-1 M_twist^-1 J^-T b`; the base's DOFs are the tree's first six),
+/// else directly.
+pub fn solve_factored<S: Real>(tree: &DofTree, fw: &mut ForwardWorkspace<S>) {
+    let map = fw.crba.base_map;
+    if let Some(map) = &map {
+        map.forces_to_twist(&mut fw.x);
+    }
+    ltdl_solve(tree, &fw.factors, &fw.inv_d, &mut fw.x);
+    if let Some(map) = &map {
+        map.twist_to_rates(&mut fw.x);
+    }
+}
+
 /// The scratch space of the forward dynamics.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ForwardWorkspace<S: Real> {
@@ -112,6 +133,10 @@ impl<S: Real> ForwardPlan<'_, S> {
     /// The mass matrix at `q` into `fw.mass` (row-major, model DOF order; the rollover's row
     /// and column zero).
     pub fn mass_matrix(&self, q: &[S], fw: &mut ForwardWorkspace<S>) {
+        self.mass_matrix_in(BaseCoordinates::Dofs, q, fw);
+    }
+
+    fn mass_matrix_in(&self, coordinates: BaseCoordinates, q: &[S], fw: &mut ForwardWorkspace<S>) {
         let st = State {
             q,
             qd: &fw.zeros,
@@ -124,6 +149,7 @@ impl<S: Real> ForwardPlan<'_, S> {
             self.nums,
             self.plan,
             self.tree,
+            coordinates,
             &st,
             &mut fw.rnea,
             &mut fw.crba,
@@ -174,7 +200,7 @@ impl<S: Real> ForwardPlan<'_, S> {
         for (i, &d) in self.tree.order.iter().enumerate() {
             fw.x[i] = tau[d] - fw.output.tau[d];
         }
-        self.mass_matrix(q, fw);
+        self.mass_matrix_in(BaseCoordinates::Twist, q, fw);
         let (n, k) = (self.model.dofs.len(), self.tree.len());
         for i in 0..k {
             for j in self.tree.path(i) {
@@ -185,7 +211,7 @@ impl<S: Real> ForwardPlan<'_, S> {
         S::section(|| "forward dynamics: M = L^T D L along the tree".to_string());
         ltdl(self.tree, &mut fw.factors, &mut fw.inv_d);
         S::section(|| "forward dynamics: the solve, inwards then outwards".to_string());
-        ltdl_solve(self.tree, &fw.factors, &fw.inv_d, &mut fw.x);
+        solve_factored(self.tree, fw);
         for x in qdd.iter_mut() {
             *x = S::zero();
         }
