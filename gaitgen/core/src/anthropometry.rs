@@ -55,6 +55,9 @@ use std::error::Error;
 use std::fmt;
 use std::fmt::Write as _;
 
+mod seed;
+pub use seed::{SEED_3D_BODY, SEED_PLANAR_BODY, seed_3d_toml, seed_planar_toml};
+
 /// Sex of the subject: selects the de Leva (1996) column.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Sex {
