@@ -17,7 +17,11 @@ fn shipped(name: &str, text: &str) -> String {
 fn the_shipped_files_are_the_functions_output() {
     let (m, h) = SEED_PLANAR_BODY;
     let planar = seed_planar_toml(m, h).unwrap();
-    assert_eq!(shipped("seed_planar.toml", &planar), planar, "seed_planar.toml");
+    assert_eq!(
+        shipped("seed_planar.toml", &planar),
+        planar,
+        "seed_planar.toml"
+    );
     let (m, h) = SEED_3D_BODY;
     let three = seed_3d_toml(m, h).unwrap();
     assert_eq!(shipped("seed_3d.toml", &three), three, "seed_3d.toml");

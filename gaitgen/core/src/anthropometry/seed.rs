@@ -84,7 +84,11 @@ fn rest(whole: &Part, piece: &Part) -> Option<Part> {
     let com: [f64; 3] =
         std::array::from_fn(|i| (whole.mass * whole.com[i] - piece.mass * piece.com[i]) / mass);
     let shift = |m: f64, c: [f64; 3]| -> [[f64; 3]; 3] {
-        let d = [c[0] - whole.com[0], c[1] - whole.com[1], c[2] - whole.com[2]];
+        let d = [
+            c[0] - whole.com[0],
+            c[1] - whole.com[1],
+            c[2] - whole.com[2],
+        ];
         let d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
         std::array::from_fn(|i| {
             std::array::from_fn(|j| m * (if i == j { d2 } else { 0.0 } - d[i] * d[j]))
@@ -248,7 +252,13 @@ pub fn seed_planar_toml(body_mass: f64, height: f64) -> Result<String, Anthropom
     let neck = g.pelvis_height + g.torso_length;
     let shoulder = neck - g.shoulder_drop;
     let bodies = [
-        ("head", planar(&s("head")), "trunk", "neck", [0.0, neck, 0.0]),
+        (
+            "head",
+            planar(&s("head")),
+            "trunk",
+            "neck",
+            [0.0, neck, 0.0],
+        ),
         (
             "right_upper_arm",
             planar(&s("right_upper_arm")),
