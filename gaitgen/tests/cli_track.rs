@@ -144,7 +144,9 @@ fn bad_arguments_say_what_is_wrong() {
                 "-o",
                 o,
             ],
-            "its root's joint to the ground `ground_pelvis`",
+            // An imported model's base is its root's joint to the ground, which the
+            // underactuated control takes; a trial carries no reactions for the feet.
+            "carry no ground reactions to apply at the feet; give `--reactions base`",
         ),
         (
             vec!["--actuation", "pelvis", "-o", o],

@@ -26,3 +26,142 @@ fn the_shipped_files_are_the_functions_output() {
     let three = seed_3d_toml(m, h).unwrap();
     assert_eq!(shipped("seed_3d.toml", &three), three, "seed_3d.toml");
 }
+
+mod common;
+
+use common::{gaitgen, root, s, scratch_dir, text};
+use gaitgen::track::Underactuated;
+
+fn load(name: &str) -> gaitgen::Model {
+    let path = root().join("gaitgen/data").join(name);
+    gaitgen::load_spec_file(&path).unwrap_or_else(|e| panic!("{e}"))
+}
+
+#[test]
+fn the_shipped_models_load_with_the_seeds_counts() {
+    for (file, segments, dofs, mass) in [
+        ("seed_planar.toml", 12, 14, 84.0),
+        ("seed_3d.toml", 18, 57, 85.0),
+    ] {
+        let model = load(file);
+        assert_eq!(model.segments.len(), segments, "{file}");
+        // The rollover DOF besides, which the floating phase leaves idle.
+        assert_eq!(model.dofs.len(), dofs + 1, "{file}");
+        assert!((model.total_mass() - mass).abs() < 1e-12 * mass, "{file}");
+        let phases: Vec<&str> = model.phases.iter().map(|p| p.name.as_str()).collect();
+        assert_eq!(phases[0], "floating", "{file}");
+        assert_eq!(
+            phases.len(),
+            5,
+            "{file}: the floating phase and four stance phases"
+        );
+        assert_eq!(
+            model.phases[0].supports.len(),
+            2,
+            "{file}: loads on both feet"
+        );
+    }
+}
+
+/// The underactuated control takes a root's joint to the ground as the base: the planar
+/// model's hip coordinates and trunk angle; a force on the trunk's origin has the hip's
+/// translations as its generalised forces. A base whose translations are not along fixed
+/// directions (chain_custom's: a polynomial and an offset child frame) takes no perturbation.
+#[test]
+fn the_underactuated_control_takes_a_ground_joint_as_the_base() {
+    let model = load("seed_planar.toml");
+    let c = Underactuated::joints(&model, None, None, 1e3, [1.0, 2.0, 3.0]).unwrap();
+    let names = |dofs: &[usize]| -> Vec<String> {
+        dofs.iter().map(|&d| model.dofs[d].name.clone()).collect()
+    };
+    assert_eq!(names(c.base()), ["hip_tx", "hip_ty", "trunk_angle"]);
+    assert_eq!(c.actuated().len(), 11);
+    assert!(c.actuated().iter().all(|d| !c.base().contains(d)));
+    let custom = gaitgen::load_spec_file(root().join("tests/opensim/specs/chain_custom.toml"))
+        .unwrap_or_else(|e| panic!("{e}"));
+    let err = Underactuated::joints(&custom, None, None, 1e3, [0.0, 1.0, 0.0]).unwrap_err();
+    assert!(
+        err.to_string()
+            .contains("needs the base's translations along fixed directions"),
+        "{err}"
+    );
+    let c = Underactuated::joints(&custom, None, None, 1e3, [0.0; 3]).unwrap();
+    assert_eq!(c.base().len(), 3);
+}
+
+/// The RMS errors of a `gaitgen track` report: translations, angles, base forces, base
+/// moments, joint torques.
+fn rms(report: &str) -> Vec<f64> {
+    let mut lines = report.lines().skip_while(|l| !l.starts_with("RMS error"));
+    lines.next();
+    let row = lines
+        .next()
+        .unwrap_or_else(|| panic!("no RMS row: {report}"));
+    row.split_whitespace()
+        .map(|x| x.parse().unwrap_or_else(|_| panic!("{row}")))
+        .collect()
+}
+
+/// `gaitgen track` on the planar model with the synthetic trial
+/// (`gaitgen/tests/fixtures/seed_planar/walk.mot`, `tools/seed_planar_reference.py`): fully
+/// actuated and at the joints only (the reactions on the base, as a trial has none), computed
+/// torque control at 1 ms for 0.3 s, completes on the reference; actuated at the joints, no
+/// force reaches the base.
+#[test]
+fn the_planar_model_is_tracked_fully_and_at_the_joints() {
+    let dir = scratch_dir("track-seed-planar");
+    let spec = root().join("gaitgen/data/seed_planar.toml");
+    let trial = root().join("gaitgen/tests/fixtures/seed_planar/walk.mot");
+    for (actuation, bounds) in [
+        ("full", [1e-6, 1e-5, 1e-1, 1e-2, 1e-2]),
+        ("joints", [1e-5, 1e-5, 0.0, 0.0, 1e-2]),
+    ] {
+        let out_dir = dir.join(actuation);
+        let mut args = vec![
+            "track",
+            s(&spec),
+            "--reference",
+            s(&trial),
+            "--controller",
+            "ctc",
+            "--duration",
+            "0.3",
+            "--actuation",
+            actuation,
+            "-o",
+            s(&out_dir),
+        ];
+        if actuation == "joints" {
+            args.extend(["--reactions", "base"]);
+        }
+        let out = gaitgen(&args);
+        let report = text(&out.stdout);
+        assert!(out.status.success(), "{}{}", report, text(&out.stderr));
+        assert!(report.contains("completed 0.300 s"), "{report}");
+        let errors = rms(&report);
+        eprintln!("{actuation}: RMS {errors:?}");
+        assert_eq!(errors.len(), 5, "{report}");
+        for (e, bound) in errors.iter().zip(bounds) {
+            assert!(*e <= bound, "{actuation}: {errors:?} against {bounds:?}");
+        }
+        let csv = std::fs::read_to_string(out_dir.join("tracking.csv")).unwrap();
+        let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+        let column = |name: &str| header.iter().position(|h| *h == name).unwrap();
+        for line in csv.lines().skip(1) {
+            let row: Vec<f64> = line.split(',').map(|x| x.parse().unwrap()).collect();
+            if actuation == "joints" {
+                for dof in ["hip_tx", "hip_ty", "trunk_angle"] {
+                    assert_eq!(row[column(&format!("tau.{dof}"))], 0.0, "{dof}");
+                }
+            }
+            // The reference's base carries the body's weight on average; here its vertical
+            // force is within 40 % of it (the hip's oscillation accelerates it).
+            let vertical = row[column("tau.hip_ty.reference")];
+            assert!(
+                (vertical - 84.0 * 9.81).abs() < 0.4 * 84.0 * 9.81,
+                "{vertical} N"
+            );
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -81,8 +81,13 @@ pub enum TrackedOutput {
 /// and the constant perturbing force on the base.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Underactuated {
-    /// The floating base's DOFs: translations along ground X, Y, Z, then the rotations.
-    base: [DofId; 6],
+    /// The base's DOFs: a floating base's translations along ground X, Y, Z, then its
+    /// rotations; or the DOFs of the root's joint to the ground, in the joint's order.
+    base: Vec<DofId>,
+    /// Per base DOF moved by the perturbing force: the DOF and the direction `a` in the ground
+    /// frame that makes its generalised force `a . F` (the base's origin moves along `a` per
+    /// unit of the DOF).
+    push: Vec<(DofId, [f64; 3])>,
     actuated: Vec<DofId>,
     outputs: Vec<TrackedOutput>,
     weights: Vec<f64>,
@@ -92,16 +97,69 @@ pub struct Underactuated {
     reactions: Reactions,
 }
 
-/// The joint DOFs of a model (owned by a joint: neither the base's nor the rollover's), in
-/// model order.
+/// The joint DOFs of a model (owned by a joint between two segments: neither the base's, a
+/// floating base's or the root's joint to the ground, nor the rollover's), in model order.
 pub fn joint_dofs(model: &Model) -> Vec<DofId> {
+    let root = model.root();
     (0..model.dofs.len())
-        .filter(|&d| matches!(model.dofs[d].owner, DofOwner::Joint { .. }))
+        .filter(
+            |&d| matches!(model.dofs[d].owner, DofOwner::Joint { segment, .. } if segment != root),
+        )
         .collect()
 }
 
+/// The base of a model without a `[floating_base]`: the root's joint to the ground (a general
+/// joint), its DOFs, and for each DOF a force on the root's origin moves, the direction that
+/// gives its generalised force (`None` when the force's generalised forces depend on the
+/// state: a translation after a rotation or through a nonlinear function, a child frame
+/// offset from the root's origin).
+fn ground_joint_base(model: &Model) -> Option<(Vec<DofId>, Option<Vec<(DofId, [f64; 3])>>)> {
+    use crate::model::{Amount, Function, JointKind, StepKind};
+    let joint = model.ground_joint()?;
+    let dofs: Vec<DofId> = joint.dofs().collect();
+    let JointKind::General { index, .. } = joint.kind else {
+        return Some((dofs, None));
+    };
+    let general = &model.general_joints[index];
+    let mut push: Vec<(DofId, [f64; 3])> = Vec::new();
+    let mut linear = general.child_frame.origin == [0.0; 3];
+    let mut rotated = false;
+    let r = general.parent_frame.rotation;
+    for step in &general.steps {
+        match (&step.kind, &step.amount) {
+            (StepKind::Rotation, _) => rotated = true,
+            (StepKind::Translation, Amount::Constant(_)) => {}
+            (StepKind::Translation, Amount::Dof { dof, function }) => {
+                let slope = match function {
+                    Function::Identity => 1.0,
+                    Function::Linear { slope, .. } => *slope,
+                    _ => {
+                        linear = false;
+                        continue;
+                    }
+                };
+                if rotated {
+                    linear = false;
+                    continue;
+                }
+                let a = step.axis;
+                let along: [f64; 3] = std::array::from_fn(|i| {
+                    slope * (r[i][0] * a[0] + r[i][1] * a[1] + r[i][2] * a[2])
+                });
+                let d = joint.first_dof + dof;
+                match push.iter_mut().find(|(e, _)| *e == d) {
+                    Some((_, v)) => (0..3).for_each(|i| v[i] += along[i]),
+                    None => push.push((d, along)),
+                }
+            }
+        }
+    }
+    Some((dofs, linear.then_some(push)))
+}
+
 impl Underactuated {
-    /// Actuation at every joint DOF of `model` (which needs a floating base), the coordinates
+    /// Actuation at every joint DOF of `model` (which needs a floating base, or a root with a
+    /// joint to the ground: the base is then that joint's DOFs), the coordinates
     /// `outputs` tracked (DOF names; `None`: every joint DOF, the square solve of eq. 15) with
     /// the diagonal weights `weights` (one per output, positive; `None`: all 1; they matter only
     /// when the outputs outnumber the actuators), gains `C_P = cp` and `C_D = 2 sqrt(cp)`, and
@@ -117,22 +175,39 @@ impl Underactuated {
         cp: f64,
         perturbation: [f64; 3],
     ) -> Result<Underactuated, TrackError> {
-        let Some(floating) = &model.floating else {
-            // An imported model's base is its root's joint to the ground, whose six DOFs need
-            // not be translations along the ground axes then rotations (the perturbation and
-            // the reactions are applied there).
-            return Err(match model.ground_joint() {
-                Some(j) => TrackError::Controller(format!(
-                    "the underactuated control needs a `[floating_base]`; this model's base is \
-                     its root's joint to the ground `{}`, which it does not take: track with \
-                     `--actuation full`",
-                    j.name
-                )),
-                None => TrackError::NoFloatingBase,
-            });
-        };
-        let base = std::array::from_fn(|i| floating.first_dof + i);
         let bad = |why: String| Err(TrackError::Controller(why));
+        let (base, push) = match &model.floating {
+            Some(floating) => {
+                let base: Vec<DofId> = floating.dofs().collect();
+                let push = (0..3)
+                    .map(|i| {
+                        let mut a = [0.0; 3];
+                        a[i] = 1.0;
+                        (floating.first_dof + i, a)
+                    })
+                    .collect();
+                (base, push)
+            }
+            // An imported model's base is its root's joint to the ground: its DOFs are the
+            // base's, whatever they are, and a perturbing force on the root's origin needs
+            // its translations along fixed directions.
+            None => match ground_joint_base(model) {
+                None => return Err(TrackError::NoFloatingBase),
+                Some((base, Some(push))) => (base, push),
+                Some((base, None)) => {
+                    if perturbation != [0.0; 3] {
+                        let name = model.ground_joint().map_or("", |j| j.name.as_str());
+                        return bad(format!(
+                            "a perturbing force needs the base's translations along fixed \
+                             directions; the root's joint to the ground `{name}` translates \
+                             after a rotation, through a nonlinear function or off the root's \
+                             origin"
+                        ));
+                    }
+                    (base, Vec::new())
+                }
+            },
+        };
         let actuated = joint_dofs(model);
         if actuated.is_empty() {
             return bad("the model has no joint DOFs to actuate".to_string());
@@ -189,6 +264,7 @@ impl Underactuated {
         }
         Ok(Underactuated {
             base,
+            push,
             actuated,
             outputs: dofs.into_iter().map(TrackedOutput::Coordinate).collect(),
             weights,
@@ -211,9 +287,10 @@ impl Underactuated {
         self.reactions
     }
 
-    /// The base's DOFs (translations along ground X, Y, Z, then the rotations).
-    pub fn base(&self) -> [DofId; 6] {
-        self.base
+    /// The base's DOFs (a floating base's translations along ground X, Y, Z, then its
+    /// rotations; or the DOFs of the root's joint to the ground).
+    pub fn base(&self) -> &[DofId] {
+        &self.base
     }
 
     /// The actuated DOFs (the columns of `B`).
@@ -340,8 +417,9 @@ impl Solver {
 
     /// Adds the perturbation's generalised forces to `external`.
     pub(crate) fn push(c: &Underactuated, external: &mut [f64]) {
-        for (i, &d) in c.base[..3].iter().enumerate() {
-            external[d] += c.perturbation[i];
+        let f = c.perturbation;
+        for &(d, a) in &c.push {
+            external[d] += a[0] * f[0] + a[1] * f[1] + a[2] * f[2];
         }
     }
 
