@@ -70,6 +70,10 @@ impl Reactions {
     }
 }
 
+/// A base DOF a force on the base's origin moves, and the direction `a` (ground frame) that
+/// makes its generalised force `a . F`.
+type Push = (DofId, [f64; 3]);
+
 /// One tracked output.
 #[derive(Clone, Debug, PartialEq)]
 pub enum TrackedOutput {
@@ -87,7 +91,7 @@ pub struct Underactuated {
     /// Per base DOF moved by the perturbing force: the DOF and the direction `a` in the ground
     /// frame that makes its generalised force `a . F` (the base's origin moves along `a` per
     /// unit of the DOF).
-    push: Vec<(DofId, [f64; 3])>,
+    push: Vec<Push>,
     actuated: Vec<DofId>,
     outputs: Vec<TrackedOutput>,
     weights: Vec<f64>,
@@ -113,7 +117,7 @@ pub fn joint_dofs(model: &Model) -> Vec<DofId> {
 /// gives its generalised force (`None` when the force's generalised forces depend on the
 /// state: a translation after a rotation or through a nonlinear function, a child frame
 /// offset from the root's origin).
-fn ground_joint_base(model: &Model) -> Option<(Vec<DofId>, Option<Vec<(DofId, [f64; 3])>>)> {
+fn ground_joint_base(model: &Model) -> Option<(Vec<DofId>, Option<Vec<Push>>)> {
     use crate::model::{Amount, Function, JointKind, StepKind};
     let joint = model.ground_joint()?;
     let dofs: Vec<DofId> = joint.dofs().collect();
@@ -121,7 +125,7 @@ fn ground_joint_base(model: &Model) -> Option<(Vec<DofId>, Option<Vec<(DofId, [f
         return Some((dofs, None));
     };
     let general = &model.general_joints[index];
-    let mut push: Vec<(DofId, [f64; 3])> = Vec::new();
+    let mut push: Vec<Push> = Vec::new();
     let mut linear = general.child_frame.origin == [0.0; 3];
     let mut rotated = false;
     let r = general.parent_frame.rotation;

@@ -78,7 +78,7 @@ fn shifted(p: &Part, by: [f64; 3]) -> Part {
 /// would not be a rigid body (a mass or an inertia not positive definite).
 fn rest(whole: &Part, piece: &Part) -> Option<Part> {
     let mass = whole.mass - piece.mass;
-    if !(mass > 0.0) {
+    if mass.is_nan() || mass <= 0.0 {
         return None;
     }
     let com: [f64; 3] =
@@ -622,4 +622,75 @@ pub fn seed_3d_toml(body_mass: f64, height: f64) -> Result<String, Anthropometry
         ["right_forefoot", "left_forefoot"],
     );
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn close(a: f64, b: f64) -> bool {
+        (a - b).abs() <= 1e-12 * b.abs().max(1.0)
+    }
+
+    #[test]
+    fn the_rest_and_the_piece_make_the_whole() {
+        let whole = combine(&[
+            Part::principal(3.0, [0.01, 0.1, -0.2], [0.05, 0.04, 0.01]),
+            Part::principal(1.0, [0.0, 0.25, -0.3], [0.002, 0.001, 0.002]),
+        ]);
+        let piece = Part::principal(0.4, [0.0, 0.2, -0.28], [0.001, 0.0005, 0.001]);
+        let rest = rest(&whole, &piece).unwrap();
+        let back = combine(&[piece, rest]);
+        assert!(close(back.mass, whole.mass));
+        for i in 0..3 {
+            assert!(
+                close(back.com[i], whole.com[i]),
+                "{:?} {:?}",
+                back.com,
+                whole.com
+            );
+            for j in 0..3 {
+                assert!(close(back.inertia[i][j], whole.inertia[i][j]));
+            }
+        }
+        // A piece heavier than the whole, or one that takes more inertia than there is, leaves
+        // no rigid body.
+        assert!(rest_none(
+            &whole,
+            Part::principal(5.0, [0.0; 3], [0.001; 3])
+        ));
+        assert!(rest_none(
+            &whole,
+            Part::principal(0.1, whole.com, [1.0, 1.0, 1.0])
+        ));
+    }
+
+    fn rest_none(whole: &Part, piece: Part) -> bool {
+        rest(whole, &piece).is_none()
+    }
+
+    #[test]
+    fn the_models_masses_are_the_body_mass_for_any_body() {
+        for (mass, height) in [(84.0, 1.75), (85.0, 1.82), (52.5, 1.55), (120.0, 1.95)] {
+            for text in [
+                seed_planar_toml(mass, height).unwrap(),
+                seed_3d_toml(mass, height).unwrap(),
+            ] {
+                let total: f64 = text
+                    .lines()
+                    .filter_map(|l| l.strip_prefix("mass = "))
+                    .map(|m| m.parse::<f64>().unwrap())
+                    .sum();
+                // The [body] mass is listed too.
+                assert!(close(total, 2.0 * mass), "{total} for {mass} kg");
+            }
+        }
+    }
+
+    #[test]
+    fn bad_bodies_are_errors() {
+        assert!(seed_planar_toml(-1.0, 1.75).is_err());
+        assert!(seed_3d_toml(85.0, f64::NAN).is_err());
+        assert!(seed_3d_toml(f64::INFINITY, 1.8).is_err());
+    }
 }
