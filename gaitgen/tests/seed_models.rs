@@ -163,5 +163,47 @@ fn the_planar_model_is_tracked_fully_and_at_the_joints() {
             );
         }
     }
+    // A 1 N forward push on the trunk's origin: the base's forward coordinate gets it as its
+    // generalised force, the vertical and the trunk angle nothing (it acts at the rotation's
+    // centre), and the hip runs ahead of the reference.
+    let out_dir = dir.join("push");
+    let out = gaitgen(&[
+        "track",
+        s(&spec),
+        "--reference",
+        s(&trial),
+        "--controller",
+        "ctc",
+        "--duration",
+        "0.3",
+        "--actuation",
+        "joints",
+        "--reactions",
+        "base",
+        "--perturbation",
+        "1,0,0",
+        "-o",
+        s(&out_dir),
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let csv = std::fs::read_to_string(out_dir.join("tracking.csv")).unwrap();
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let column = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let mut ahead = 0.0;
+    for line in csv.lines().skip(1) {
+        let row: Vec<f64> = line.split(',').map(|x| x.parse().unwrap()).collect();
+        for (dof, push) in [("hip_tx", 1.0), ("hip_ty", 0.0), ("trunk_angle", 0.0)] {
+            let imposed = row[column(&format!("ext.{dof}"))];
+            let reference = row[column(&format!("tau.{dof}.reference"))];
+            assert!(
+                (imposed - reference - push).abs() < 1e-9 * reference.abs().max(1.0),
+                "{dof}: {imposed} against {reference} + {push}"
+            );
+        }
+        ahead = row[column("hip_tx")] - row[column("hip_tx.reference")];
+    }
+    // The centre of mass's closed form at 0.3 s is t^2 / (2 m) = 5.4e-4 m.
+    eprintln!("pushed: the hip {ahead:.2e} m ahead at 0.3 s");
+    assert!(ahead > 2e-4 && ahead < 2e-3, "{ahead} m");
     let _ = std::fs::remove_dir_all(&dir);
 }
