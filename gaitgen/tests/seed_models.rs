@@ -103,7 +103,7 @@ fn rms(report: &str) -> Vec<f64> {
 }
 
 /// `gaitgen track` on the planar model with the synthetic trial
-/// (`gaitgen/tests/fixtures/seed_planar/walk.mot`, `tools/seed_planar_reference.py`): fully
+/// (`gaitgen/tests/fixtures/seed_planar/walk.mot`, `tools/seed_references.py`): fully
 /// actuated and at the joints only (the reactions on the base, as a trial has none), computed
 /// torque control at 1 ms for 0.3 s, completes on the reference; actuated at the joints, no
 /// force reaches the base.
@@ -205,5 +205,71 @@ fn the_planar_model_is_tracked_fully_and_at_the_joints() {
     // The centre of mass's closed form at 0.3 s is t^2 / (2 m) = 5.4e-4 m.
     eprintln!("pushed: the hip {ahead:.2e} m ahead at 0.3 s");
     assert!(ahead > 2e-4 && ahead < 2e-3, "{ahead} m");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `gaitgen track` on the 3D model with its synthetic trial
+/// (`gaitgen/tests/fixtures/seed_3d/walk.mot`, the planar trial's sagittal motion on the
+/// lateral axes): computed torque control at 1 ms for 0.1 s, fully actuated and at the 51
+/// joint DOFs only, completes on the reference, the trial's translations (OpenSim's frame)
+/// taken into gaitgen's: the lumbar joint 1.11 m up (Z), moving forward (Y).
+#[test]
+fn the_3d_model_is_tracked_fully_and_at_the_joints() {
+    let dir = scratch_dir("track-seed-3d");
+    let spec = root().join("gaitgen/data/seed_3d.toml");
+    let trial = root().join("gaitgen/tests/fixtures/seed_3d/walk.mot");
+    for (actuation, bounds) in [
+        ("full", [1e-6, 1e-5, 1e-1, 1e-2, 1e-2]),
+        ("joints", [1e-5, 1e-5, 0.0, 0.0, 1e-2]),
+    ] {
+        let out_dir = dir.join(actuation);
+        let mut args = vec![
+            "track",
+            s(&spec),
+            "--reference",
+            s(&trial),
+            "--controller",
+            "ctc",
+            "--duration",
+            "0.1",
+            "--actuation",
+            actuation,
+            "-o",
+            s(&out_dir),
+        ];
+        if actuation == "joints" {
+            args.extend(["--reactions", "base"]);
+        }
+        let out = gaitgen(&args);
+        let report = text(&out.stdout);
+        assert!(out.status.success(), "{}{}", report, text(&out.stderr));
+        assert!(report.contains("completed 0.100 s"), "{report}");
+        if actuation == "joints" {
+            assert!(report.contains("51 joint actuators"), "{report}");
+        }
+        let errors = rms(&report);
+        eprintln!("{actuation}: RMS {errors:?}");
+        for (e, bound) in errors.iter().zip(bounds) {
+            assert!(*e <= bound, "{actuation}: {errors:?} against {bounds:?}");
+        }
+        let csv = std::fs::read_to_string(out_dir.join("tracking.csv")).unwrap();
+        let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+        let column = |name: &str| header.iter().position(|h| *h == name).unwrap();
+        let (first, last) = (csv.lines().nth(1).unwrap(), csv.lines().last().unwrap());
+        let row =
+            |line: &str| -> Vec<f64> { line.split(',').map(|x| x.parse().unwrap()).collect() };
+        let (first, last) = (row(first), row(last));
+        assert!((first[column("pelvis_tz")] - 1.11).abs() < 1e-2);
+        assert!(first[column("pelvis_tx")].abs() < 1e-3);
+        assert!(last[column("pelvis_ty")] - first[column("pelvis_ty")] > 0.1);
+        if actuation == "joints" {
+            for line in csv.lines().skip(1) {
+                let r = row(line);
+                for dof in ["pelvis_tx", "pelvis_ty", "pelvis_tz", "pelvis_tilt"] {
+                    assert_eq!(r[column(&format!("tau.{dof}"))], 0.0, "{dof}");
+                }
+            }
+        }
+    }
     let _ = std::fs::remove_dir_all(&dir);
 }
