@@ -9,7 +9,8 @@
 //!   on the loaded feet;
 //! * the planar model keeps everything in its plane: with loads in the plane, every joint's
 //!   out-of-plane force (along Z) and moments (about X and Y) are zero, in the floating phase
-//!   and in the stance phases, whose ground reactions have no out-of-plane part either.
+//!   and in the stance phases, whose ground reactions have no out-of-plane part either;
+//! * at rest in the zero pose every stance phase carries the weight.
 
 mod common;
 
@@ -278,4 +279,38 @@ fn the_planar_model_stays_in_its_plane() {
         }
     }
     eprintln!("seed_planar: out-of-plane loads {worst:.1e} of the in-plane ones");
+}
+
+/// Standing still in the zero pose, in every stance phase (any STA), the feet's ground
+/// reactions add up to the weight, straight up.
+#[test]
+fn at_rest_the_stance_phases_carry_the_weight() {
+    for (name, model) in models() {
+        let mut reference = Reference::new(&model);
+        let n = model.dofs.len();
+        let zero = vec![0.0; n];
+        let g = Vector3::from(model.gravity);
+        let weight = -g * model.total_mass();
+        for (phase, p) in model.phases.iter().enumerate() {
+            if p.name == "floating" {
+                continue;
+            }
+            for sta in [0.0, 0.3, 1.0] {
+                let input = Input {
+                    q: &zero,
+                    qd: &zero,
+                    qdd: &zero,
+                    sta,
+                    external: None,
+                };
+                let output = reference.solve(phase, &input).unwrap();
+                let total: Vector3<f64> = output.ground.iter().map(|r| r.force).sum();
+                assert!(
+                    (total - weight).norm() < 1e-12 * weight.norm(),
+                    "{name}, {}: {total:?} against {weight:?}",
+                    p.name
+                );
+            }
+        }
+    }
 }
