@@ -37,7 +37,10 @@
 //! Either way an optional constant force on the base's origin (section 6.2's perturbation;
 //! ground frame, N) joins `Q_r`: its generalised forces are the force itself along the base's
 //! translations (ground X, Y, Z) and nothing about its rotations (the force acts at the
-//! rotations' centre). The controller knows `Q_r`, the perturbation included, as the seed's
+//! rotations' centre). A model without a `[floating_base]` whose root has a joint to the
+//! ground (an imported model, the seed's planar model) has that joint's DOFs as the base; the
+//! force's generalised force on each of its translations is then `a . F`, `a` the direction
+//! the translation moves the root's origin in the ground frame. The controller knows `Q_r`, the perturbation included, as the seed's
 //! adds it to the reactions it imposes.
 //!
 //! The outputs are a list of [`TrackedOutput`] so that ground-reaction outputs (`y2`, first
@@ -171,7 +174,9 @@ impl Underactuated {
     ///
     /// Refused: an unknown or repeated name, the rollover DOF, fewer outputs than actuators
     /// (the actuations would not be determined), weights of another count or not positive
-    /// and finite, a gain or perturbation not finite.
+    /// and finite, a gain or perturbation not finite, a nonzero perturbation on a ground joint
+    /// whose translations are not along fixed directions (one after a rotation or through a
+    /// nonlinear function, or a child frame off the root's origin).
     pub fn joints(
         model: &Model,
         outputs: Option<&[String]>,
