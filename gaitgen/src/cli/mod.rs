@@ -239,6 +239,23 @@ pub struct TrackArgs {
     /// generalised forces imposed on the base's six DOFs). Default: `feet`.
     #[arg(long, value_name = "feet|base")]
     pub reactions: Option<String>,
+    /// With `--actuation joints`: the ground reactions from contact models at the feet,
+    /// evaluated at the simulated state (seed 001 section 6.3) instead of the reference's:
+    /// `planar` (the seed's volumetric foot of eq. 18 with its Table 2 parameters; the sole
+    /// fitted to the reference's inverse-dynamics reactions first unless `--sole` gives it) or
+    /// `spheres` (Hunt-Crossley spheres at each foot's heel and forefoot, given parameters).
+    /// Not with `--reactions`.
+    #[arg(long, value_name = "planar|spheres")]
+    pub contact: Option<String>,
+    /// With `--contact planar`: the sole's heights (m, foot frame: below the ankle is
+    /// negative) at equally spaced points from 0.06 m behind the ankle to 0.2 m ahead,
+    /// comma-separated (at least two); the fit is skipped.
+    #[arg(long, value_name = "H,H,...", allow_hyphen_values = true)]
+    pub sole: Option<String>,
+    /// With `--contact planar` and no `--sole`: the sole fit's particle swarm,
+    /// `PARTICLES,ITERATIONS` (seeded: the same fit every run). Default: 40,200.
+    #[arg(long, value_name = "P,I")]
+    pub fit_swarm: Option<String>,
     /// Computed torque control's proportional gain c_P (1/s²); c_D = 2 sqrt(c_P).
     #[arg(
         long,

@@ -19,15 +19,18 @@ use std::path::Path;
 use indicatif::{ProgressBar, ProgressStyle};
 
 use super::{CliError, TrackArgs, load, message, write_err};
+use crate::contact::PlanarFoot;
 use crate::cycle::{DEFAULT_CYCLE_PATH, DEFAULT_CYCLE_TOML};
 use crate::integrate::Method;
 use crate::measured::{Frame, model_frame, to_model};
 use crate::model::{Amount, Axis, DofOwner, Function, GeneralJoint, JointKind, Model, StepKind};
 use crate::output::{check_dir, create_dir, write_atomic};
 use crate::plot::{Chart, Series, stacked_svg};
+use crate::track::contact::{fit_soles, reaction_frames};
 use crate::track::{
-    Controller, DEFAULT_FLOATING, InterpretedPlant, MAX_STEPS, Plant, Reactions, ReferenceMotion,
-    TrackOptions, TrackRun, Underactuated, default_floating_model, joint_dofs, track,
+    ContactLoads, Controller, DEFAULT_FLOATING, FootContact, InterpretedPlant, MAX_STEPS, Plant,
+    Reactions, ReferenceMotion, TrackOptions, TrackRun, Underactuated, default_floating_model,
+    joint_dofs, track,
 };
 use gaitgen_lab::storage::Storage;
 
@@ -106,6 +109,7 @@ pub(super) fn run(args: &TrackArgs, out: &mut dyn Write) -> Result<(), CliError>
         }
     };
     let controller = actuation(args, &model, controller)?;
+    let contact = contact_settings(args)?;
     let cutoff = super::id::parse_cutoff(&args.cutoff)?;
     let mut plant =
         InterpretedPlant::new(&model).map_err(|e| message(format!("{model_name}: {e}")))?;
@@ -150,6 +154,24 @@ pub(super) fn run(args: &TrackArgs, out: &mut dyn Write) -> Result<(), CliError>
              give `--reactions base` (the reactions from the inverse dynamics imposed on the \
              base)"
         )));
+    }
+    let mut sole_note = None;
+    if let Some(settings) = &contact {
+        if plant.loads() == 0 {
+            return Err(message(format!(
+                "{model_name}: --contact needs loaded segments (the feet) in the floating \
+                 phase's `loads`"
+            )));
+        }
+        let Controller::Underactuated(c) = &controller else {
+            unreachable!("--contact is refused without --actuation joints")
+        };
+        let (contacts, note) = contact_models(settings, &model, &mut plant, c.base(), &reference)
+            .map_err(|e| message(format!("{origin}: {e}")))?;
+        plant = plant
+            .with_contact(contacts)
+            .map_err(|e| message(format!("{model_name}: {e}")))?;
+        sole_note = note;
     }
     let mut options = TrackOptions::new(&reference, step);
     options.method = method;
@@ -210,6 +232,9 @@ pub(super) fn run(args: &TrackArgs, out: &mut dyn Write) -> Result<(), CliError>
     for (name, text) in &files {
         write_atomic(&args.output.join(name), text.as_bytes())?;
     }
+    if let Some(note) = &sole_note {
+        writeln!(out, "{note}").map_err(write_err)?;
+    }
     let summary = summary(&model_name, &origin, &controller, &options, &run);
     write!(out, "{summary}").map_err(write_err)?;
     let paths: Vec<String> = files
@@ -229,6 +254,9 @@ fn actuation(args: &TrackArgs, model: &Model, full: Controller) -> Result<Contro
                 ("--weights", args.weights.is_some()),
                 ("--perturbation", args.perturbation.is_some()),
                 ("--reactions", args.reactions.is_some()),
+                ("--contact", args.contact.is_some()),
+                ("--sole", args.sole.is_some()),
+                ("--fit-swarm", args.fit_swarm.is_some()),
             ];
             match given.iter().find(|(_, g)| *g) {
                 Some((name, _)) => Err(message(format!(
@@ -244,6 +272,7 @@ fn actuation(args: &TrackArgs, model: &Model, full: Controller) -> Result<Contro
                     args.controller
                 )));
             };
+            let contact = contact_settings(args)?;
             let c = underactuated(
                 model,
                 cp,
@@ -252,12 +281,180 @@ fn actuation(args: &TrackArgs, model: &Model, full: Controller) -> Result<Contro
                 args.perturbation.as_deref(),
                 args.reactions.as_deref(),
             )?;
+            let c = match contact {
+                Some(_) => c.with_reactions(Reactions::Contact),
+                None => c,
+            };
             Ok(Controller::Underactuated(c))
         }
         other => Err(message(format!(
             "--actuation `{other}`: give `full` (every DOF, the base's included) or `joints` \
              (the joint DOFs only)"
         ))),
+    }
+}
+
+/// What `--contact`, `--sole` and `--fit-swarm` ask for.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ContactSettings {
+    /// The planar foot: its sole's heights given, or fitted by a swarm of this many
+    /// particles and iterations.
+    Planar {
+        sole: Option<Vec<f64>>,
+        swarm: (usize, u64),
+    },
+    Spheres,
+}
+
+/// `--contact`, `--sole`, `--fit-swarm` checked against each other and `--reactions`; `None`
+/// without `--contact`.
+fn contact_settings(args: &TrackArgs) -> Result<Option<ContactSettings>, CliError> {
+    let Some(kind) = args.contact.as_deref() else {
+        for (name, given) in [
+            ("--sole", args.sole.is_some()),
+            ("--fit-swarm", args.fit_swarm.is_some()),
+        ] {
+            if given {
+                return Err(message(format!(
+                    "{name} applies to `--contact planar` only"
+                )));
+            }
+        }
+        return Ok(None);
+    };
+    if args.reactions.is_some() {
+        return Err(message(
+            "--reactions and --contact both say where the ground reactions come from: give one"
+                .to_string(),
+        ));
+    }
+    match kind {
+        "planar" => {
+            let sole = match args.sole.as_deref() {
+                None => None,
+                Some(text) => {
+                    let heights: Vec<f64> = text
+                        .split(',')
+                        .map(|x| x.trim().parse::<f64>().ok().filter(|v| v.is_finite()))
+                        .collect::<Option<_>>()
+                        .ok_or_else(|| {
+                            message(format!(
+                                "--sole `{text}`: give finite heights in m, comma-separated"
+                            ))
+                        })?;
+                    if heights.len() < 2 {
+                        return Err(message(format!(
+                            "--sole `{text}`: give at least two heights"
+                        )));
+                    }
+                    Some(heights)
+                }
+            };
+            if sole.is_some() && args.fit_swarm.is_some() {
+                return Err(message(
+                    "--fit-swarm sets the sole's fit, which --sole skips: give one".to_string(),
+                ));
+            }
+            let swarm = match args.fit_swarm.as_deref() {
+                None => (40, 200),
+                Some(text) => {
+                    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+                    match parts[..] {
+                        [p, i] => match (p.parse::<usize>(), i.parse::<u64>()) {
+                            (Ok(p), Ok(i))
+                                if (2..=10_000).contains(&p) && (1..=1_000_000).contains(&i) =>
+                            {
+                                (p, i)
+                            }
+                            _ => {
+                                return Err(message(format!(
+                                    "--fit-swarm `{text}`: give PARTICLES (2 to 10 000) and \
+                                     ITERATIONS (1 to 1 000 000) as whole numbers"
+                                )));
+                            }
+                        },
+                        _ => {
+                            return Err(message(format!(
+                                "--fit-swarm `{text}`: give PARTICLES,ITERATIONS"
+                            )));
+                        }
+                    }
+                }
+            };
+            Ok(Some(ContactSettings::Planar { sole, swarm }))
+        }
+        "spheres" => {
+            for (name, given) in [
+                ("--sole", args.sole.is_some()),
+                ("--fit-swarm", args.fit_swarm.is_some()),
+            ] {
+                if given {
+                    return Err(message(format!(
+                        "{name} applies to `--contact planar` only"
+                    )));
+                }
+            }
+            Ok(Some(ContactSettings::Spheres))
+        }
+        other => Err(message(format!(
+            "--contact `{other}`: give `planar` (the seed's volumetric foot, eq. 18) or \
+             `spheres` (Hunt-Crossley spheres at heel and forefoot)"
+        ))),
+    }
+}
+
+/// The contact models of every loaded segment, and for a fitted sole the line that reports it.
+fn contact_models(
+    settings: &ContactSettings,
+    model: &Model,
+    plant: &mut InterpretedPlant,
+    base: &[usize],
+    reference: &ReferenceMotion,
+) -> Result<(ContactLoads, Option<String>), String> {
+    let feet = plant.loads();
+    match settings {
+        ContactSettings::Planar { sole, swarm } => {
+            let fit = crate::track::contact::seed_sole_fit(swarm.0, swarm.1);
+            let (foot, note) = match sole {
+                Some(heights) => {
+                    let foot = PlanarFoot::new(heights, fit.heel, fit.toe, fit.params)
+                        .map_err(|e| format!("--sole: {e}"))?;
+                    (foot, None)
+                }
+                None => {
+                    let probe = ContactLoads::new(model, Vec::new());
+                    let every = reference.samples().div_ceil(50).max(1);
+                    let frames = reaction_frames(plant, &probe, base, reference, every)
+                        .map_err(|e| e.to_string())?;
+                    let fitted = fit_soles(&frames, &fit).map_err(|e| e.to_string())?;
+                    let heights: Vec<String> =
+                        fitted.heights.iter().map(|h| format!("{h:.4}")).collect();
+                    let e = fitted.errors;
+                    let note = format!(
+                        "fitted sole (both feet; {} frames, swarm {}x{}): heights {} m from \
+                         {} to {} m along the foot; RMS against the inverse-dynamics reaction: \
+                         normal {:.1} N, tangential {:.1} N, moment {:.1} N m",
+                        frames.len(),
+                        swarm.0,
+                        swarm.1,
+                        heights.join(","),
+                        fit.heel,
+                        fit.toe,
+                        e.normal,
+                        e.tangential,
+                        e.moment
+                    );
+                    (fitted.foot, Some(note))
+                }
+            };
+            let models = vec![FootContact::Planar(foot); feet];
+            Ok((ContactLoads::new(model, models), note))
+        }
+        ContactSettings::Spheres => {
+            let spheres = crate::track::contact::default_spheres().map_err(|e| e.to_string())?;
+            let models = vec![FootContact::Spheres(spheres); feet];
+            Ok((ContactLoads::new(model, models), None))
+        }
     }
 }
 

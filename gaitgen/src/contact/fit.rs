@@ -28,6 +28,15 @@ pub struct FootFrame {
     pub reaction: Wrench<f64>,
 }
 
+/// One frame of a recorded motion of several bodies (the feet) and the whole ground reaction
+/// on them then (a wrench about the ground origin, ground frame): for a fit to reactions that
+/// are not split between the bodies (a trial's inverse dynamics in double stance).
+#[derive(Clone, Debug, PartialEq)]
+pub struct FeetFrame {
+    pub states: Vec<BodyState>,
+    pub reaction: Wrench<f64>,
+}
+
 /// How long and how wide the particle swarm searches, and the cost's moment weight.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Swarm {
@@ -439,6 +448,93 @@ pub fn fit_spheres(
     let errors = sphere_errors(&spheres, frames, ground);
     Ok(FittedSpheres {
         spheres,
+        cost: cost_found,
+        errors,
+    })
+}
+
+/// The sagittal errors of the summed contact wrenches of several bodies against the whole
+/// reaction, moments about the mean of the bodies' origins.
+fn total_errors(frames: &[FeetFrame], model: impl Fn(&BodyState) -> Wrench<f64>) -> [f64; 3] {
+    let mut sums = [0.0; 3];
+    for frame in frames {
+        let count = frame.states.len().max(1) as f64;
+        let centre = frame
+            .states
+            .iter()
+            .fold(Vector3::zeros(), |c, s| c + s.position)
+            / count;
+        let about = |w: &Wrench<f64>| w.moment - centre.cross(&w.force);
+        let m = frame.states.iter().fold(Wrench::zero(), |w, s| {
+            let c = model(s);
+            Wrench {
+                force: w.force + c.force,
+                moment: w.moment + c.moment,
+            }
+        });
+        let r = &frame.reaction;
+        let df = m.force - r.force;
+        let dm = about(&m) - about(r);
+        sums[0] += df.z * df.z;
+        sums[1] += df.y * df.y;
+        sums[2] += dm.x * dm.x;
+    }
+    sums
+}
+
+/// How well one planar foot on every body of the frames reproduces their whole reactions
+/// (sagittal components, moments about the mean of the bodies' origins).
+pub fn total_reaction_errors(
+    foot: &PlanarFoot,
+    frames: &[FeetFrame],
+    ground: &Ground,
+) -> ReactionErrors {
+    rms(
+        total_errors(frames, |s| foot.contact(s, ground).wrench()),
+        frames.len(),
+    )
+}
+
+/// Fits one sole, the same for every body (both feet), to frames of several bodies and their
+/// whole reaction: the seed's pre-process where the reactions are not split between the feet.
+pub fn fit_planar_soles(
+    frames: &[FeetFrame],
+    ground: &Ground,
+    fit: &SoleFit,
+) -> Result<FittedSole, FitError> {
+    let single: Vec<FootFrame> = frames
+        .iter()
+        .flat_map(|f| {
+            f.states.iter().map(|s| FootFrame {
+                state: *s,
+                reaction: f.reaction,
+            })
+        })
+        .collect();
+    check_inputs(&single, &fit.swarm)?;
+    check("lowest", fit.lowest, f64::MIN, false)?;
+    check("highest", fit.highest, fit.lowest, true)?;
+    in_range("points", fit.points, 2..=1_000)?;
+    let foot = |heights: &[f64]| PlanarFoot::new(heights, fit.heel, fit.toe, fit.params);
+    foot(&vec![fit.lowest; fit.points])?;
+    let (heights, cost_found) = search(
+        vec![fit.lowest; fit.points],
+        vec![fit.highest; fit.points],
+        &fit.swarm,
+        |heights| match foot(heights) {
+            Ok(f) => cost(
+                total_errors(frames, |s| f.contact(s, ground).wrench()),
+                frames.len(),
+                &fit.swarm,
+            ),
+            Err(_) => f64::INFINITY,
+        },
+    )?;
+    let foot = foot(&heights)?;
+    let errors = total_reaction_errors(&foot, frames, ground);
+    Ok(FittedSole {
+        foot,
+        heights,
         cost: cost_found,
         errors,
     })

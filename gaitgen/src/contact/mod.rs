@@ -28,8 +28,9 @@ mod planar;
 mod sphere;
 
 pub use fit::{
-    FitError, FittedSole, FittedSpheres, FootFrame, ReactionErrors, SoleFit, SphereFit, Swarm,
-    fit_planar_sole, fit_spheres, reaction_errors, sphere_errors,
+    FeetFrame, FitError, FittedSole, FittedSpheres, FootFrame, ReactionErrors, SoleFit, SphereFit,
+    Swarm, fit_planar_sole, fit_planar_soles, fit_spheres, reaction_errors, sphere_errors,
+    total_reaction_errors,
 };
 pub use friction::{Bristle, BristleState, Friction};
 pub use planar::{DEFAULT_SEGMENTS, PlanarFoot, PlanarFootParams};

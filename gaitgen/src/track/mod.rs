@@ -10,9 +10,12 @@
 //! * [`underactuated`]: section 6's computed torque control with the joints actuated and the
 //!   base not (eq. 11-16), the ground reactions from the reference's inverse dynamics at the
 //!   feet (or on the base);
+//! * [`contact`]: contact models at the feet in the loop (section 6.3), the reactions
+//!   functions of the state, and the sole fitted to the reference's reactions first;
 //! * [`simulate`]: the closed loop integrated at a fixed step, and its errors in the form of
 //!   the seed's Table 4.
 
+pub mod contact;
 pub mod controller;
 pub mod plant;
 pub mod reference;
@@ -21,6 +24,7 @@ pub mod underactuated;
 
 use std::fmt;
 
+pub use contact::{ContactLoads, ContactScalar, FootContact};
 pub use controller::Controller;
 pub use plant::{InterpretedPlant, Load, Plant};
 pub use reference::ReferenceMotion;

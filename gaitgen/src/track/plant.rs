@@ -14,10 +14,13 @@
 //! lines (see `benches/forward.rs`).
 
 use super::TrackError;
+use super::contact::ContactLoads;
 use crate::dynamics::crba::DofTree;
 use crate::dynamics::forward::{ForwardPlan, ForwardWorkspace, floating_plan, solve_factored};
 use crate::dynamics::plan::PhasePlan;
-use crate::dynamics::rnea::{LOAD_VALUES, State, Wrench, inverse_dynamics, measured_wrenches_into};
+use crate::dynamics::rnea::{
+    BodyMotion, LOAD_VALUES, State, Wrench, inverse_dynamics, kinematics, measured_wrenches_into,
+};
 use crate::dynamics::{Dual, ForwardError, Numbers, Output, Real, Workspace};
 use crate::model::{DofId, Model, SegmentId, Value};
 
@@ -54,6 +57,39 @@ pub trait Plant {
         self.forward(q, &zeros, &g, &[], &mut out);
         x.copy_from_slice(&out);
     }
+    /// Whether the plant has contact models at its loaded segments ([`Plant::contact_loads`]).
+    fn has_contact(&self) -> bool {
+        false
+    }
+
+    /// The loads of the plant's contact models at `(q, qd)` into `loads` (one per loaded
+    /// segment): the ground's reactions as functions of the state (seed 001, section 6.3).
+    /// Without contact models (the default) all zero.
+    fn contact_loads(&mut self, q: &[f64], qd: &[f64], loads: &mut [Load]) {
+        let _ = (q, qd);
+        loads.fill([0.0; LOAD_VALUES]);
+    }
+
+    /// As [`Plant::forward_jacobian`] with the loads those of the contact models at `(q, qd)`
+    /// ([`Plant::contact_loads`]), their change with the state included. By default the
+    /// contact loads held (their own derivatives left out): a plant with contact models
+    /// overrides it.
+    #[allow(clippy::too_many_arguments)]
+    fn contact_jacobian(
+        &mut self,
+        q: &[f64],
+        qd: &[f64],
+        tau: &[f64],
+        kq: &[f64],
+        kqd: &[f64],
+        jq: &mut [f64],
+        jqd: &mut [f64],
+    ) {
+        let mut loads = vec![[0.0; LOAD_VALUES]; self.loads()];
+        self.contact_loads(q, qd, &mut loads);
+        self.forward_jacobian(q, qd, tau, &loads, kq, kqd, jq, jqd);
+    }
+
     /// The forward dynamics' derivative along `(dq, dqd, dtau)` at `(q, qd, tau)` under
     /// `loads` (held: functions of time), into `dqdd` (exact: forward-mode duals through the
     /// recursion).
@@ -144,6 +180,8 @@ pub struct InterpretedPlant {
     /// The loads' wrenches per segment, in f64 and as constant duals.
     external: Vec<Wrench<f64>>,
     dual_external: Vec<Wrench<Dual>>,
+    /// The loaded segments' contact models, if any.
+    contact: Option<ContactLoads>,
 }
 
 impl InterpretedPlant {
@@ -166,6 +204,7 @@ impl InterpretedPlant {
             factored: None,
             external: vec![Wrench::zero(); model.segments.len()],
             dual_external: vec![Wrench::zero(); model.segments.len()],
+            contact: None,
             model: model.clone(),
             plan,
             tree,
@@ -174,6 +213,137 @@ impl InterpretedPlant {
 
     pub fn model(&self) -> &Model {
         &self.model
+    }
+
+    /// The same plant with contact models at its loaded segments (one per load, in the
+    /// floating phase's order): [`Plant::contact_loads`] evaluates them.
+    pub fn with_contact(mut self, contact: ContactLoads) -> Result<InterpretedPlant, TrackError> {
+        if contact.feet().len() != self.plan.loaded.len() {
+            return Err(TrackError::Model(format!(
+                "{} contact models for the floating phase's {} loaded segments",
+                contact.feet().len(),
+                self.plan.loaded.len()
+            )));
+        }
+        self.contact = Some(contact);
+        Ok(self)
+    }
+
+    pub fn contact(&self) -> Option<&ContactLoads> {
+        self.contact.as_ref()
+    }
+
+    /// The loaded segments' motions at `(q, qd)` (the accelerations zero), in the floating
+    /// phase's order.
+    pub fn loaded_motions(&mut self, q: &[f64], qd: &[f64]) -> Vec<BodyMotion<f64>> {
+        let zeros = vec![0.0; q.len()];
+        let st = State {
+            q,
+            qd,
+            qdd: &zeros,
+            sta: 0.0,
+            external: None,
+        };
+        kinematics(&self.model, &self.numbers, &self.plan, &st, &mut self.rnea);
+        self.plan
+            .loaded
+            .iter()
+            .map(|&b| self.rnea.motion[b])
+            .collect()
+    }
+
+    /// The Jacobians of [`Plant::forward_jacobian`], the loads `loads` held or (`contact`)
+    /// those of the contact models, differentiated with the state.
+    #[allow(clippy::too_many_arguments)]
+    fn jacobian_with(
+        &mut self,
+        q: &[f64],
+        qd: &[f64],
+        tau: &[f64],
+        loads: &[Load],
+        contact: bool,
+        kq: &[f64],
+        kqd: &[f64],
+        jq: &mut [f64],
+        jqd: &mut [f64],
+    ) {
+        let n = q.len();
+        let mut f = std::mem::take(&mut self.accelerations);
+        // Leaves M's factors in the workspace.
+        self.forward(q, qd, tau, loads, &mut f);
+        let mut loaded = load_wrenches(
+            &self.plan.loaded,
+            loads,
+            Dual::constant,
+            &mut self.dual_external,
+        );
+        let contact = if contact { self.contact.as_ref() } else { None };
+        let mut dual_loads = vec![[Dual::default(); LOAD_VALUES]; self.plan.loaded.len()];
+        let [xq, xqd, xqdd, _] = &mut self.dual;
+        for i in 0..n {
+            xq[i] = Dual::constant(q[i]);
+            xqd[i] = Dual::constant(qd[i]);
+            xqdd[i] = Dual::constant(f[i]);
+        }
+        jq.fill(0.0);
+        jqd.fill(0.0);
+        let k = self.tree.len();
+        for (wrt, jac, gain) in [(0, &mut *jq, kq), (1, &mut *jqd, kqd)] {
+            for c in 0..k {
+                let j = self.tree.order[c];
+                if wrt == 0 {
+                    xq[j].1 = 1.0;
+                } else {
+                    xqd[j].1 = 1.0;
+                }
+                if let Some(contact) = contact {
+                    // The contact loads on duals: their change along the column's direction.
+                    let st = State {
+                        q: xq,
+                        qd: xqd,
+                        qdd: xqdd,
+                        sta: Dual::constant(0.0),
+                        external: None,
+                    };
+                    let ws = &mut self.dual_work.rnea;
+                    kinematics(&self.model, &self.duals, &self.plan, &st, ws);
+                    contact.loads_into(&self.plan.loaded, &ws.motion, &mut dual_loads);
+                    measured_wrenches_into(
+                        &self.plan.loaded,
+                        &dual_loads,
+                        |x| x,
+                        &mut self.dual_external,
+                    );
+                    loaded = true;
+                }
+                let st = State {
+                    q: xq,
+                    qd: xqd,
+                    qdd: xqdd,
+                    sta: Dual::constant(0.0),
+                    external: loaded.then_some(&self.dual_external[..]),
+                };
+                inverse_dynamics(
+                    &self.model,
+                    &self.duals,
+                    &self.plan,
+                    &st,
+                    &mut self.dual_work.rnea,
+                    &mut self.dual_work.output,
+                );
+                xq[j].1 = 0.0;
+                xqd[j].1 = 0.0;
+                for (i, &d) in self.tree.order.iter().enumerate() {
+                    let own = if d == j { gain[j] } else { 0.0 };
+                    self.work.x[i] = own - self.dual_work.output.tau[d].1;
+                }
+                solve_factored(&self.tree, &mut self.work);
+                for (i, &d) in self.tree.order.iter().enumerate() {
+                    jac[d * n + j] = self.work.x[i];
+                }
+            }
+        }
+        self.accelerations = f;
     }
 }
 
@@ -294,60 +464,43 @@ impl Plant for InterpretedPlant {
         jq: &mut [f64],
         jqd: &mut [f64],
     ) {
-        let n = q.len();
-        let mut f = std::mem::take(&mut self.accelerations);
-        // Leaves M's factors in the workspace.
-        self.forward(q, qd, tau, loads, &mut f);
-        let loaded = load_wrenches(
-            &self.plan.loaded,
-            loads,
-            Dual::constant,
-            &mut self.dual_external,
-        );
-        let [xq, xqd, xqdd, _] = &mut self.dual;
-        for i in 0..n {
-            xq[i] = Dual::constant(q[i]);
-            xqd[i] = Dual::constant(qd[i]);
-            xqdd[i] = Dual::constant(f[i]);
+        self.jacobian_with(q, qd, tau, loads, false, kq, kqd, jq, jqd);
+    }
+
+    fn has_contact(&self) -> bool {
+        self.contact.is_some()
+    }
+
+    /// From the kinematics at `(q, qd)` and the contact models; zero without them.
+    fn contact_loads(&mut self, q: &[f64], qd: &[f64], loads: &mut [Load]) {
+        loads.fill([0.0; LOAD_VALUES]);
+        if self.contact.is_none() {
+            return;
         }
-        jq.fill(0.0);
-        jqd.fill(0.0);
-        let k = self.tree.len();
-        for (wrt, jac, gain) in [(0, &mut *jq, kq), (1, &mut *jqd, kqd)] {
-            for c in 0..k {
-                let j = self.tree.order[c];
-                if wrt == 0 {
-                    xq[j].1 = 1.0;
-                } else {
-                    xqd[j].1 = 1.0;
-                }
-                let st = State {
-                    q: xq,
-                    qd: xqd,
-                    qdd: xqdd,
-                    sta: Dual::constant(0.0),
-                    external: loaded.then_some(&self.dual_external[..]),
-                };
-                inverse_dynamics(
-                    &self.model,
-                    &self.duals,
-                    &self.plan,
-                    &st,
-                    &mut self.dual_work.rnea,
-                    &mut self.dual_work.output,
-                );
-                xq[j].1 = 0.0;
-                xqd[j].1 = 0.0;
-                for (i, &d) in self.tree.order.iter().enumerate() {
-                    let own = if d == j { gain[j] } else { 0.0 };
-                    self.work.x[i] = own - self.dual_work.output.tau[d].1;
-                }
-                solve_factored(&self.tree, &mut self.work);
-                for (i, &d) in self.tree.order.iter().enumerate() {
-                    jac[d * n + j] = self.work.x[i];
-                }
+        let motion = self.loaded_motions(q, qd);
+        if let Some(contact) = &self.contact {
+            for (i, (m, load)) in motion.iter().zip(loads.iter_mut()).enumerate() {
+                *load = contact.load(i, m);
             }
         }
-        self.accelerations = f;
+    }
+
+    /// Each column's dual inverse dynamics under the contact loads evaluated on the same
+    /// duals (the kinematics once more, then the contact models): exact, the contact force's
+    /// change with the feet's pose and velocity included.
+    fn contact_jacobian(
+        &mut self,
+        q: &[f64],
+        qd: &[f64],
+        tau: &[f64],
+        kq: &[f64],
+        kqd: &[f64],
+        jq: &mut [f64],
+        jqd: &mut [f64],
+    ) {
+        let mut loads = vec![[0.0; LOAD_VALUES]; self.plan.loaded.len()];
+        self.contact_loads(q, qd, &mut loads);
+        let contact = self.contact.is_some();
+        self.jacobian_with(q, qd, tau, &loads, contact, kq, kqd, jq, jqd);
     }
 }

@@ -482,6 +482,11 @@ impl ReferenceMotion {
         .map_err(|e| TrackError::Reference(format!("{}: {e}", path.display())))
     }
 
+    /// The number of samples.
+    pub fn samples(&self) -> usize {
+        self.times.len()
+    }
+
     pub fn dofs(&self) -> usize {
         self.dofs
     }

@@ -286,8 +286,12 @@ impl<'a, P: Plant> Tracking<'a, P> {
                 self.reference_at(t);
                 match c.reactions() {
                     Reactions::Base => Solver::external(c, &self.tau_m, &mut self.external),
-                    Reactions::Feet => {
-                        if self.loads_at != Some(t) {
+                    reactions @ (Reactions::Feet | Reactions::Contact) => {
+                        if reactions == Reactions::Contact {
+                            // Functions of the state: evaluated afresh.
+                            self.plant.contact_loads(q, qd, &mut self.loads);
+                            self.loads_at = None;
+                        } else if self.loads_at != Some(t) {
                             self.reference.loads_at(t, &mut self.loads);
                             self.loads_at = Some(t);
                         }
@@ -366,6 +370,22 @@ impl<P: Plant> System for Tracking<'_, P> {
                 kq.fill(0.0);
                 kqd.fill(0.0);
             }
+        }
+        if let Controller::Underactuated(c) = self.controller
+            && c.reactions() == Reactions::Contact
+        {
+            // The contact loads differentiated with the state.
+            self.held.fill(0.0);
+            Solver::push(c, &mut self.held);
+            for (h, u) in self.held.iter_mut().zip(&self.tau_u) {
+                *h += u;
+            }
+            self.plant
+                .contact_jacobian(q, qd, &self.held, kq, kqd, dq, dqd);
+            if let Some(solver) = &mut self.solver {
+                solver.jacobian(c, self.plant.moved(), dq, dqd);
+            }
+            return;
         }
         let loads: &[Load] = match self.controller {
             Controller::Underactuated(c) if c.reactions() == Reactions::Feet => {

@@ -60,6 +60,8 @@ pub enum Reactions {
     Feet,
     /// On the base, as the reference's inverse-dynamics generalised forces at its six DOFs.
     Base,
+    /// From the plant's contact models at the current state, at the feet (section 6.3).
+    Contact,
 }
 
 impl Reactions {
@@ -365,6 +367,7 @@ impl fmt::Display for Underactuated {
             match self.reactions {
                 Reactions::Feet => "at the feet",
                 Reactions::Base => "on the base",
+                Reactions::Contact => "from the contact models",
             }
         )?;
         if self.perturbation != [0.0; 3] {
