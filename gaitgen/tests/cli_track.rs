@@ -529,3 +529,125 @@ fn an_imported_model_tracks_the_trial_with_computed_torque_control() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `--contact planar` on the seed's planar model: the reactions from the volumetric feet at
+/// the simulated state (seed 6.3), the sole given (`--sole`) or fitted first (reported);
+/// the bad combinations of the contact options refused before anything is written.
+#[test]
+fn contact_models_in_the_loop_run_and_bad_combinations_are_refused() {
+    let dir = scratch_dir("track-contact");
+    let spec = common::root().join("gaitgen/data/seed_planar.toml");
+    let trial = common::root().join("gaitgen/tests/fixtures/seed_planar/walk.mot");
+    let (spec, trial) = (s(&spec), s(&trial));
+    let sole = "--sole=-0.1801,-0.0865,-0.0467,-0.0024,-0.0680,0,0,-0.1127,0,0";
+    let given = dir.join("given");
+    let out = gaitgen(&[
+        "track",
+        spec,
+        "--reference",
+        trial,
+        "--actuation",
+        "joints",
+        "--contact",
+        "planar",
+        sole,
+        "--duration",
+        "0.02",
+        "-o",
+        s(&given),
+    ]);
+    let stdout = text(&out.stdout);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert!(
+        stdout.contains("the reactions from the contact models"),
+        "{stdout}"
+    );
+    assert!(stdout.contains("react. forces (N)"), "{stdout}");
+    assert!(stdout.contains("completed 0.020 s"), "{stdout}");
+    assert!(!stdout.contains("fitted sole"), "{stdout}");
+    let fitted = dir.join("fitted");
+    let out = gaitgen(&[
+        "track",
+        spec,
+        "--reference",
+        trial,
+        "--actuation",
+        "joints",
+        "--contact",
+        "planar",
+        "--fit-swarm",
+        "4,2",
+        "--duration",
+        "0.005",
+        "-o",
+        s(&fitted),
+    ]);
+    let stdout = text(&out.stdout);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert!(
+        stdout.contains("fitted sole (both feet; 37 frames, swarm 4x2): heights"),
+        "{stdout}"
+    );
+    let out_dir = dir.join("out");
+    let o = s(&out_dir);
+    let joints = ["track", spec, "--reference", trial, "--actuation", "joints"];
+    let cases: Vec<(Vec<&str>, &str)> = vec![
+        (
+            vec!["track", spec, "--reference", trial, "--contact", "planar"],
+            "--contact applies to `--actuation joints` only",
+        ),
+        (
+            vec!["--contact", "boxes"],
+            "--contact `boxes`: give `planar`",
+        ),
+        (
+            vec!["--contact", "planar", "--reactions", "base"],
+            "--reactions and --contact both say where",
+        ),
+        (vec![sole], "--sole applies to `--contact planar` only"),
+        (
+            vec!["--fit-swarm", "4,2"],
+            "--fit-swarm applies to `--contact planar` only",
+        ),
+        (
+            vec!["--contact", "spheres", sole],
+            "--sole applies to `--contact planar` only",
+        ),
+        (
+            vec!["--contact", "planar", "--sole=-0.05"],
+            "--sole `-0.05`: give at least two heights",
+        ),
+        (
+            vec!["--contact", "planar", "--sole=-0.05,nan"],
+            "give finite heights",
+        ),
+        (
+            vec!["--contact", "planar", sole, "--fit-swarm", "4,2"],
+            "which --sole skips: give one",
+        ),
+        (
+            vec!["--contact", "planar", "--fit-swarm", "1,2"],
+            "--fit-swarm `1,2`: give PARTICLES (2 to 10 000)",
+        ),
+        (
+            vec!["--contact", "planar", "--fit-swarm", "4"],
+            "--fit-swarm `4`: give PARTICLES,ITERATIONS",
+        ),
+    ];
+    for (args, expected) in cases {
+        let mut all: Vec<&str> = if args[0] == "track" {
+            Vec::new()
+        } else {
+            joints.to_vec()
+        };
+        all.extend(&args);
+        all.extend(["-o", o]);
+        let out = gaitgen(&all);
+        let err = text(&out.stderr);
+        assert!(!out.status.success(), "{args:?} succeeded");
+        assert!(err.contains(expected), "{args:?}: {err}");
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+        assert!(!out_dir.exists(), "{args:?} wrote the output");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
