@@ -539,7 +539,7 @@ fn contact_models_in_the_loop_run_and_bad_combinations_are_refused() {
     let spec = common::root().join("gaitgen/data/seed_planar.toml");
     let trial = common::root().join("gaitgen/tests/fixtures/seed_planar/walk.mot");
     let (spec, trial) = (s(&spec), s(&trial));
-    let sole = "--sole=-0.1801,-0.0865,-0.0467,-0.0024,-0.0680,0,0,-0.1127,0,0";
+    let sole = "--sole=0,0,-0.0979,-0.0020,0,-0.1089,0,0,-0.0311,0";
     let given = dir.join("given");
     let out = gaitgen(&[
         "track",
@@ -588,6 +588,34 @@ fn contact_models_in_the_loop_run_and_bad_combinations_are_refused() {
         stdout.contains("fitted sole (both feet; 37 frames, swarm 4x2): heights"),
         "{stdout}"
     );
+    let case3 = dir.join("case3");
+    let out = gaitgen(&[
+        "track",
+        spec,
+        "--reference",
+        trial,
+        "--actuation",
+        "joints",
+        "--contact",
+        "planar",
+        sole,
+        "--outputs",
+        "all,reactions",
+        "--duration",
+        "0.005",
+        "-o",
+        s(&case3),
+    ]);
+    let stdout = text(&out.stdout);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert!(
+        stdout.contains("20 outputs, weighted least squares"),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains("K_P = 1000 on the ground reactions"),
+        "{stdout}"
+    );
     let out_dir = dir.join("out");
     let o = s(&out_dir);
     let joints = ["track", spec, "--reference", trial, "--actuation", "joints"];
@@ -632,6 +660,50 @@ fn contact_models_in_the_loop_run_and_bad_combinations_are_refused() {
         (
             vec!["--contact", "planar", "--fit-swarm", "4"],
             "--fit-swarm `4`: give PARTICLES,ITERATIONS",
+        ),
+        (vec!["--outputs", "all,reactions"], "give --contact"),
+        (
+            vec!["--reaction-gain", "5"],
+            "--reaction-gain applies to `reactions` among --outputs only",
+        ),
+        (
+            vec![
+                "track",
+                spec,
+                "--reference",
+                trial,
+                "--reaction-weights",
+                "1,1,1",
+            ],
+            "--reaction-weights applies to `--actuation joints` only",
+        ),
+        (
+            vec!["--contact", "planar", sole, "--outputs", "reactions"],
+            "give the coordinates too",
+        ),
+        (
+            vec![
+                "--contact",
+                "planar",
+                sole,
+                "--outputs",
+                "all,reactions",
+                "--reaction-weights",
+                "1,2",
+            ],
+            "--reaction-weights `1,2`: give three positive finite numbers",
+        ),
+        (
+            vec![
+                "--contact",
+                "planar",
+                sole,
+                "--outputs",
+                "all,reactions",
+                "--reaction-gain",
+                "0",
+            ],
+            "--reaction-gain must be a positive finite number",
         ),
     ];
     for (args, expected) in cases {

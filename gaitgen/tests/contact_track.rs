@@ -9,8 +9,8 @@ use std::sync::OnceLock;
 use gaitgen::contact::{BodyState, Ground, PlanarFoot, PlanarFootParams, total_reaction_errors};
 use gaitgen::track::contact::{default_spheres, fit_soles, reaction_frames, seed_sole_fit};
 use gaitgen::track::{
-    ContactLoads, Controller, FootContact, InterpretedPlant, Plant, Reactions, ReferenceMotion,
-    TrackOptions, TrackRun, Underactuated, track,
+    ContactLoads, Controller, Failure, FootContact, InterpretedPlant, Plant, Reactions,
+    ReferenceMotion, TrackOptions, TrackRun, Underactuated, track,
 };
 use nalgebra::Vector3;
 
@@ -30,10 +30,10 @@ fn planar() -> &'static (gaitgen::Model, ReferenceMotion) {
     CELL.get_or_init(|| load("seed_planar.toml", "seed_planar/walk.mot"))
 }
 
-/// The sole the command line's fit gives for the planar trial (`--fit-swarm 40,60`), pinned
-/// so that the runs below need no fit.
+/// The sole the command line's fit gives for the planar trial (the default `--fit-swarm
+/// 40,200`, seeded), pinned so that the runs below need no fit.
 const SOLE: [f64; 10] = [
-    -0.1801, -0.0865, -0.0467, -0.0024, -0.0680, 0.0, 0.0, -0.1127, 0.0, 0.0,
+    0.0, 0.0, -0.0979, -0.0020, 0.0, -0.1089, 0.0, 0.0, -0.0311, 0.0,
 ];
 
 fn sole() -> PlanarFoot {
@@ -221,12 +221,15 @@ fn the_sole_fit_is_deterministic_and_beats_no_contact() {
     assert!(a.cost < cost, "{} against {cost}", a.cost);
 }
 
-fn strategy(outputs: Option<&[String]>, duration: f64) -> TrackRun {
+fn strategy(outputs: Option<&[String]>, reactions: bool, duration: f64) -> TrackRun {
     let (model, reference) = planar();
     let mut plant = contact_plant(model, FootContact::Planar(sole()));
-    let c = Underactuated::joints(model, outputs, None, 1e3, [0.0; 3])
+    let mut c = Underactuated::joints(model, outputs, None, 1e3, [0.0; 3])
         .unwrap()
         .with_reactions(Reactions::Contact);
+    if reactions {
+        c = c.with_reaction_outputs(2, [1e-3, 1e-2, 1e-2], 1e3).unwrap();
+    }
     let mut options = TrackOptions::new(reference, 1e-3);
     options.duration = duration;
     track(
@@ -242,9 +245,12 @@ fn strategy(outputs: Option<&[String]>, duration: f64) -> TrackRun {
 
 /// Seed 6.3.1 case 1 (the joints' angles, the square solve) and case 2 (every coordinate,
 /// weighted least squares) with the contact in the loop, over the first 60 ms: both
-/// complete, the joints' angles held to the reference, the free base drifting a little.
+/// complete, the angles held to the reference within 2e-3 rad, the free base drifting a few
+/// mm. Case 3 (every coordinate and each foot's three reaction components, the seed's
+/// weights and K_P) trades the motion for the reactions, as the seed's: it fails (the
+/// implicit step diverges) within 0.1 s, a finding asserted as such.
 #[test]
-fn cases_1_and_2_with_the_contact_in_the_loop_track_the_start() {
+fn cases_1_and_2_track_the_start_and_case_3_falls() {
     let (model, _) = planar();
     let all: Vec<String> = model
         .dofs
@@ -254,14 +260,59 @@ fn cases_1_and_2_with_the_contact_in_the_loop_track_the_start() {
         .map(|(_, d)| d.name.clone())
         .collect();
     for (case, outputs) in [(1, None), (2, Some(&all[..]))] {
-        let run = strategy(outputs, 0.06);
+        let run = strategy(outputs, false, 0.06);
         assert!(run.failure.is_none(), "case {case}: {:?}", run.failure);
         let e = run.errors;
         assert!(e.translation < 5e-3, "case {case}: {e:?}");
-        assert!(e.angle < 5e-3, "case {case}: {e:?}");
+        assert!(e.angle < 2e-3, "case {case}: {e:?}");
         assert!(
             e.force > 1.0,
             "case {case}: the contact's reactions differ from the reference's: {e:?}"
         );
+    }
+    let run = strategy(Some(&all[..]), true, 0.1);
+    match run.failure {
+        Some(Failure::Diverged { time }) => {
+            assert!((0.05..0.1).contains(&time), "case 3 failed at {time} s")
+        }
+        other => panic!("case 3 should fall within 0.1 s: {other:?}"),
+    }
+}
+
+/// The reaction outputs' rates: the contact models' reaction components differentiated along
+/// a direction by duals, against central differences.
+#[test]
+fn the_reaction_components_tangents_are_the_derivatives() {
+    let (model, reference) = planar();
+    let ty = dof(model, "hip_ty");
+    let n = model.dofs.len();
+    let mut plant = contact_plant(model, FootContact::Planar(sole()));
+    let (q, qd) = state(reference, 40, 0.02, ty);
+    let dq: Vec<f64> = (0..n).map(|i| 0.3 * ((i as f64) * 0.9).sin()).collect();
+    let dqd: Vec<f64> = (0..n).map(|i| 0.5 * ((i as f64) * 0.4).cos()).collect();
+    let (mut values, mut tangents) = (vec![[0.0; 3]; 2], vec![[0.0; 3]; 2]);
+    plant.contact_reactions(&q, &qd, &dq, &dqd, &mut values, &mut tangents);
+    assert!(
+        values.iter().any(|v| v[0] > 100.0),
+        "a foot carries load: {values:?}"
+    );
+    let h = 1e-7;
+    let at = |plant: &mut InterpretedPlant, s: f64| {
+        let qs: Vec<f64> = q.iter().zip(&dq).map(|(a, b)| a + s * b).collect();
+        let qds: Vec<f64> = qd.iter().zip(&dqd).map(|(a, b)| a + s * b).collect();
+        let (mut v, mut t) = (vec![[0.0; 3]; 2], vec![[0.0; 3]; 2]);
+        plant.contact_reactions(&qs, &qds, &dq, &dqd, &mut v, &mut t);
+        v
+    };
+    let (p, m) = (at(&mut plant, h), at(&mut plant, -h));
+    for f in 0..2 {
+        for c in 0..3 {
+            let d = (p[f][c] - m[f][c]) / (2.0 * h);
+            let t = tangents[f][c];
+            assert!(
+                (t - d).abs() < 1e-5 * (1.0 + d.abs()),
+                "foot {f} component {c}: {t} against {d}"
+            );
+        }
     }
 }

@@ -220,7 +220,9 @@ pub struct TrackArgs {
     pub actuation: String,
     /// With `--actuation joints`: the coordinates tracked, a comma-separated list of DOF names,
     /// `joints` (every joint DOF) or `all` (every DOF the floating phase moves), and `-NAME` to
-    /// leave one out, e.g. `joints,-lumbosacral_x,pelvis_ty`. As many as the actuated joint
+    /// leave one out, e.g. `joints,-lumbosacral_x,pelvis_ty`; with `--contact`, `reactions`
+    /// adds each foot's normal and tangential force and moment (seed 6.3.1 case 3: see
+    /// `--reaction-gain`, `--reaction-weights`). As many as the actuated joint
     /// DOFs: the square solve (eq. 15); more: weighted least squares (eq. 16). Default:
     /// `joints`.
     #[arg(long, value_name = "DOF,DOF,...", allow_hyphen_values = true)]
@@ -247,6 +249,14 @@ pub struct TrackArgs {
     /// Not with `--reactions`.
     #[arg(long, value_name = "planar|spheres")]
     pub contact: Option<String>,
+    /// With `reactions` among `--outputs`: the gain K_P of the ground-reaction outputs (1/s;
+    /// default 1000, the seed's).
+    #[arg(long, value_name = "K", allow_hyphen_values = true)]
+    pub reaction_gain: Option<f64>,
+    /// With `reactions` among `--outputs`: the weights of each foot's normal force,
+    /// tangential force and moment, `WN,WT,WM` (default the seed's 1e-3,1e-2,1e-2).
+    #[arg(long, value_name = "WN,WT,WM")]
+    pub reaction_weights: Option<String>,
     /// With `--contact planar`: the sole's heights (m, foot frame: below the ankle is
     /// negative) at equally spaced points from 0.06 m behind the ankle to 0.2 m ahead,
     /// comma-separated (at least two); the fit is skipped.

@@ -257,6 +257,8 @@ fn actuation(args: &TrackArgs, model: &Model, full: Controller) -> Result<Contro
                 ("--contact", args.contact.is_some()),
                 ("--sole", args.sole.is_some()),
                 ("--fit-swarm", args.fit_swarm.is_some()),
+                ("--reaction-gain", args.reaction_gain.is_some()),
+                ("--reaction-weights", args.reaction_weights.is_some()),
             ];
             match given.iter().find(|(_, g)| *g) {
                 Some((name, _)) => Err(message(format!(
@@ -273,10 +275,47 @@ fn actuation(args: &TrackArgs, model: &Model, full: Controller) -> Result<Contro
                 )));
             };
             let contact = contact_settings(args)?;
+            // `reactions` among the outputs: the contact models' reaction components.
+            let (outputs_text, with_reactions) = match args.outputs.as_deref() {
+                Some(text) if text.split(',').any(|x| x.trim() == "reactions") => {
+                    let rest: Vec<&str> = text
+                        .split(',')
+                        .map(str::trim)
+                        .filter(|x| *x != "reactions")
+                        .collect();
+                    (Some(rest.join(",")), true)
+                }
+                other => (other.map(str::to_string), false),
+            };
+            if with_reactions && contact.is_none() {
+                return Err(message(
+                    "--outputs `reactions`: the ground-reaction outputs are the contact models'; \
+                     give --contact"
+                        .to_string(),
+                ));
+            }
+            if !with_reactions {
+                for (name, given) in [
+                    ("--reaction-gain", args.reaction_gain.is_some()),
+                    ("--reaction-weights", args.reaction_weights.is_some()),
+                ] {
+                    if given {
+                        return Err(message(format!(
+                            "{name} applies to `reactions` among --outputs only"
+                        )));
+                    }
+                }
+            }
+            if outputs_text.as_deref() == Some("") {
+                return Err(message(
+                    "--outputs `reactions`: give the coordinates too, e.g. `all,reactions`"
+                        .to_string(),
+                ));
+            }
             let c = underactuated(
                 model,
                 cp,
-                args.outputs.as_deref(),
+                outputs_text.as_deref(),
                 args.weights.as_deref().map(WeightsArg::Text),
                 args.perturbation.as_deref(),
                 args.reactions.as_deref(),
@@ -284,6 +323,35 @@ fn actuation(args: &TrackArgs, model: &Model, full: Controller) -> Result<Contro
             let c = match contact {
                 Some(_) => c.with_reactions(Reactions::Contact),
                 None => c,
+            };
+            let c = if with_reactions {
+                let weights = match args.reaction_weights.as_deref() {
+                    None => [1e-3, 1e-2, 1e-2],
+                    Some(text) => {
+                        let values: Vec<f64> = text
+                            .split(',')
+                            .filter_map(|x| x.trim().parse::<f64>().ok())
+                            .filter(|w| w.is_finite() && *w > 0.0)
+                            .collect();
+                        match <[f64; 3]>::try_from(values.as_slice()) {
+                            Ok(w) if text.split(',').count() == 3 => w,
+                            _ => {
+                                return Err(message(format!(
+                                    "--reaction-weights `{text}`: give three positive finite \
+                                     numbers WN,WT,WM"
+                                )));
+                            }
+                        }
+                    }
+                };
+                let gain = positive("--reaction-gain", args.reaction_gain.unwrap_or(1e3))?;
+                let loads = crate::dynamics::forward::floating_plan(model)
+                    .map(|(_, plan, _)| plan.loaded.len())
+                    .unwrap_or(0);
+                c.with_reaction_outputs(loads, weights, gain)
+                    .map_err(|e| message(format!("--outputs `reactions`: {e}")))?
+            } else {
+                c
             };
             Ok(Controller::Underactuated(c))
         }

@@ -191,6 +191,20 @@ impl ContactLoads {
         load
     }
 
+    /// Foot `foot`'s reaction components at the segment's motion `m` (gaitgen's frame): the
+    /// normal force (N, up), the tangential force (N, forward) and the moment about the
+    /// lateral axis through the segment's origin (N m, the ankle's sagittal moment): the
+    /// seed's ground-reaction outputs of section 6.3.1's case 3.
+    pub fn reaction<S: ContactScalar>(&self, foot: usize, m: &BodyMotion<S>) -> [S; 3] {
+        let load = self.load(foot, m);
+        let ax = self.axes;
+        let g = |o: usize| Vector3::new(load[o + ax[0]], load[o + ax[1]], load[o + ax[2]]);
+        let (force, point, torque) = (g(0), g(3), g(6));
+        let ankle = Vector3::new(m.position[ax[0]], m.position[ax[1]], m.position[ax[2]]);
+        let moment = (point - ankle).cross(&force) + torque;
+        [force.z, force.y, moment.x]
+    }
+
     /// Every foot's load at the segments' motions `motion` (one per segment of the model),
     /// `loaded` the floating phase's loaded segments.
     pub fn loads_into<S: ContactScalar>(

@@ -70,6 +70,24 @@ pub trait Plant {
         loads.fill([0.0; LOAD_VALUES]);
     }
 
+    /// Each loaded segment's contact reaction components at `(q, qd)` (normal and tangential
+    /// force, sagittal moment about the segment's origin: [`ContactLoads::reaction`]) into
+    /// `values`, and their derivative along `(dq, dqd)` into `tangents`. Without contact
+    /// models (the default) all zero.
+    fn contact_reactions(
+        &mut self,
+        q: &[f64],
+        qd: &[f64],
+        dq: &[f64],
+        dqd: &[f64],
+        values: &mut [[f64; 3]],
+        tangents: &mut [[f64; 3]],
+    ) {
+        let _ = (q, qd, dq, dqd);
+        values.fill([0.0; 3]);
+        tangents.fill([0.0; 3]);
+    }
+
     /// As [`Plant::forward_jacobian`] with the loads those of the contact models at `(q, qd)`
     /// ([`Plant::contact_loads`]), their change with the state included. By default the
     /// contact loads held (their own derivatives left out): a plant with contact models
@@ -482,6 +500,43 @@ impl Plant for InterpretedPlant {
             for (i, (m, load)) in motion.iter().zip(loads.iter_mut()).enumerate() {
                 *load = contact.load(i, m);
             }
+        }
+    }
+
+    /// One dual kinematics along `(dq, dqd)` and the contact models on its duals.
+    fn contact_reactions(
+        &mut self,
+        q: &[f64],
+        qd: &[f64],
+        dq: &[f64],
+        dqd: &[f64],
+        values: &mut [[f64; 3]],
+        tangents: &mut [[f64; 3]],
+    ) {
+        values.fill([0.0; 3]);
+        tangents.fill([0.0; 3]);
+        let Some(contact) = &self.contact else {
+            return;
+        };
+        let [xq, xqd, xqdd, _] = &mut self.dual;
+        for i in 0..q.len() {
+            xq[i] = Dual(q[i], dq[i]);
+            xqd[i] = Dual(qd[i], dqd[i]);
+            xqdd[i] = Dual::constant(0.0);
+        }
+        let st = State {
+            q: xq,
+            qd: xqd,
+            qdd: xqdd,
+            sta: Dual::constant(0.0),
+            external: None,
+        };
+        let ws = &mut self.dual_work.rnea;
+        kinematics(&self.model, &self.duals, &self.plan, &st, ws);
+        for (i, &b) in self.plan.loaded.iter().enumerate().take(values.len()) {
+            let r = contact.reaction(i, &ws.motion[b]);
+            values[i] = r.map(|x| x.0);
+            tangents[i] = r.map(|x| x.1);
         }
     }
 

@@ -383,7 +383,8 @@ impl<P: Plant> System for Tracking<'_, P> {
             self.plant
                 .contact_jacobian(q, qd, &self.held, kq, kqd, dq, dqd);
             if let Some(solver) = &mut self.solver {
-                solver.jacobian(c, self.plant.moved(), dq, dqd);
+                let moved = self.plant.moved().to_vec();
+                solver.jacobian(self.plant, c, q, qd, &moved, dq, dqd);
             }
             return;
         }
@@ -404,7 +405,8 @@ impl<P: Plant> System for Tracking<'_, P> {
         self.plant
             .forward_jacobian(q, qd, &self.held, loads, kq, kqd, dq, dqd);
         if let (Controller::Underactuated(c), Some(solver)) = (self.controller, &mut self.solver) {
-            solver.jacobian(c, self.plant.moved(), dq, dqd);
+            let moved = self.plant.moved().to_vec();
+            solver.jacobian(self.plant, c, q, qd, &moved, dq, dqd);
         }
     }
 }

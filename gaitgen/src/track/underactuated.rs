@@ -84,6 +84,12 @@ type Push = (DofId, [f64; 3]);
 pub enum TrackedOutput {
     /// A coordinate (`y1` row: the DOF's selection row of `D`).
     Coordinate(DofId),
+    /// A ground reaction component of a loaded segment's contact model (`y2(q, qd)`, first
+    /// order, seed eq. 12-16): `component` 0 the normal force, 1 the tangential force, 2 the
+    /// sagittal moment about the segment's origin ([`super::ContactLoads::reaction`]). Its
+    /// reference is the contact model's reaction along the reference motion (a trial carries
+    /// no split of the reaction between the feet), tracked with the gain `K_P`.
+    Reaction { load: usize, component: usize },
 }
 
 /// Underactuated computed torque control: actuated DOFs, outputs, their weights and gains,
@@ -104,6 +110,8 @@ pub struct Underactuated {
     cd: f64,
     perturbation: [f64; 3],
     reactions: Reactions,
+    /// `K_P` of the reaction outputs.
+    kp: f64,
 }
 
 /// The joint DOFs of a model (owned by a joint between two segments: neither the base's, a
@@ -283,7 +291,63 @@ impl Underactuated {
             cd: 2.0 * cp.sqrt(),
             perturbation,
             reactions: Reactions::Feet,
+            kp: 0.0,
         })
+    }
+
+    /// The same control with the contact models' reaction components of `loads` loaded
+    /// segments as outputs besides (seed 6.3.1 case 3): per segment the normal force, the
+    /// tangential force and the sagittal moment, with the weights `weights` (in that order)
+    /// and the gain `K_P = kp`. Needs the reactions from the contact models
+    /// ([`Reactions::Contact`]); refused otherwise, and for weights or a gain that are not
+    /// positive and finite, or no loads.
+    pub fn with_reaction_outputs(
+        mut self,
+        loads: usize,
+        weights: [f64; 3],
+        kp: f64,
+    ) -> Result<Underactuated, TrackError> {
+        let bad = |why: String| Err(TrackError::Controller(why));
+        if self.reactions != Reactions::Contact {
+            return bad(
+                "ground-reaction outputs need the reactions from contact models".to_string(),
+            );
+        }
+        if loads == 0 {
+            return bad("ground-reaction outputs need loaded segments".to_string());
+        }
+        if let Some(x) = weights.iter().find(|x| !(x.is_finite() && **x > 0.0)) {
+            return bad(format!("the weight {x} is not a positive finite number"));
+        }
+        if !(kp.is_finite() && kp > 0.0) {
+            return bad(format!("K_P = {kp} is not a positive finite number"));
+        }
+        for load in 0..loads {
+            for (component, w) in weights.iter().enumerate() {
+                self.outputs
+                    .push(TrackedOutput::Reaction { load, component });
+                self.weights.push(*w);
+            }
+        }
+        self.kp = kp;
+        Ok(self)
+    }
+
+    /// `K_P` of the reaction outputs (zero without them).
+    pub fn reaction_gain(&self) -> f64 {
+        self.kp
+    }
+
+    /// The number of loaded segments the reaction outputs name (zero without them).
+    pub(crate) fn reaction_loads(&self) -> usize {
+        self.outputs
+            .iter()
+            .filter_map(|o| match o {
+                TrackedOutput::Reaction { load, .. } => Some(load + 1),
+                TrackedOutput::Coordinate(_) => None,
+            })
+            .max()
+            .unwrap_or(0)
     }
 
     /// The same control with the reactions applied as `reactions` says (default: at the
@@ -332,8 +396,9 @@ impl Underactuated {
 
     /// The largest DOF index it names (for the check against a plant's DOFs).
     pub(crate) fn max_dof(&self) -> DofId {
-        let outputs = self.outputs.iter().map(|o| match o {
-            TrackedOutput::Coordinate(d) => *d,
+        let outputs = self.outputs.iter().filter_map(|o| match o {
+            TrackedOutput::Coordinate(d) => Some(*d),
+            TrackedOutput::Reaction { .. } => None,
         });
         self.actuated
             .iter()
@@ -361,6 +426,9 @@ impl fmt::Display for Underactuated {
             self.cp,
             self.cd
         )?;
+        if self.kp > 0.0 {
+            write!(f, ", K_P = {} on the ground reactions", self.kp)?;
+        }
         write!(
             f,
             ", the reactions {}",
@@ -397,6 +465,12 @@ pub(crate) struct Solver {
     column: Vec<f64>,
     rhs: Vec<f64>,
     u: Vec<f64>,
+    /// The reaction outputs' values and tangents (one per loaded segment), and a zero row.
+    values: Vec<[f64; 3]>,
+    tangents: Vec<[f64; 3]>,
+    reference: [Vec<[f64; 3]>; 2],
+    along: Vec<Vec<[f64; 3]>>,
+    zeros: Vec<f64>,
 }
 
 impl Solver {
@@ -413,6 +487,11 @@ impl Solver {
             column: vec![0.0; n],
             rhs: vec![0.0; k],
             u: vec![0.0; m],
+            values: vec![[0.0; 3]; c.reaction_loads()],
+            tangents: vec![[0.0; 3]; c.reaction_loads()],
+            reference: std::array::from_fn(|_| vec![[0.0; 3]; c.reaction_loads()]),
+            along: vec![vec![[0.0; 3]; c.reaction_loads()]; m],
+            zeros: vec![0.0; n],
         }
     }
 
@@ -462,12 +541,42 @@ impl Solver {
             }
         }
         let [rq, rqd, rqdd] = r;
+        if !self.values.is_empty() {
+            // y2 and its rate at the reference, y2 and `J2q qd + J2qd drift` here, and
+            // `J2qd (M^-1 B)_j` per actuator: directional derivatives of the contact models.
+            let [ref_values, ref_rates] = &mut self.reference;
+            plant.contact_reactions(rq, rqd, rqd, rqdd, ref_values, ref_rates);
+            plant.contact_reactions(q, qd, qd, &self.drift, &mut self.values, &mut self.tangents);
+            let mut scratch = vec![[0.0; 3]; self.values.len()];
+            for j in 0..m {
+                for i in 0..n {
+                    self.column[i] = self.cols[i * m + j];
+                }
+                plant.contact_reactions(
+                    q,
+                    qd,
+                    &self.zeros,
+                    &self.column,
+                    &mut scratch,
+                    &mut self.along[j],
+                );
+            }
+        }
         for (o, output) in c.outputs.iter().enumerate() {
             match *output {
                 TrackedOutput::Coordinate(d) => {
                     self.p[o * m..(o + 1) * m].copy_from_slice(&self.cols[d * m..(d + 1) * m]);
                     let a = rqdd[d] + c.cd * (rqd[d] - qd[d]) + c.cp * (rq[d] - q[d]);
                     self.rhs[o] = a - self.drift[d];
+                }
+                TrackedOutput::Reaction { load, component } => {
+                    for j in 0..m {
+                        self.p[o * m + j] = self.along[j][load][component];
+                    }
+                    let [ref_values, ref_rates] = &self.reference;
+                    let rate = ref_rates[load][component]
+                        + c.kp * (ref_values[load][component] - self.values[load][component]);
+                    self.rhs[o] = rate - self.tangents[load][component];
                 }
             }
         }
@@ -536,9 +645,13 @@ impl Solver {
     /// `du/dx = G (d a / d x - D J0)`, `G = P^-1` (square: exact, as `D qdd = a` holds
     /// identically) or `(P^T W P)^-1 P^T W` with `P` held (least squares: the derivatives of `P`
     /// left out, an approximation that leaves the implicit rule's converged step unchanged).
-    pub(crate) fn jacobian(
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn jacobian<P: Plant>(
         &mut self,
+        plant: &mut P,
         c: &Underactuated,
+        q: &[f64],
+        qd: &[f64],
         moved: &[DofId],
         jq: &mut [f64],
         jqd: &mut [f64],
@@ -547,14 +660,44 @@ impl Solver {
         let m = c.actuated.len();
         // The actuations stay those of the last solve.
         let actuations = self.u.clone();
+        let loads = self.values.len();
+        let (mut unit, mut direction) = (vec![0.0; n], vec![0.0; n]);
+        let (mut values, mut dy_dq, mut dy_dqd, mut dy_j0) = (
+            vec![[0.0; 3]; loads],
+            vec![[0.0; 3]; loads],
+            vec![[0.0; 3]; loads],
+            vec![[0.0; 3]; loads],
+        );
         for (wrt, jac) in [(0, &mut *jq), (1, &mut *jqd)] {
             let gain = if wrt == 0 { c.cp } else { c.cd };
             for &j in moved {
+                if loads > 0 {
+                    // The reaction rows: `y2d = J2q qd + J2qd qdd` held to
+                    // `y2d_ref + K_P (y2_ref - y2)`, differentiated to first order (the second
+                    // derivatives of the contact left out).
+                    unit.fill(0.0);
+                    unit[j] = 1.0;
+                    for i in 0..n {
+                        direction[i] = jac[i * n + j];
+                    }
+                    let zeros = &self.zeros;
+                    plant.contact_reactions(q, qd, &unit, zeros, &mut values, &mut dy_dq);
+                    plant.contact_reactions(q, qd, zeros, &unit, &mut values, &mut dy_dqd);
+                    plant.contact_reactions(q, qd, zeros, &direction, &mut values, &mut dy_j0);
+                }
                 for (o, output) in c.outputs.iter().enumerate() {
                     match *output {
                         TrackedOutput::Coordinate(d) => {
                             let own = if d == j { -gain } else { 0.0 };
                             self.rhs[o] = own - jac[d * n + j];
+                        }
+                        TrackedOutput::Reaction { load, component } => {
+                            let k = (load, component);
+                            self.rhs[o] = if wrt == 0 {
+                                -c.kp * dy_dq[k.0][k.1] - dy_j0[k.0][k.1]
+                            } else {
+                                -c.kp * dy_dqd[k.0][k.1] - dy_dq[k.0][k.1] - dy_j0[k.0][k.1]
+                            };
                         }
                     }
                 }
