@@ -1,9 +1,12 @@
 //! `gaitgen track [SPEC] [--reference CYCLE.toml|TRIAL.mot] [--controller ff|pd|ctc] [--cp C]
 //! [--kp K --kd K] [--actuation full|joints] [--outputs DOF,...] [--weights W,NAME=W,...]
-//! [--perturbation FX,FY,FZ] [--reactions feet|base] [--step S] [--integrator trapezoidal|rk4|euler] [--duration S]
-//! [-o DIR]`: forward dynamics of the model's floating phase tracking a gait cycle with every
-//! DOF actuated, or (`--actuation joints`) with the joints only, the ground reactions those of
-//! the reference's inverse dynamics, at the feet or on the base ([`crate::track`]).
+//! [--perturbation FX,FY,FZ] [--reactions feet|base] [--contact planar|spheres [--sole H,...]
+//! [--fit-swarm P,I] [--reaction-gain K] [--reaction-weights WN,WT,WM]] [--step S]
+//! [--integrator trapezoidal|rk4|euler] [--duration S] [-o DIR]`: forward dynamics of the
+//! model's floating phase tracking a gait cycle with every DOF actuated, or (`--actuation
+//! joints`) with the joints only, the ground reactions those of the reference's inverse
+//! dynamics, at the feet or on the base, or (`--contact`) those of contact models at the feet
+//! evaluated at the simulated state, the sole fitted first ([`crate::track`]).
 //!
 //! The reference is a cycle file, or a trial's coordinates (`.mot` / `.sto`, read, filtered
 //! and differentiated as `gaitgen id` does). Prints the RMS errors in the form of seed 001's

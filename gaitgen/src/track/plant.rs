@@ -6,8 +6,11 @@
 //!
 //! A load is [`LOAD_VALUES`] numbers in the ground frame (force, its point of application,
 //! a free torque), as the floating phase's `loads` and the generated floating functions take
-//! them. Loads are functions of time, not of the state: the derivatives with respect to `q`
-//! and `qd` carry how their generalised forces change with the loaded segments' pose, exactly.
+//! them. Loads given to the methods are functions of time, not of the state: the derivatives
+//! with respect to `q` and `qd` carry how their generalised forces change with the loaded
+//! segments' pose, exactly. A plant with contact models ([`InterpretedPlant::with_contact`])
+//! also gives the loads as functions of the state ([`Plant::contact_loads`]) and the Jacobian
+//! with their own derivatives ([`Plant::contact_jacobian`], seed 001 section 6.3).
 //!
 //! [`InterpretedPlant`] runs any model with a floating base through the interpreted recursion
 //! (f64, and [`Dual`] for the derivatives); generated code implements the same trait in a few
