@@ -588,6 +588,28 @@ fn contact_models_in_the_loop_run_and_bad_combinations_are_refused() {
         stdout.contains("fitted sole (both feet; 37 frames, swarm 4x2): heights"),
         "{stdout}"
     );
+    let spheres = dir.join("spheres");
+    let out = gaitgen(&[
+        "track",
+        spec,
+        "--reference",
+        trial,
+        "--actuation",
+        "joints",
+        "--contact",
+        "spheres",
+        "--duration",
+        "0.005",
+        "-o",
+        s(&spheres),
+    ]);
+    let stdout = text(&out.stdout);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert!(
+        stdout.contains("the reactions from the contact models"),
+        "{stdout}"
+    );
+    assert!(stdout.contains("completed 0.005 s"), "{stdout}");
     let case3 = dir.join("case3");
     let out = gaitgen(&[
         "track",
