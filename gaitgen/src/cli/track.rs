@@ -167,7 +167,9 @@ pub(super) fn run(args: &TrackArgs, out: &mut dyn Write) -> Result<(), CliError>
             )));
         }
         let Controller::Underactuated(c) = &controller else {
-            unreachable!("--contact is refused without --actuation joints")
+            return Err(message(
+                "--contact applies to `--actuation joints` only".to_string(),
+            ));
         };
         let (contacts, note) = contact_models(settings, &model, &mut plant, c.base(), &reference)
             .map_err(|e| message(format!("{origin}: {e}")))?;
