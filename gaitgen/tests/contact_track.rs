@@ -221,7 +221,7 @@ fn the_sole_fit_is_deterministic_and_beats_no_contact() {
     assert!(a.cost < cost, "{} against {cost}", a.cost);
 }
 
-fn strategy(outputs: Option<&[String]>, reactions: bool, duration: f64) -> TrackRun {
+fn strategy(outputs: Option<&[String]>, reactions: bool, step: f64, duration: f64) -> TrackRun {
     let (model, reference) = planar();
     let mut plant = contact_plant(model, FootContact::Planar(sole()));
     let mut c = Underactuated::joints(model, outputs, None, 1e3, [0.0; 3])
@@ -230,7 +230,7 @@ fn strategy(outputs: Option<&[String]>, reactions: bool, duration: f64) -> Track
     if reactions {
         c = c.with_reaction_outputs(2, [1e-3, 1e-2, 1e-2], 1e3).unwrap();
     }
-    let mut options = TrackOptions::new(reference, 1e-3);
+    let mut options = TrackOptions::new(reference, step);
     options.duration = duration;
     track(
         model,
@@ -248,7 +248,7 @@ fn strategy(outputs: Option<&[String]>, reactions: bool, duration: f64) -> Track
 /// complete, the angles held to the reference within 2e-3 rad, the free base drifting a few
 /// mm. Case 3 (every coordinate and each foot's three reaction components, the seed's
 /// weights and K_P) trades the motion for the reactions, as the seed's: it fails (the
-/// implicit step diverges) within 0.1 s, a finding asserted as such.
+/// implicit step diverges) within 0.1 s, whatever the step: a finding asserted as such.
 #[test]
 fn cases_1_and_2_track_the_start_and_case_3_falls() {
     let (model, _) = planar();
@@ -260,7 +260,7 @@ fn cases_1_and_2_track_the_start_and_case_3_falls() {
         .map(|(_, d)| d.name.clone())
         .collect();
     for (case, outputs) in [(1, None), (2, Some(&all[..]))] {
-        let run = strategy(outputs, false, 0.06);
+        let run = strategy(outputs, false, 1e-3, 0.06);
         assert!(run.failure.is_none(), "case {case}: {:?}", run.failure);
         let e = run.errors;
         assert!(e.translation < 5e-3, "case {case}: {e:?}");
@@ -270,7 +270,8 @@ fn cases_1_and_2_track_the_start_and_case_3_falls() {
             "case {case}: the contact's reactions differ from the reference's: {e:?}"
         );
     }
-    let run = strategy(Some(&all[..]), true, 0.1);
+    // The fall does not depend on the step (0.086 s at 1 and 2 ms, 0.084 s at 4 ms): 4 ms here.
+    let run = strategy(Some(&all[..]), true, 4e-3, 0.1);
     match run.failure {
         Some(Failure::Diverged { time }) => {
             assert!((0.05..0.1).contains(&time), "case 3 failed at {time} s")
