@@ -277,7 +277,10 @@ fn solve_rows(
                 }
             }
         }
+        // Branch-free first (so that it vectorises, as the input scan does), the place of
+        // the first value that is not finite only where there is one.
         if result.is_ok()
+            && !block.iter().fold(true, |ok, x| ok & x.is_finite())
             && let Some(k) = block.iter().position(|x| !x.is_finite())
         {
             result = Err(format!(
