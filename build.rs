@@ -23,29 +23,12 @@ fn main() {
     let only_f64 = gaitgen_core::Builder::new("generated-model/skeleton.toml")
         .out_file("salehi2017_f64.rs")
         .concrete_scalar("f64");
-    // The default skeleton with a floating base and phase, for the benchmark of the measured
-    // method (the fragment is shared with tests/floating.rs).
-    let floating_spec =
-        std::path::Path::new(&std::env::var("OUT_DIR").expect("cargo sets OUT_DIR"))
-            .join("salehi2017_floating.toml");
-    let composed = [
-        "generated-model/skeleton.toml",
-        "gaitgen/data/floating_base.toml",
-    ]
-    .iter()
-    .map(|p| {
-        println!("cargo::rerun-if-changed={p}");
-        std::fs::read_to_string(p).unwrap_or_else(|e| {
-            println!("cargo::error=cannot read {p}: {e}");
-            std::process::exit(1)
-        })
-    })
-    .collect::<String>();
-    if let Err(e) = std::fs::write(&floating_spec, composed) {
-        println!("cargo::error=cannot write {}: {e}", floating_spec.display());
-        std::process::exit(1);
-    }
-    let floating = gaitgen_core::Builder::new(&floating_spec).out_file("salehi2017_floating.rs");
+    // The default skeleton (its floating phase included) with every optional function, for
+    // the benchmarks of the measured method and of the forward dynamics, and the tests of the
+    // floating phase's generated functions (the shipped model generates only some of them).
+    let floating = gaitgen_core::Builder::new("generated-model/skeleton.toml")
+        .out_file("salehi2017_floating.rs")
+        .every_function(true);
     // The OpenSim test models as `gaitgen import` writes them (tests/opensim_generated.rs).
     let opensim = [
         "chain_custom",

@@ -1,5 +1,5 @@
-//! The mass matrix, bias and forward dynamics of the default skeleton with a floating pelvis
-//! (`gaitgen/data/floating_base.toml` appended), one evaluation on the same state with measured
+//! The mass matrix, bias and forward dynamics of the default skeleton's floating phase
+//! (generated for the benchmarks with every optional function), one evaluation on the same state with measured
 //! loads on both feet: the interpreted reference (`gaitgen::dynamics::Forward`) against the
 //! generated functions. Pinocchio's CRBA and ABA on the same model are timed by the C++ harness
 //! of `../shared/tools/pinref` (README, "Forward dynamics"). Then one step of each integrator,
@@ -16,12 +16,7 @@ mod floating {
 }
 
 fn forward(c: &mut Criterion) {
-    let text = format!(
-        "{}{}",
-        generated_model::SKELETON_TOML,
-        include_str!("../gaitgen/data/floating_base.toml")
-    );
-    let model = gaitgen::load_spec("floating", &text).unwrap_or_else(|e| panic!("{e}"));
+    let model = generated_model::model().unwrap_or_else(|e| panic!("{e}"));
     let mut reference = Forward::new(&model).unwrap_or_else(|e| panic!("{e}"));
     let f = |k: usize, a: f64| a * ((k as f64 + 1.0) * 0.37).sin();
     let q: [f64; floating::DOFS] = std::array::from_fn(|k| f(k, 0.6));

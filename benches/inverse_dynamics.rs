@@ -130,12 +130,7 @@ fn phases(c: &mut Criterion) {
 /// on both feet (force, point of application, free torque), the reference against the
 /// generated floating function.
 fn measured(c: &mut Criterion) {
-    let text = format!(
-        "{}{}",
-        generated_model::SKELETON_TOML,
-        include_str!("../gaitgen/data/floating_base.toml")
-    );
-    let model = gaitgen::load_spec("floating", &text).unwrap_or_else(|e| panic!("{e}"));
+    let model = generated_model::model().unwrap_or_else(|e| panic!("{e}"));
     let p = model.phase_id("floating").expect("a floating phase");
     let mut solver = Reference::new(&model);
     let f = |k: usize, a: f64| a * ((k as f64 + 1.0) * 0.37).sin();

@@ -39,12 +39,7 @@ fn resampled(name: &str, dir: &Path) -> std::path::PathBuf {
 }
 
 fn measured(c: &mut Criterion) {
-    let text = format!(
-        "{}{}",
-        generated_model::SKELETON_TOML,
-        include_str!("../gaitgen/data/floating_base.toml")
-    );
-    let model = gaitgen::load_spec("floating", &text).unwrap_or_else(|e| panic!("{e}"));
+    let model = generated_model::model().unwrap_or_else(|e| panic!("{e}"));
     let dir = std::env::temp_dir().join(format!("gaitgen-bench-measured-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let request = Request {

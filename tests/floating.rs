@@ -11,9 +11,15 @@ use gaitgen::spec::PhaseKind;
 use gaitgen::track::reference::base_coordinates;
 use nalgebra::Vector3;
 
-/// The default skeleton with a floating pelvis and a floating phase whose measured loads act
-/// on the feet (appended to the default skeleton's text).
-const FLOATING: &str = include_str!("../gaitgen/data/floating_base.toml");
+/// The default skeleton's text cut before its floating base: (the stance-only skeleton, the
+/// floating base and floating phase that end it).
+fn skeleton_parts() -> (&'static str, &'static str) {
+    let text = generated_model::SKELETON_TOML;
+    let at = text
+        .find("[floating_base]")
+        .expect("the default skeleton has a floating base");
+    text.split_at(at)
+}
 
 fn solve(
     r: &mut Reference,
@@ -180,9 +186,10 @@ fn a_floating_model_at_rest_needs_its_weight_from_the_base() {
     assert!(out.tau[d].abs() < 1e-9 && out.tau[d + 1].abs() < 1e-9);
 }
 
-/// The error messages of a floating spec made from the default skeleton and `extra`.
+/// The error messages of a floating spec made from the default skeleton without its floating
+/// part and `extra`.
 fn errors_of(extra: &str) -> String {
-    let text = format!("{}{extra}", generated_model::SKELETON_TOML);
+    let text = format!("{}{extra}", skeleton_parts().0);
     match gaitgen::load_spec("f.toml", &text) {
         Ok(_) => panic!("accepted:\n{extra}"),
         Err(e) => e.to_string(),
@@ -191,9 +198,10 @@ fn errors_of(extra: &str) -> String {
 
 #[test]
 fn floating_specs_are_validated_with_their_places() {
-    let base = FLOATING.split("[[phase]]").next().unwrap();
+    let (stance_only, floating) = skeleton_parts();
+    let base = floating.split("[[phase]]").next().unwrap();
     let phase = "\n[[phase]]\nname = \"floating\"\nkind = \"floating\"\n";
-    let lines = generated_model::SKELETON_TOML.lines().count();
+    let lines = stance_only.lines().count();
     for (extra, expected) in [
         (
             format!("{phase}loads = [\"right_foot\"]\n"),
@@ -299,11 +307,7 @@ fn gaitgen_inverse_runs_the_floating_phase_on_measured_loads() {
     let dir = std::env::temp_dir().join(format!("gaitgen-floating-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let spec = dir.join("floating.toml");
-    std::fs::write(
-        &spec,
-        format!("{}{FLOATING}", generated_model::SKELETON_TOML),
-    )
-    .unwrap();
+    std::fs::write(&spec, generated_model::SKELETON_TOML).unwrap();
     let feet: Vec<&str> = model.foot_names();
     let mut header = vec!["frame".to_string()];
     for prefix in ["q", "qd", "qdd"] {

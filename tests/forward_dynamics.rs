@@ -1,5 +1,5 @@
 //! The mass matrix, bias and forward dynamics of a floating phase, reference and generated,
-//! on the default skeleton with a floating pelvis (`gaitgen/data/floating_base.toml` appended)
+//! on the default skeleton's floating phase (generated with every optional function)
 //! and on `tests/models/floating_leg.toml` (non-diagonal inertias, tilted gravity, ZXY base):
 //!
 //! * `M` against the inverse dynamics with unit accelerations, column by column;
@@ -221,7 +221,11 @@ fn the_inverse_dynamics_of_the_forward_dynamics_give_back_tau() {
 
 #[test]
 fn the_reference_refuses_bad_input_and_models_without_a_floating_phase() {
-    assert!(Forward::new(&model("default")).is_err());
+    // A model without a floating phase: the default skeleton before its floating part.
+    let text = generated_model::SKELETON_TOML;
+    let stance_only = &text[..text.find("[floating_base]").expect("a floating base")];
+    let stance_only = gaitgen::load_spec("stance_only", stance_only).unwrap();
+    assert!(Forward::new(&stance_only).is_err());
     let model = default_floating();
     let mut forward = Forward::new(&model).unwrap();
     let n = model.dofs.len();

@@ -28,6 +28,14 @@ mod every_axis {
     include!(concat!(env!("OUT_DIR"), "/every_axis.rs"));
 }
 
+/// The default skeleton with every optional function of every phase (the shipped
+/// `generated_model` leaves the floating phase's frames and their product out); its stance
+/// phases' functions are the shipped ones (`the_shipped_dispatchers_leave_out_what_the_spec_does`).
+#[allow(dead_code)]
+mod default_every {
+    include!(concat!(env!("OUT_DIR"), "/salehi2017_floating.rs"));
+}
+
 const STATES: usize = 1000;
 
 /// Compares a generated module with the reference on random states of every phase.
@@ -120,9 +128,54 @@ macro_rules! frames_agree_with_reference {
 
 #[test]
 fn frames_agree_with_the_reference_kinematics() {
-    frames_agree_with_reference!(generated_model, model("default"));
+    frames_agree_with_reference!(default_every, model("default"));
     frames_agree_with_reference!(every_axis, model("every_axis"));
     frames_agree_with_reference!(double_pendulum, model("double_pendulum"));
+}
+
+/// The shipped model's dispatchers give what the full model's do in the phases that generate
+/// the function, and `None` in its floating phase, whose `generate` list leaves the frames and
+/// their product out (its vector-Jacobian product is generated).
+#[test]
+fn the_shipped_dispatchers_leave_out_what_the_spec_does() {
+    use generated_model as shipped;
+    let model = model("default");
+    let mut rng = Rng::new(5);
+    let bar = [0.5; shipped::OUTPUT_VALUES];
+    let fbar = [0.25; shipped::FRAME_VALUES];
+    let mut compared = 0;
+    for (a, b) in shipped::Phase::ALL
+        .into_iter()
+        .zip(default_every::Phase::ALL)
+    {
+        let (q, qd, qdd) = random_state(&model, &mut rng);
+        let arr = |v: &[f64]| -> [f64; shipped::DOFS] { v.try_into().unwrap() };
+        let (q, qd, qdd) = (arr(&q), arr(&qd), arr(&qdd));
+        let c = shipped::inverse_dynamics_vjp(a, &q, &qd, &qdd, 0.3, &bar);
+        let full = default_every::inverse_dynamics_vjp(b, &q, &qd, &qdd, 0.3, &bar);
+        assert_eq!(
+            (c.q, c.qd, c.qdd),
+            (full.q, full.qd, full.qdd),
+            "{}",
+            a.name()
+        );
+        let f = shipped::frames(a, &q, &qd).map(|f| f.values());
+        let fc = shipped::frames_vjp(a, &q, &qd, &fbar).map(|c| (c.q, c.qd));
+        if a.is_floating() {
+            assert_eq!((f, fc), (None, None));
+            continue;
+        }
+        assert_eq!(
+            f,
+            Some(default_every::frames(b, &q, &qd).values()),
+            "{}",
+            a.name()
+        );
+        let full = default_every::frames_vjp(b, &q, &qd, &fbar);
+        assert_eq!(fc, Some((full.q, full.qd)), "{}", a.name());
+        compared += 1;
+    }
+    assert_eq!(compared, 4);
 }
 
 #[test]
@@ -251,6 +304,7 @@ fn f32_evaluates_the_same_model() {
 use common::dual::Dual;
 
 dual_scalar!(generated_model);
+dual_scalar!(default_every);
 dual_scalar!(pendulum);
 dual_scalar!(double_pendulum);
 dual_scalar!(every_axis);
@@ -374,7 +428,7 @@ fn vector_jacobian_products_match_forward_mode() {
         ),
         (
             "default",
-            vjp_against_forward_mode!(generated_model, "default"),
+            vjp_against_forward_mode!(default_every, "default"),
         ),
         (
             "general_legs",

@@ -145,6 +145,87 @@ fn the_inline_floating_model_is_the_spec_file_model() {
     }
 }
 
+/// A phase's `generate` list in the inline form: the double pendulum with a phase that
+/// generates only its frames and one that generates nothing optional. The dispatchers of the
+/// functions some phase leaves out return `Option` (and `None` for that phase); the functions
+/// left out do not exist (a call would not compile).
+#[allow(dead_code)]
+mod restricted {
+    gaitgen_macros::gait_model! {
+        name: restricted_pendulum,
+        gravity: [0.0, 0.0, -9.81],
+
+        segment upper {
+            mass: 3.0,
+            com: [0.0, 0.05, 0.3],
+            inertia: [0.09, 0.08, 0.01],
+        }
+        segment lower: upper {
+            mass: 1.5,
+            com: [0.0, -0.02, -0.25],
+            inertia: [0.03, 0.027, 0.004],
+            joint knee: X at [0.0, 0.04, -0.1] (knee_x),
+        }
+        rollover ankle {
+            lower: rocker { radius: 0.0, centre: [0.0, 0.03, -0.5] },
+        }
+        phase standing: single_stance on lower, support [lower], generate [frames];
+        phase bare: single_stance on lower, support [lower], generate [];
+        phase full: single_stance on lower, support [lower];
+    }
+}
+
+#[test]
+fn a_generate_list_leaves_functions_out_and_the_dispatchers_say_so() {
+    use restricted::*;
+    let (q, qd, qdd) = ([0.2, -0.4], [0.3, 1.1], [-2.0, 0.7]);
+    let bar = [1.0; OUTPUT_VALUES];
+    let frame_bar = [1.0; FRAME_VALUES];
+    // The phase functions are all there, and agree with the full model's.
+    let full = from_file::standing(&q, &qd, &qdd).values();
+    assert_eq!(standing(&q, &qd, &qdd).values(), full);
+    assert_eq!(bare(&q, &qd, &qdd).values(), full);
+    // Frames: in `standing` and `full`, not in `bare`.
+    let f: Option<Frames<f64>> = frames(Phase::Standing, &q, &qd);
+    assert_eq!(f, Some(standing_frames(&q, &qd)));
+    let g = from_file::standing_frames(&q, &qd);
+    let same = Frames {
+        root: frame_of(g.root),
+        feet: g.feet.map(frame_of),
+    };
+    assert_eq!(f, Some(same));
+    assert_eq!(frames(Phase::Bare, &q, &qd), None);
+    assert!(frames(Phase::Full, &q, &qd).is_some());
+    // The products: only in `full`.
+    assert_eq!(
+        inverse_dynamics_vjp(Phase::Standing, &q, &qd, &qdd, 0.0, &bar),
+        None
+    );
+    assert_eq!(
+        inverse_dynamics_vjp(Phase::Bare, &q, &qd, &qdd, 0.0, &bar),
+        None
+    );
+    assert_eq!(
+        inverse_dynamics_vjp(Phase::Full, &q, &qd, &qdd, 0.0, &bar),
+        Some(full_vjp(&q, &qd, &qdd, &bar))
+    );
+    assert_eq!(frames_vjp(Phase::Standing, &q, &qd, &frame_bar), None);
+    assert_eq!(
+        frames_vjp(Phase::Full, &q, &qd, &frame_bar),
+        Some(full_frames_vjp(&q, &qd, &frame_bar))
+    );
+}
+
+/// A frame of the file model as one of the restricted model (the same fields).
+fn frame_of(f: from_file::Frame<f64>) -> restricted::Frame<f64> {
+    restricted::Frame {
+        position: f.position,
+        rotation: f.rotation,
+        velocity: f.velocity,
+        angular_velocity: f.angular_velocity,
+    }
+}
+
 /// `tests/models/general_legs.toml` inline: general joints with frames, spline translations
 /// (one scaled), oblique axes, a translational DOF and a constant rotation, crossed in both
 /// directions by the stance phases.

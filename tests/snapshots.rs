@@ -31,16 +31,16 @@ fn default_model_operation_counts() {
     insta::assert_snapshot!("default_operation_counts", table);
 }
 
-/// The default skeleton with a floating pelvis: its phases, and the floating phase's mass
-/// matrix, bias and forward dynamics.
+/// The default skeleton with every optional function of its floating phase generated (as
+/// `Builder::every_function` makes it for the benchmarks): its phases, and the floating phase's
+/// VJP, mass matrix, bias and forward dynamics (the same table as for the default skeleton with
+/// the floating part appended before the shipped skeleton had it).
 #[test]
 fn floating_model_operation_counts() {
-    let text = format!(
-        "{}{}",
-        generated_model::SKELETON_TOML,
-        include_str!("../gaitgen/data/floating_base.toml")
-    );
-    let model = gaitgen::load_spec("default+floating", &text).unwrap_or_else(|e| panic!("{e}"));
+    let mut model = common::model("default");
+    for p in &mut model.phases {
+        p.functions = gaitgen::model::PhaseFunctions::ALL;
+    }
     let generated = generate(&model, &Options::default()).unwrap();
     insta::assert_snapshot!("floating_operation_counts", generated.counts_table());
 }

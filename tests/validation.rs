@@ -3376,3 +3376,92 @@ fn unknown_cop_rule() {
         .hint_is(gaitgen::spec::CopRule::HINT)],
     );
 }
+
+#[test]
+fn a_generate_list_is_read_into_the_model() {
+    let text = base_with(
+        "support = [\"r_foot\"]\n",
+        "support = [\"r_foot\"]\ngenerate = [\"frames\", \"vjp\"]\n",
+    );
+    let m = load_ok(ORIGIN, &text);
+    let (double, single) = (m.phases[0].functions, m.phases[1].functions);
+    assert_eq!(double, gaitgen::model::PhaseFunctions::ALL);
+    assert!(single.vjp && single.frames && !single.frames_vjp && !single.forward_dynamics);
+    let text = base_with(
+        "support = [\"r_foot\"]\n",
+        "support = [\"r_foot\"]\ngenerate = []\n",
+    );
+    let m = load_ok(ORIGIN, &text);
+    assert_eq!(
+        m.phases[1].functions,
+        gaitgen::model::PhaseFunctions::of([])
+    );
+}
+
+#[test]
+fn unknown_generated_function() {
+    let text = base_with(
+        "support = [\"r_foot\"]\n",
+        "support = [\"r_foot\"]\ngenerate = [\"vjp\", \"jacobian\"]\n",
+    );
+    check(
+        &text,
+        &[expect(
+            at(&text, "\"jacobian\""),
+            &["unknown generated function `jacobian`"],
+        )
+        .hint_is(gaitgen::spec::PhaseFunction::HINT)],
+    );
+}
+
+#[test]
+fn a_generate_list_that_is_not_a_list_of_strings() {
+    let text = base_with(
+        "support = [\"r_foot\"]\n",
+        "support = [\"r_foot\"]\ngenerate = \"vjp\"\n",
+    );
+    check(
+        &text,
+        &[expect(
+            at(&text, "\"vjp\""),
+            &["`generate` must be an array of strings"],
+        )
+        .any_hint()],
+    );
+}
+
+#[test]
+fn a_generated_function_listed_twice() {
+    let text = base_with(
+        "support = [\"r_foot\"]\n",
+        "support = [\"r_foot\"]\ngenerate = [\"vjp\", \"frames\", \"vjp\"]\n",
+    );
+    let e = errors(&text);
+    assert_eq!(e.diagnostics.len(), 1, "{}", dump(&e));
+    let d = &e.diagnostics[0];
+    assert_eq!(e.source().locate(d.span), at_nth(&text, "\"vjp\"", 1));
+    assert!(
+        d.message
+            .contains("`vjp` is listed twice in the `generate` list of phase `single`"),
+        "{}",
+        d.message
+    );
+    let (first, _) = d.note.as_ref().expect("a note at the first");
+    assert_eq!(e.source().locate(Some(*first)), at_nth(&text, "\"vjp\"", 0));
+}
+
+#[test]
+fn forward_dynamics_in_a_stance_phase() {
+    let text = base_with(
+        "support = [\"r_foot\"]\n",
+        "support = [\"r_foot\"]\ngenerate = [\"forward_dynamics\"]\n",
+    );
+    check(
+        &text,
+        &[expect(
+            at(&text, "\"forward_dynamics\""),
+            &["stance phase `single` has no forward dynamics to generate"],
+        )
+        .hint("belong to a floating phase")],
+    );
+}

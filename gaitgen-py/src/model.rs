@@ -320,8 +320,8 @@ impl Model {
         Model::new(scaled(model, origin, mass, height)?, origin.to_string())
     }
 
-    /// The default model (`gaitgen skeleton`, the seed paper's 25 DOFs), which runs the
-    /// generated code.
+    /// The default model (`gaitgen skeleton`: the seed paper's 25 DOFs and a floating pelvis,
+    /// 31 in all), which runs the generated code.
     #[staticmethod]
     fn default() -> PyResult<Model> {
         let model = generated_model::model().map_err(|e| error(e.to_string()))?;

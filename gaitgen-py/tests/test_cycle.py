@@ -34,18 +34,26 @@ def test_evaluation_equals_gaitgen_cycle_on_the_reference(gaitgen_cli, tmp_path)
         assert float(row["time"]) == got["time"][i]
         assert row["phase"] == model.phases[got["phase"][i]]
         for k, d in enumerate(model.dofs):
+            if f"q.{d}" not in row:  # the floating base's, idle in a cycle: not in the CSV
+                assert d.startswith("pelvis_") and got["q"][i, k] == 0.0
+                continue
             assert float(row[f"q.{d}"]) == got["q"][i, k]
             assert float(row[f"qdd.{d}"]) == got["qdd"][i, k]
-        want = [float(row[c]) for c in model.outputs]
-        np.testing.assert_array_equal(values[i], want)
+        kept = [j for j, c in enumerate(model.outputs) if c in row]
+        assert len(kept) == len(model.outputs) - 6
+        want = [float(row[model.outputs[j]]) for j in kept]
+        np.testing.assert_array_equal(values[i][kept], want)
 
 
 def test_the_generated_evaluation_is_inverse_on_its_states_and_close_to_the_reference():
     model = gaitgen.Model.default()
     got = model.evaluate_cycle(samples=100)
-    assert got["q"].shape == (100, 25) and got["phase"].dtype == np.int64
+    assert got["q"].shape == (100, 31) and got["phase"].dtype == np.int64
     for p, phase in enumerate(model.phases):
         at = got["phase"] == p
+        if phase == "floating":  # no cycle runs through the floating phase
+            assert not at.any()
+            continue
         assert at.any()
         again = model.inverse(phase, np.ascontiguousarray(got["q"][at]), np.ascontiguousarray(got["qd"][at]), np.ascontiguousarray(got["qdd"][at]), sta=np.ascontiguousarray(got["sta"][at]))
         np.testing.assert_array_equal(flat(again), flat(got)[at])
@@ -105,7 +113,7 @@ def test_the_tapes_and_the_generated_reverse_pass_agree():
     samples = 30
     rng = np.random.default_rng(5)
     bar = rng.normal(size=(samples, len(generated.outputs)))
-    q_bar = rng.normal(size=(samples, 25))
+    q_bar = rng.normal(size=(samples, len(generated.dofs)))
     a = generated.cycle_gradient(None, samples, loads_bar=bar, q_bar=q_bar)
     b = interpreted.cycle_gradient(None, samples, loads_bar=bar, q_bar=q_bar)
     assert a["names"] == b["names"]

@@ -50,7 +50,7 @@ def through_cli(program, model_args, model, phase, q, qd, qdd, sta, tmp_path, ex
 def test_the_default_model_runs_the_generated_code_and_equals_eval(eval_cli, tmp_path):
     model = gaitgen.Model.default()
     assert model.generated
-    assert len(model.dofs) == 25 and len(model.phases) == 4
+    assert len(model.dofs) == 31 and len(model.phases) == 5  # the floating pelvis and phase
     for k, phase in enumerate(model.phases):
         q, qd, qdd, sta = random_states(model, 41, seed=k)
         got = flat(model.inverse(phase, q, qd, qdd, sta=sta))
@@ -134,7 +134,7 @@ def test_out_takes_the_results_of_the_call_in_the_arrays_of_an_earlier_one():
     again = model.inverse(1, q2, qd2, qdd2, out=first)
     assert again is first and all(again[k] is kept[k] for k in kept)
     np.testing.assert_array_equal(flat(again), flat(model.inverse(1, q2, qd2, qdd2)))
-    with pytest.raises(gaitgen.GaitgenError, match=r"`out\['tau'\]` has shape \(70, 25\)"):
+    with pytest.raises(gaitgen.GaitgenError, match=r"`out\['tau'\]` has shape \(70, 31\)"):
         model.inverse(1, q2[:5], qd2[:5], qdd2[:5], out=first)
     with pytest.raises(gaitgen.GaitgenError, match=r"`out` has no `joint_force`"):
         model.inverse(1, q2, qd2, qdd2, out={"tau": first["tau"]})
@@ -157,25 +157,25 @@ def test_the_inputs_are_left_alone():
 
 
 def bad_cases():
-    n = 25
+    n = 31
     good = np.zeros((4, n))
     nan = good.copy()
-    nan[2, 11] = np.nan
+    nan[2, 17] = np.nan
     big = good.copy()
     big[1, 0] = 2e6
-    wide = np.zeros((n, 8)).T  # (8, 25) but not C-contiguous
+    wide = np.zeros((n, 8)).T  # (8, 31) but not C-contiguous
     return [
-        ("list", dict(q=good.tolist()), TypeError, "`q` must be a NumPy float64 array of shape (N, 25) or (25,), not list"),
+        ("list", dict(q=good.tolist()), TypeError, "`q` must be a NumPy float64 array of shape (N, 31) or (31,), not list"),
         ("float32", dict(q=good.astype(np.float32)), TypeError, "`q` has dtype float32"),
         ("int", dict(qd=good.astype(int)), TypeError, "`qd` has dtype int64"),
-        ("shape", dict(q=np.zeros((4, 24))), gaitgen.GaitgenError, "`q` has shape (4, 24); the model needs (N, 25) or (25,)"),
-        ("3-d", dict(qdd=np.zeros((2, 2, 25))), gaitgen.GaitgenError, "`qdd` has shape (2, 2, 25)"),
-        ("nan", dict(q=nan), gaitgen.GaitgenError, "`q[2, 11]` (right_ankle_x) is NaN; every input must be finite"),
+        ("shape", dict(q=np.zeros((4, 24))), gaitgen.GaitgenError, "`q` has shape (4, 24); the model needs (N, 31) or (31,)"),
+        ("3-d", dict(qdd=np.zeros((2, 2, 31))), gaitgen.GaitgenError, "`qdd` has shape (2, 2, 31)"),
+        ("nan", dict(q=nan), gaitgen.GaitgenError, "`q[2, 17]` (right_ankle_x) is NaN; every input must be finite"),
         ("bound", dict(q=big), gaitgen.GaitgenError, "`q[1, 0]` (rollover) is 2000000; give |q| <= 1e6 rad"),
         ("strided", dict(q=wide, qd=np.zeros((8, n)), qdd=np.zeros((8, n))), gaitgen.GaitgenError, "`q` is not C-contiguous"),
         ("rows", dict(qd=np.zeros((3, n))), gaitgen.GaitgenError, "`qd` has 3 rows and `q` 4"),
         ("phase", dict(phase="flying"), gaitgen.GaitgenError, "no phase `flying`; the phases are: right_double_stance, right_single_stance"),
-        ("index", dict(phase=7), gaitgen.GaitgenError, "phase 7: give a phase name or an index below 4"),
+        ("index", dict(phase=7), gaitgen.GaitgenError, "phase 7: give a phase name or an index below 5"),
         ("sta missing", dict(phase="left_double_stance"), gaitgen.GaitgenError, "phase `left_double_stance` is a double stance: give `sta`"),
         ("sta range", dict(phase="left_double_stance", sta=1.5), gaitgen.GaitgenError, "`sta` is 1.5 (row 0); it must lie within [0, 1]"),
         ("sta rows", dict(phase="left_double_stance", sta=np.zeros(3)), gaitgen.GaitgenError, "`sta` has 3 values for 4 rows"),
@@ -187,7 +187,7 @@ def bad_cases():
 def test_bad_arrays_give_clear_errors(case):
     _, change, kind, message = case
     model = gaitgen.Model.default()
-    args = dict(phase="right_single_stance", q=np.zeros((4, 25)), qd=np.zeros((4, 25)), qdd=np.zeros((4, 25)))
+    args = dict(phase="right_single_stance", q=np.zeros((4, 31)), qd=np.zeros((4, 31)), qdd=np.zeros((4, 31)))
     args.update(change)
     with pytest.raises(kind) as error:
         model.inverse(**args)

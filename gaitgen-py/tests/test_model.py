@@ -75,6 +75,6 @@ def test_a_missing_file_says_so(tmp_path):
 
 def test_repr_and_version():
     model = gaitgen.Model.default()
-    assert repr(model).startswith("gaitgen.Model('salehi2017' from the default model: 13 segments, 25 DOFs")
+    assert repr(model).startswith("gaitgen.Model('salehi2017' from the default model: 13 segments, 31 DOFs")
     assert gaitgen.__version__.count(".") == 2
     assert issubclass(gaitgen.GaitgenError, ValueError)

@@ -1,7 +1,7 @@
 //! Writes the synthetic measured trial of `gaitgen/tests/fixtures/default_cycle/`
 //! (`cargo run -p gaitgen --example measured_fixtures`; deterministic, so the committed files
 //! are what this writes): the default walking cycle's joint angles on the default skeleton
-//! with a floating base (`gaitgen/data/floating_base.toml`), 200 Hz from 0.1 s before right
+//! and its floating pelvis, 200 Hz from 0.1 s before right
 //! heel strike to 1.2 s after it (261 frames).
 //!
 //! * The base: the pelvis moves forward at the cycle's speed (1.2 m per 1.1 s) and bobs 2 cm
@@ -33,9 +33,7 @@ const END: f64 = 1.2;
 fn main() {
     let skeleton = default_skeleton_toml(Sex::Male, 75.0, 1.75).expect("the default skeleton");
     let plain = gaitgen::load_spec("default", &skeleton).expect("the default model");
-    let part = include_str!("../data/floating_base.toml");
-    let model =
-        gaitgen::load_spec("floating", &format!("{skeleton}\n{part}")).expect("the floating model");
+    let model = plain.clone();
     let (cycle, motion) = default_cycle(&plain).expect("the default cycle");
     let period = cycle.period;
     let base = model.floating.clone().expect("a floating base");

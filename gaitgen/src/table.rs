@@ -1,6 +1,7 @@
 //! The CSV interface of the inverse dynamics (`gaitgen inverse`, and the generated model's
 //! `eval`): input columns `q.<dof>`, `qd.<dof>`, `qdd.<dof>` and, in double stance, `sta`;
-//! the phase is given by the caller or, per row, by a `phase` column;
+//! the phase is given by the caller or, per row, by a `phase` column; a floating base's DOFs,
+//! idle in the stance phases, may be left out of a table without floating-phase rows (zero);
 //! output columns `tau.<dof>`, `force.<joint>.x|y|z`, `moment.<joint>.x|y|z`,
 //! `grf.<foot>.x|y|z`, `grm.<foot>.x|y|z`, `cop.<foot>.x|y`, `free_moment.<foot>`. Other input
 //! columns (`time`, `frame`, ...) are copied to the front of the output. Numbers are written in
@@ -561,16 +562,31 @@ pub fn read_input(
         });
     }
     let n = model.dofs.len();
-    let mut state_cols = [vec![0; n], vec![0; n], vec![0; n]];
+    // A floating base's DOFs are idle in the stance phases: their columns may be left out
+    // (zero), unless a row is of a floating phase.
+    let base: Vec<usize> = model.floating.iter().flat_map(|b| b.dofs()).collect();
+    let mut state_cols = [vec![None; n], vec![None; n], vec![None; n]];
+    let mut base_missing: Option<String> = None;
     for (k, prefix) in ["q", "qd", "qdd"].iter().enumerate() {
         for (d, dof) in model.dofs.iter().enumerate() {
             let column = format!("{prefix}.{}", dof.name);
-            state_cols[k][d] = find(&column).ok_or_else(|| TableError::MissingColumn {
-                column,
-                hint: format!(
-                    "the input needs `q.`, `qd.` and `qdd.` columns for each of the {n} DOFs"
-                ),
-            })?;
+            state_cols[k][d] = find(&column);
+            if state_cols[k][d].is_some() {
+                continue;
+            }
+            if base.contains(&d) {
+                base_missing.get_or_insert(column);
+                continue;
+            }
+            let hint = if base.is_empty() {
+                format!("the input needs `q.`, `qd.` and `qdd.` columns for each of the {n} DOFs")
+            } else {
+                format!(
+                    "the input needs `q.`, `qd.` and `qdd.` columns for each of the {n} DOFs \
+                     (the floating base's may be left out in stance phases)"
+                )
+            };
+            return Err(TableError::MissingColumn { column, hint });
         }
     }
     let phase_col = find("phase");
@@ -657,9 +673,27 @@ pub fn read_input(
             (Some(g), None) => g,
             (None, None) => unreachable!("checked above"),
         };
-        let q = read(&state_cols[0], Q_LIMIT, "|q| <= 1e6 rad")?;
-        let qd = read(&state_cols[1], QD_LIMIT, "|qd| <= 1e4 rad/s")?;
-        let qdd = read(&state_cols[2], QDD_LIMIT, "|qdd| <= 1e6 rad/s^2")?;
+        if let Some(column) = &base_missing
+            && model.phases[row_phase].kind == PhaseKind::Floating
+        {
+            return Err(TableError::MissingColumn {
+                column: column.clone(),
+                hint: format!(
+                    "line {line} is of the floating phase `{}`, which moves the floating base: \
+                     give `q.`, `qd.` and `qdd.` columns for each of its DOFs",
+                    phase_names[row_phase]
+                ),
+            });
+        }
+        // A state, with zero for a floating base's DOF the table leaves out.
+        let state = |cols: &[Option<usize>], limit: f64, what: &str| {
+            cols.iter()
+                .map(|c| c.map_or(Ok(0.0), |i| cell(i, limit, what)))
+                .collect::<Result<Vec<f64>, _>>()
+        };
+        let q = state(&state_cols[0], Q_LIMIT, "|q| <= 1e6 rad")?;
+        let qd = state(&state_cols[1], QD_LIMIT, "|qd| <= 1e4 rad/s")?;
+        let qdd = state(&state_cols[2], QDD_LIMIT, "|qdd| <= 1e6 rad/s^2")?;
         let sta = if needs_sta(row_phase) {
             let i = sta_col.ok_or_else(|| TableError::MissingColumn {
                 column: "sta".into(),

@@ -109,9 +109,33 @@ fn describe_json_lists_the_resolved_model() {
         );
         assert_eq!(s["inertia"].as_array().unwrap().len(), 3);
     }
-    assert_eq!(json["dofs"].as_array().unwrap().len(), 25);
-    assert_eq!(json["dofs"][0]["name"], "rollover");
-    assert_eq!(json["phases"].as_array().unwrap().len(), 4);
+    let dofs = json["dofs"].as_array().unwrap();
+    assert_eq!(dofs.len(), 31);
+    assert_eq!(dofs[0]["name"], "rollover");
+    // The floating pelvis's DOFs are named like any others, with their joint, the base.
+    let base: Vec<&str> = dofs[1..7]
+        .iter()
+        .map(|d| d["name"].as_str().unwrap())
+        .collect();
+    assert_eq!(
+        base,
+        [
+            "pelvis_tx",
+            "pelvis_ty",
+            "pelvis_tz",
+            "pelvis_tilt",
+            "pelvis_list",
+            "pelvis_rotation"
+        ]
+    );
+    for (k, d) in dofs[1..7].iter().enumerate() {
+        assert_eq!(d["joint"], "ground_pelvis", "{d}");
+        let kind = if k < 3 { "translation" } else { "rotation" };
+        assert_eq!(d["floating"], kind, "{d}");
+    }
+    let phases = json["phases"].as_array().unwrap();
+    assert_eq!(phases.len(), 5);
+    assert_eq!(phases[4]["name"], "floating");
     assert_eq!(json["body"]["height"], 1.925);
     // Scaling by height 1.1: lengths x1.1, so the knee origin (thigh length) too.
     let unscaled: serde_json::Value =

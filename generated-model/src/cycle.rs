@@ -46,6 +46,38 @@ fn array<const N: usize>(x: &[f64]) -> [f64; N] {
     a
 }
 
+/// A dispatcher's result as an `Option`: the dispatchers of the optional functions (`frames`,
+/// `frames_vjp`, `inverse_dynamics_vjp`) return one when some phase's `generate` list leaves
+/// the function out (`None` for that phase), the plain value otherwise; this adapter takes
+/// either, so editing the lists in `skeleton.toml` needs no edit here.
+trait MaybeGenerated<T> {
+    fn generated(self) -> Option<T>;
+}
+
+impl<T> MaybeGenerated<T> for Option<T> {
+    fn generated(self) -> Option<T> {
+        self
+    }
+}
+
+impl<S> MaybeGenerated<Frames<S>> for Frames<S> {
+    fn generated(self) -> Option<Frames<S>> {
+        Some(self)
+    }
+}
+
+impl<S> MaybeGenerated<crate::FrameCotangents<S>> for crate::FrameCotangents<S> {
+    fn generated(self) -> Option<crate::FrameCotangents<S>> {
+        Some(self)
+    }
+}
+
+impl<S> MaybeGenerated<crate::Cotangents<S>> for crate::Cotangents<S> {
+    fn generated(self) -> Option<crate::Cotangents<S>> {
+        Some(self)
+    }
+}
+
 fn phase(index: usize) -> Option<Phase> {
     (index < PHASES).then(|| Phase::ALL[index])
 }
@@ -131,14 +163,17 @@ impl CycleModel for Generated {
     }
 
     fn frames(&mut self, phase_index: usize, q: &[f64], qd: &[f64], out: &mut [Frame]) {
-        let Some(p) = phase(phase_index) else {
+        // An unknown phase, or one without generated frames (the floating phase, which no
+        // cycle runs through): NaN, as for any value the adapter cannot give.
+        let f: Option<Frames<f64>> =
+            phase(phase_index).and_then(|p| frames(p, &array(q), &array(qd)).generated());
+        let Some(f) = f else {
             out.fill(Frame {
                 position: Vector3::repeat(f64::NAN),
                 ..Frame::REST
             });
             return;
         };
-        let f: Frames<f64> = frames(p, &array(q), &array(qd));
         let all = core::iter::once(&f.root)
             .chain(f.feet.iter())
             .take(1 + FEET);
@@ -178,7 +213,16 @@ fn loads_vjp_x4(
     let bar = gather(bar, OUTPUT_VALUES, at);
     let [sta] = gather(sta, 1, at);
     let [q, qd, qdd] = state;
-    let c = inverse_dynamics_vjp(p, &lanes(q), &lanes(qd), &lanes(qdd), sta, &bar);
+    let c = inverse_dynamics_vjp(p, &lanes(q), &lanes(qd), &lanes(qdd), sta, &bar).generated();
+    let Some(c) = c else {
+        // A phase without a generated product (its `generate` list): NaN.
+        for out in out {
+            for l in 0..count {
+                out[l * stride..l * stride + DOFS].fill(f64::NAN);
+            }
+        }
+        return;
+    };
     for (out, values) in out.into_iter().zip([&c.q, &c.qd, &c.qdd]) {
         for (d, v) in values.iter().enumerate() {
             for (l, lane) in v.to_array().into_iter().take(count).enumerate() {
@@ -236,9 +280,9 @@ impl CycleGradient for Generated {
             c
         });
         #[cfg(not(feature = "simd"))]
-        let c = phase(phase_index).map(|p| {
+        let c = phase(phase_index).and_then(|p| {
             let bar: [f64; OUTPUT_VALUES] = array(bar);
-            inverse_dynamics_vjp(p, &array(q), &array(qd), &array(qdd), sta, &bar)
+            inverse_dynamics_vjp(p, &array(q), &array(qd), &array(qdd), sta, &bar).generated()
         });
         write(q_bar, c.as_ref().map(|c| &c.q));
         write(qd_bar, c.as_ref().map(|c| &c.qd));
@@ -296,9 +340,9 @@ impl CycleGradient for Generated {
         q_bar: &mut [f64],
         qd_bar: &mut [f64],
     ) {
-        let c = phase(phase_index).map(|p| {
+        let c = phase(phase_index).and_then(|p| {
             let bar: [f64; FRAME_VALUES] = array(bar);
-            frames_vjp(p, &array(q), &array(qd), &bar)
+            frames_vjp(p, &array(q), &array(qd), &bar).generated()
         });
         write(q_bar, c.as_ref().map(|c| &c.q));
         write(qd_bar, c.as_ref().map(|c| &c.qd));

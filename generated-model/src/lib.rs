@@ -43,9 +43,9 @@ pub fn model() -> Result<gaitgen::Model, gaitgen::SpecErrors> {
 #[cfg(all(test, feature = "std"))]
 mod tests {
     #[test]
-    fn the_shipped_skeleton_is_valid_and_has_25_dofs() {
+    fn the_shipped_skeleton_is_valid_and_has_31_dofs() {
         let m = super::model().unwrap_or_else(|e| panic!("{e}"));
-        assert_eq!(m.dofs.len(), 25);
+        assert_eq!(m.dofs.len(), 31); // 25 and the floating pelvis's 6
         assert_eq!(m.dofs.len(), super::DOFS);
         assert_eq!(m.segments.len(), 13);
         assert_eq!(m.phases.len(), super::PHASES);

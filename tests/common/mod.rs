@@ -25,14 +25,10 @@ pub fn wrenches(model: &Model, phase: usize, loads: &[[f64; 9]]) -> Vec<Wrench<f
     external
 }
 
-/// The default skeleton with a floating pelvis (`gaitgen/data/floating_base.toml` appended).
+/// The default skeleton with its floating pelvis and floating phase, as shipped
+/// (`generated-model/skeleton.toml`).
 pub fn default_floating() -> Model {
-    let text = format!(
-        "{}{}",
-        generated_model::SKELETON_TOML,
-        include_str!("../../gaitgen/data/floating_base.toml")
-    );
-    gaitgen::load_spec("default+floating", &text).unwrap_or_else(|e| panic!("{e}"))
+    generated_model::model().unwrap_or_else(|e| panic!("{e}"))
 }
 
 /// `|a - b|` relative to the larger of 1 and `|b|`: the agreement the tests ask for.

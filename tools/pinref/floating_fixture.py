@@ -12,8 +12,7 @@ about its joint centre, gaitgen's `force.<joint>` / `moment.<joint>`).
 
     python3 -m venv /tmp/pinref-venv
     /tmp/pinref-venv/bin/pip install -r ../shared/tools/pinref/requirements.txt
-    cat generated-model/skeleton.toml gaitgen/data/floating_base.toml > /tmp/floating.toml
-    cargo run -p gaitgen -- describe /tmp/floating.toml --json > /tmp/floating.json
+    cargo run -p gaitgen -- describe generated-model/skeleton.toml --json > /tmp/floating.json
     /tmp/pinref-venv/bin/python tools/pinref/floating_fixture.py /tmp/floating.json \\
         tests/fixtures/pinocchio_floating.json
 

@@ -15,8 +15,7 @@ With `--pinref-model FILE` it also writes the pinref JSON of the model, which th
 harness of `../shared/tools/pinref` (`bench_rnea MODEL.json`) reads to time Pinocchio's RNEA,
 CRBA and ABA on the same model.
 
-    cat generated-model/skeleton.toml gaitgen/data/floating_base.toml > /tmp/floating.toml
-    cargo run -p gaitgen -- describe /tmp/floating.toml --json > /tmp/floating.json
+    cargo run -p gaitgen -- describe generated-model/skeleton.toml --json > /tmp/floating.json
     /tmp/pinref-venv/bin/python tools/pinref/forward_fixture.py /tmp/floating.json \\
         tests/fixtures/pinocchio_forward.json --pinref-model /tmp/floating_pinref.json
 

@@ -4,10 +4,10 @@ gradients, measured trials and forward tracking, at the speed of the Rust code t
     import numpy as np
     import gaitgen
 
-    model = gaitgen.Model.default()          # the seed paper's 25-DOF model, generated code
+    model = gaitgen.Model.default()          # the seed paper's 25 DOFs + a floating pelvis, generated code
     q = np.zeros((1000, len(model.dofs)))
     out = model.inverse("right_single_stance", q, q, q)
-    out["tau"].shape                         # (1000, 25)
+    out["tau"].shape                         # (1000, 31)
 
 Every function raises :class:`GaitgenError` (a ``ValueError``) with the message the
 ``gaitgen`` command gives for the same input, or ``TypeError`` for an argument of the wrong

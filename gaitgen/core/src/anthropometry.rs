@@ -809,8 +809,32 @@ fn write_segment(out: &mut String, s: &SegmentParameters, joint: Option<JointSpe
     }
 }
 
-/// The default skeleton (13 segments, 24 joint DOFs + the rollover DOF, four gait phases) as
-/// TOML text in the gaitgen spec format, with the segment parameters of [`de_leva_1996`].
+/// The end of the default skeleton: a floating pelvis and a floating phase beside the stance
+/// phases. Last in the file, so that the base's DOFs come after the others (DOF order is the
+/// order of the file). Its floating phase generates its phase function and that function's
+/// vector-Jacobian product only, which keeps the rebuild of `generated-model` short
+/// (docs/build-times.md).
+const FLOATING_PART: &str = "
+# The floating pelvis: the anatomical root's free joint to the ground (stance phases leave its
+# DOFs idle), and a floating phase whose measured loads act on the feet (`gaitgen id`,
+# `gaitgen track`). Of its optional functions only the vector-Jacobian product is generated,
+# which keeps the rebuild of generated-model short; `generate` lists the others (`frames`,
+# `frames_vjp`, `forward_dynamics`) for who needs them generated.
+[floating_base]
+name = \"ground_pelvis\"
+translations = [\"pelvis_tx\", \"pelvis_ty\", \"pelvis_tz\"]
+axes = \"XYZ\"
+rotations = [\"pelvis_tilt\", \"pelvis_list\", \"pelvis_rotation\"]
+
+[[phase]]
+name = \"floating\"
+kind = \"floating\"
+loads = [\"right_foot\", \"left_foot\"]
+generate = [\"vjp\"]
+";
+
+/// The default skeleton (13 segments, 24 joint DOFs + the rollover DOF, four gait phases; a
+/// floating pelvis, six DOFs more, and a floating phase) as TOML text in the gaitgen spec format, with the segment parameters of [`de_leva_1996`].
 /// Floats are printed with Rust's shortest round-trip formatting, so parsing the text gives
 /// back exactly the values of [`de_leva_1996`].
 pub fn default_skeleton_toml(
@@ -824,7 +848,8 @@ pub fn default_skeleton_toml(
     out.push_str(
         "# Default gaitgen skeleton: the 14-segment (ground included), 25-DOF walking model of\n\
          # Salehi, Ren & Howard, \"A fast inverse dynamics model of walking for use in\n\
-         # optimisation studies\" (13 body segments, 24 joint DOFs + 1 rollover DOF).\n",
+         # optimisation studies\" (13 body segments, 24 joint DOFs + 1 rollover DOF), with a\n\
+         # floating pelvis (6 DOFs, idle in the stance phases) for a floating phase.\n",
     );
     let _ = writeln!(
         out,
@@ -1019,6 +1044,7 @@ pub fn default_skeleton_toml(
             let _ = writeln!(out, "heel_strike = \"{h}\"");
         }
     }
+    out.push_str(FLOATING_PART);
     Ok(out)
 }
 
@@ -1395,7 +1421,9 @@ mod tests {
         assert_ne!(a, default_skeleton_toml(Sex::Female, 75.0, 1.75).unwrap());
         assert_ne!(a, default_skeleton_toml(Sex::Male, 75.0, 1.8).unwrap());
         assert_eq!(a.matches("[[segment]]").count(), 13);
-        assert_eq!(a.matches("[[phase]]").count(), 4);
+        assert_eq!(a.matches("[[phase]]").count(), 5);
+        assert_eq!(a.matches("kind = \"floating\"").count(), 1);
+        assert_eq!(a.matches("[floating_base]").count(), 1);
         assert_eq!(a.matches("[[rollover.foot]]").count(), 2);
         assert_eq!(a.matches("heel_strike = ").count(), 2);
         for n in NAMES {

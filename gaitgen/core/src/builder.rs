@@ -33,6 +33,7 @@ pub struct Builder {
     fast_trig: bool,
     concrete_scalar: Option<String>,
     cargo_directives: bool,
+    every_function: bool,
 }
 
 /// Why a build-script generation failed.
@@ -88,7 +89,16 @@ impl Builder {
             fast_trig: true,
             concrete_scalar: None,
             cargo_directives: true,
+            every_function: false,
         }
+    }
+
+    /// Generate every optional function of every phase, whatever the spec's `generate` lists
+    /// say (default: no; as the spec says), e.g. for benchmarks of functions a shipped model
+    /// leaves out.
+    pub fn every_function(mut self, on: bool) -> Builder {
+        self.every_function = on;
+        self
     }
 
     /// Where to write (default: `OUT_DIR`).
@@ -138,7 +148,12 @@ impl Builder {
         if self.cargo_directives {
             println!("cargo::rerun-if-changed={}", spec_path.display());
         }
-        let model = load_spec_file(&spec_path).map_err(BuildError::Spec)?;
+        let mut model = load_spec_file(&spec_path).map_err(BuildError::Spec)?;
+        if self.every_function {
+            for p in &mut model.phases {
+                p.functions = crate::model::PhaseFunctions::ALL;
+            }
+        }
         let shown = self.spec.display().to_string();
         let options = Options {
             spec_name: shown.clone(),

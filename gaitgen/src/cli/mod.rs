@@ -196,8 +196,7 @@ pub enum Command {
 pub struct TrackArgs {
     /// The model: a spec with a floating base (or an imported model, whose root's joint to the
     /// ground is its base), a phase of kind `floating` and the stance phases the cycle runs
-    /// through (default: the default model with a floating pelvis,
-    /// gaitgen/data/floating_base.toml appended).
+    /// through (default: the default model, `gaitgen skeleton`, which has a floating pelvis).
     #[arg(value_name = "SPEC.toml")]
     pub spec: Option<PathBuf>,
     /// The motion to track: a cycle file, or a trial's coordinates (OpenSim .mot / .sto, a

@@ -245,15 +245,33 @@ impl Summary {
 
 /// Writes the CSV of every sample: `time`, `percent`, `phase`, the input columns of
 /// `gaitgen inverse` (`q.*`, `qd.*`, `qdd.*`, `sta`), its output columns (`tau.*`, loads,
-/// `grf.<foot>.*` and so on, zero for a foot off the ground), and `clearance` (m).
+/// `grf.<foot>.*` and so on, zero for a foot off the ground), and `clearance` (m). A floating
+/// base's DOFs, idle in the stance phases a cycle runs through, are left out (their `q.*`,
+/// `qd.*`, `qdd.*` and `tau.*` columns), so a model's cycle reads the same with or without one.
 pub fn write_csv(model: &Model, ev: &Evaluator, out: impl Write) -> Result<(), String> {
     let mut w = csv::Writer::from_writer(out);
+    let base: Vec<usize> = model.floating.iter().flat_map(|b| b.dofs()).collect();
+    let kept_dofs: Vec<usize> = (0..model.dofs.len())
+        .filter(|d| !base.contains(d))
+        .collect();
+    let base_taus: Vec<String> = base
+        .iter()
+        .map(|&d| format!("tau.{}", model.dofs[d].name))
+        .collect();
+    let outputs = output_columns(model);
+    let kept_outputs: Vec<usize> = (0..outputs.len())
+        .filter(|&k| !base_taus.contains(&outputs[k]))
+        .collect();
     let mut header: Vec<String> = vec!["time".into(), "percent".into(), "phase".into()];
     for prefix in ["q", "qd", "qdd"] {
-        header.extend(model.dofs.iter().map(|d| format!("{prefix}.{}", d.name)));
+        header.extend(
+            kept_dofs
+                .iter()
+                .map(|&d| format!("{prefix}.{}", model.dofs[d].name)),
+        );
     }
     header.push("sta".into());
-    header.extend(output_columns(model));
+    header.extend(kept_outputs.iter().map(|&k| outputs[k].clone()));
     header.push("clearance".into());
     w.write_record(&header).map_err(|e| e.to_string())?;
     let mut cells: Vec<String> = Vec::with_capacity(header.len());
@@ -263,11 +281,12 @@ pub fn write_csv(model: &Model, ev: &Evaluator, out: impl Write) -> Result<(), S
         cells.push(format!("{:?}", 100.0 * i as f64 / ev.samples() as f64));
         cells.push(model.phases[ev.phase[i]].name.clone());
         let (q, qd, qdd) = ev.state(i);
-        for x in q.iter().chain(qd).chain(qdd) {
-            cells.push(format!("{x:?}"));
+        for x in [q, qd, qdd] {
+            cells.extend(kept_dofs.iter().map(|&d| format!("{:?}", x[d])));
         }
         cells.push(format!("{:?}", ev.sta[i]));
-        cells.extend(ev.sample_loads(i).iter().map(|x| format!("{x:?}")));
+        let loads = ev.sample_loads(i);
+        cells.extend(kept_outputs.iter().map(|&k| format!("{:?}", loads[k])));
         let clearance = ev.clearance[i];
         cells.push(if clearance.is_finite() {
             format!("{clearance:?}")

@@ -31,16 +31,12 @@ use crate::anthropometry::{Sex, default_skeleton_toml};
 use crate::dynamics::ForwardError;
 use crate::{Model, SpecErrors};
 
-/// The floating base and floating phase appended to the default skeleton for tracking (and for
-/// the forward-dynamics tests and benchmarks): `gaitgen/data/floating_base.toml`.
-pub const FLOATING_BASE_TOML: &str = include_str!("../../data/floating_base.toml");
-
-/// The default skeleton (`gaitgen skeleton`: male, 75 kg, 1.75 m) with a floating pelvis and a
-/// floating phase beside its stance phases.
+/// The default skeleton (`gaitgen skeleton`: male, 75 kg, 1.75 m), whose floating pelvis and
+/// floating phase stand beside its stance phases.
 pub fn default_floating_model() -> Result<Model, TrackError> {
     let text = default_skeleton_toml(Sex::Male, 75.0, 1.75)
         .map_err(|e| TrackError::Model(e.to_string()))?;
-    crate::load_spec(DEFAULT_FLOATING, &format!("{text}{FLOATING_BASE_TOML}"))
+    crate::load_spec(DEFAULT_FLOATING, &text)
         .map_err(|e: SpecErrors| TrackError::Model(e.to_string()))
 }
 
@@ -71,8 +67,8 @@ impl fmt::Display for TrackError {
             TrackError::NoFloatingBase => write!(
                 f,
                 "tracking needs a model with a `[floating_base]` (or a root with a joint to the \
-                 ground, as an imported model has) and a `[[phase]]` of kind `floating` (see \
-                 gaitgen/data/floating_base.toml)"
+                 ground, as an imported model has) and a `[[phase]]` of kind `floating` (as \
+                 the default skeleton, `gaitgen skeleton`, has)"
             ),
             TrackError::Forward(e) => write!(f, "{e}"),
             TrackError::Reference(why) | TrackError::Model(why) | TrackError::Controller(why) => {

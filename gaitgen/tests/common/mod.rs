@@ -30,12 +30,10 @@ pub fn default_spec() -> String {
         .to_string()
 }
 
-/// The default skeleton with a floating pelvis and a floating phase whose measured loads act
-/// on the feet: `generated-model/skeleton.toml` and `gaitgen/data/floating_base.toml`.
+/// The default skeleton, with its floating pelvis and a floating phase whose measured loads
+/// act on the feet: `generated-model/skeleton.toml`.
 pub fn floating_spec_text() -> String {
-    let skeleton = std::fs::read_to_string(root().join("generated-model/skeleton.toml")).unwrap();
-    let part = std::fs::read_to_string(root().join("gaitgen/data/floating_base.toml")).unwrap();
-    format!("{skeleton}\n{part}")
+    std::fs::read_to_string(root().join("generated-model/skeleton.toml")).unwrap()
 }
 
 /// [`floating_spec_text`] written into `dir` as `floating.toml`.

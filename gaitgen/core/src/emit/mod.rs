@@ -62,7 +62,8 @@ pub struct Generated {
     pub code: String,
     /// Per phase, in model order: (name, operation counts).
     pub counts: Vec<(String, OpCounts)>,
-    /// Per phase: (name, operation counts of its vector-Jacobian product `<phase>_vjp`).
+    /// Per phase that generates it: (name, operation counts of its vector-Jacobian product
+    /// `<phase>_vjp`).
     pub vjp_counts: Vec<(String, OpCounts)>,
     /// Per floating phase: (function name, operation counts) of its mass matrix, bias and
     /// forward dynamics (`<phase>_mass_matrix`, `<phase>_bias`, `<phase>_forward_dynamics`).
@@ -166,31 +167,53 @@ pub fn generate(model: &Model, options: &Options) -> Result<Generated, GenerateE
         counts.push(OpCounts::of(&pg.graph, &live));
         phases.push(pg);
     }
+    // The optional functions each phase generates (its spec's `generate`); the frames are
+    // recorded for their vector-Jacobian product too.
+    let functions = |p: usize| model.phases[p].functions;
     let frames = (0..model.phases.len())
-        .map(|p| record::record_frames(model, p))
+        .map(|p| {
+            let f = functions(p);
+            (f.frames || f.frames_vjp)
+                .then(|| record::record_frames(model, p))
+                .transpose()
+        })
         .collect::<Result<Vec<_>, _>>()?;
-    let vjps: Vec<(record::VjpGraph, record::VjpGraph)> = phases
+    let vjps: Vec<(Option<record::VjpGraph>, Option<record::VjpGraph>)> = phases
         .iter()
         .zip(&frames)
-        .map(|(pg, fg)| {
+        .enumerate()
+        .map(|(p, (pg, fg))| {
+            let f = functions(p);
             (
-                record::record_phase_vjp(pg, model),
-                record::record_frames_vjp(fg, model),
+                f.vjp.then(|| record::record_phase_vjp(pg, model)),
+                fg.as_ref()
+                    .filter(|_| f.frames_vjp)
+                    .map(|fg| record::record_frames_vjp(fg, model)),
             )
         })
         .collect();
-    let vjp_counts: Vec<OpCounts> = vjps
+    let frames: Vec<Option<record::FramesGraph>> = frames
+        .into_iter()
+        .enumerate()
+        .map(|(p, fg)| fg.filter(|_| functions(p).frames))
+        .collect();
+    let vjp_counts: Vec<(String, OpCounts)> = vjps
         .iter()
-        .map(|(v, _)| OpCounts::of(&v.graph, &live_nodes(&v.graph, v.outputs())))
+        .zip(&model.phases)
+        .filter_map(|((v, _), ph)| {
+            let v = v.as_ref()?;
+            let c = OpCounts::of(&v.graph, &live_nodes(&v.graph, v.outputs()));
+            Some((ph.name.clone(), c))
+        })
         .collect();
     let forward = (0..model.phases.len())
         .map(|p| {
             // Floating phases: rooted at a floating base or at the root's joint to the ground.
             let plan = crate::dynamics::plan::PhasePlan::new(model, p);
-            crate::dynamics::crba::DofTree::of(model, &plan)
-                .is_some()
-                .then(|| forward::record_forward(model, p))
-                .transpose()
+            (functions(p).forward_dynamics
+                && crate::dynamics::crba::DofTree::of(model, &plan).is_some())
+            .then(|| forward::record_forward(model, p))
+            .transpose()
         })
         .collect::<Result<Vec<_>, _>>()?;
     let mut forward_counts = Vec::new();
@@ -216,7 +239,7 @@ pub fn generate(model: &Model, options: &Options) -> Result<Generated, GenerateE
     Ok(Generated {
         code,
         counts: names().zip(counts).collect(),
-        vjp_counts: names().zip(vjp_counts).collect(),
+        vjp_counts,
         forward_counts,
     })
 }

@@ -71,8 +71,8 @@ use syn::{
 use crate::diagnostics::Span;
 use crate::spec::{
     AnkleProfileSpec, BodySpec, CopRule, FloatingBaseSpec, FootRolloverSpec, FrameSpec,
-    FunctionSpec, GeneralJointSpec, GroundFrame, InertiaSpec, JointSpec, PhaseKind, PhaseSpec,
-    RolloverSpec, SegmentSpec, Spanned, Spec, StepKindSpec, StepSpec, Vec3,
+    FunctionSpec, GeneralJointSpec, GroundFrame, InertiaSpec, JointSpec, PhaseFunction, PhaseKind,
+    PhaseSpec, RolloverSpec, SegmentSpec, Spanned, Spec, StepKindSpec, StepSpec, Vec3,
 };
 
 mod kw {
@@ -97,6 +97,7 @@ mod kw {
     syn::custom_keyword!(floating_base);
     syn::custom_keyword!(floating);
     syn::custom_keyword!(loads);
+    syn::custom_keyword!(generate);
     syn::custom_keyword!(step);
 }
 
@@ -1392,6 +1393,7 @@ fn phase(cx: &mut Cx, input: ParseStream<'_>) -> Result<PhaseSpec> {
         support: clauses.support,
         heel_strike: clauses.heel_strike,
         cop: clauses.cop,
+        generate: clauses.generate,
     })
 }
 
@@ -1432,6 +1434,7 @@ fn floating_phase(
         support: clauses.loads,
         heel_strike: None,
         cop: None,
+        generate: clauses.generate,
     }
 }
 
@@ -1445,6 +1448,7 @@ struct PhaseClauses {
     heel_strike: Option<Spanned<String>>,
     cop: Option<Spanned<CopRule>>,
     loads: Option<Spanned<Vec<Spanned<String>>>>,
+    generate: Option<Spanned<Vec<Spanned<PhaseFunction>>>>,
     /// The clauses written, though maybe wrongly (and reported), at their keywords: not also
     /// missing, and where a clause that does not belong to the kind is reported.
     keywords: Vec<(&'static str, TokenSpan)>,
@@ -1541,17 +1545,57 @@ fn phase_clause(
         let r = Spanned::new(r, cx.span(rule.span()));
         set_once(cx, &mut clauses.cop, r, &keyword, what);
         Ok(())
+    } else if lookahead.peek(kw::generate) {
+        let keyword: Ident = input.call(Ident::parse_any)?;
+        clauses.keywords.push(("generate", keyword.span()));
+        let list = generate_list(cx, input)?;
+        set_once(cx, &mut clauses.generate, list, &keyword, what);
+        Ok(())
     } else if input.peek(Ident::peek_any) {
         let ident = input.call(Ident::parse_any)?;
         Err(Error::new(
             ident.span(),
             format!(
-                "unknown clause `{ident}` in {what}; write `KIND on FOOT, support [FOOT, ...]` and optionally `heel_strike FOOT` and `cop RULE`, or `floating, loads [SEGMENT, ...]`"
+                "unknown clause `{ident}` in {what}; write `KIND on FOOT, support [FOOT, ...]` and optionally `heel_strike FOOT`, `cop RULE` and `generate [FUNCTION, ...]`, or `floating, loads [SEGMENT, ...]` and optionally `generate [FUNCTION, ...]`"
             ),
         ))
     } else {
         Err(lookahead.error())
     }
+}
+
+/// `[FUNCTION, ...]` after `generate`: the phase's optional functions by name (an unknown
+/// name is reported at its token and left out).
+fn generate_list(
+    cx: &mut Cx,
+    input: ParseStream<'_>,
+) -> Result<Spanned<Vec<Spanned<PhaseFunction>>>> {
+    if !input.peek(token::Bracket) {
+        return Err(input.error(
+            "expected the generated functions in brackets: `generate [vjp, frames, frames_vjp, forward_dynamics]`",
+        ));
+    }
+    let content;
+    let brackets = bracketed!(content in input);
+    let mut out = Vec::new();
+    while !content.is_empty() {
+        let ident = name_ident(&content, "the name of a generated function")?;
+        match PhaseFunction::parse(&ident.to_string()) {
+            Some(f) => out.push(Spanned::new(f, cx.span(ident.span()))),
+            None => cx.error(Error::new(
+                ident.span(),
+                format!(
+                    "unknown generated function `{ident}`; {}",
+                    PhaseFunction::HINT
+                ),
+            )),
+        }
+        if content.is_empty() {
+            break;
+        }
+        content.parse::<Token![,]>()?;
+    }
+    Ok(Spanned::new(out, cx.span(brackets.span.join())))
 }
 
 /// Whether an unknown identifier at the start of a phase clause is a (misspelled) kind rather
@@ -1673,6 +1717,12 @@ phase right_double_stance: double_stance on right_foot, support [right_foot, lef
 phase right_single_stance: single_stance on right_foot, support [right_foot];
 phase left_double_stance: double_stance on left_foot, support [left_foot, right_foot], heel_strike left_foot;
 phase left_single_stance: single_stance on left_foot, support [left_foot];
+floating_base ground_pelvis {
+    translations: [pelvis_tx, pelvis_ty, pelvis_tz],
+    axes: XYZ,
+    rotations: [pelvis_tilt, pelvis_list, pelvis_rotation],
+}
+phase floating: floating, loads [right_foot, left_foot], generate [vjp];
 "#;
 
     fn parse(text: &str) -> Result<(Spec, Vec<TokenSpan>)> {
@@ -1828,12 +1878,26 @@ phase left_single_stance: single_stance on left_foot, support [left_foot];
             if let Some(c) = &mut p.cop {
                 f(&mut c.span);
             }
+            if let Some(g) = &mut p.generate {
+                f(&mut g.span);
+                for x in &mut g.value {
+                    f(&mut x.span);
+                }
+            }
         }
     }
 
     fn without_spans(mut spec: Spec) -> Spec {
         each_span(&mut spec, &mut |s| *s = Span::default());
         spec
+    }
+
+    /// A phase's `generate` clause in the inline syntax (with its leading comma), or nothing.
+    fn generate(p: &PhaseSpec) -> String {
+        p.generate.as_ref().map_or(String::new(), |g| {
+            let names: Vec<&str> = g.value.iter().map(|f| f.value.name()).collect();
+            format!(", generate [{}]", names.join(", "))
+        })
     }
 
     /// The spec written in the inline syntax, for round trips.
@@ -1982,9 +2046,10 @@ phase left_single_stance: single_stance on left_foot, support [left_foot];
                 PhaseKind::DoubleStance => "double_stance",
                 PhaseKind::Floating => {
                     out += &format!(
-                        "phase {}: floating, loads [{}];\n",
+                        "phase {}: floating, loads [{}]{};\n",
                         p.name.value,
-                        names(&p.support.as_ref().unwrap().value)
+                        names(&p.support.as_ref().unwrap().value),
+                        generate(p)
                     );
                     continue;
                 }
@@ -2001,6 +2066,7 @@ phase left_single_stance: single_stance on left_foot, support [left_foot];
             if let Some(c) = &p.cop {
                 out += &format!(", cop {}", c.value.name());
             }
+            out += &generate(p);
             out += ";\n";
         }
         out
@@ -2011,7 +2077,7 @@ phase left_single_stance: single_stance on left_foot, support [left_foot];
         let (inline, spans) = parse_ok(DEFAULT_MODEL);
         let toml = toml_spec(include_str!("../../../../generated-model/skeleton.toml"));
         assert_eq!(inline.segments.len(), 13);
-        assert_eq!(inline.phases.len(), 4);
+        assert_eq!(inline.phases.len(), 5);
         assert!(!inline.incomplete);
         // Field by field first, for a readable failure; then everything at once.
         assert_eq!(inline.name.value, toml.name.value);
@@ -2062,7 +2128,7 @@ phase left_single_stance: single_stance on left_foot, support [left_foot];
         assert_eq!(stripped, expected);
 
         let model = Model::from_spec(&inline).expect("validates");
-        assert_eq!(model.dofs.len(), 25);
+        assert_eq!(model.dofs.len(), 31);
         assert!(!spans.is_empty());
     }
 
@@ -2071,15 +2137,10 @@ phase left_single_stance: single_stance on left_foot, support [left_foot];
         // Principal and full inertias, a rocker and a polynomial foot, out-of-order segments,
         // entries in another order than the TOML's.
         let default = include_str!("../../../../generated-model/skeleton.toml");
-        let floating = format!(
-            "{default}\n{}",
-            include_str!("../../../data/floating_base.toml")
-        );
         for text in [
             include_str!("../../../../tests/models/every_axis.toml"),
             default,
             include_str!("../../../../tests/models/floating_leg.toml"),
-            &floating,
             // General joints: frames, every kind of step and function, scales, a root joint
             // to the ground, `triangle_inequality = false` (gait23).
             include_str!("../../../../tests/models/general_legs.toml"),
@@ -2107,9 +2168,16 @@ phase left_single_stance: single_stance on left_foot, support [left_foot];
             assert!(s.start < spans.len(), "{s:?}");
             seen.push(s.start);
         });
-        // A segment's, a phase's, a joint's and a foot's own span is its name's.
+        // A segment's, a phase's, a joint's, a foot's and the floating base's own span is its
+        // name's, and so is a floating phase's (empty) stance.
         let own = spec.segments.len()
             + spec.phases.len()
+            + spec.floating_base.iter().count()
+            + spec
+                .phases
+                .iter()
+                .filter(|p| p.stance.value.is_empty())
+                .count()
             + spec.segments.iter().filter(|s| s.joint.is_some()).count()
             + spec.rollover.as_ref().map_or(0, |r| r.feet.len());
         let total = seen.len();
@@ -2340,6 +2408,63 @@ phase left_single_stance: single_stance on left_foot, support [left_foot];
     }
 
     #[test]
+    fn the_generate_list_is_read_and_checked() {
+        let two = |clause: &str| {
+            format!(
+                "name: q,
+                segment a {{ mass: 1.0, com: [0.0, 0.0, 0.0], inertia: [1.0, 1.0, 1.0] }}
+                segment b: a {{ joint j: Z at [0.1, 0.0, -0.4] (j_z), mass: 1.0, com: [0.0, 0.0, 0.0], inertia: [1.0, 1.0, 1.0] }}
+                rollover roll {{ b: rocker {{ radius: 0.2, centre: [0.0, 0.0, 0.2] }} }}
+                floating_base base {{ translations: [tx, ty, tz], axes: XYZ, rotations: [rx, ry, rz] }}
+                phase p: single_stance on b, support [b]{clause};
+                phase f: floating, loads [b], generate [forward_dynamics, vjp];"
+            )
+        };
+        let (spec, _) = parse(&two(", generate [frames, frames_vjp]")).expect("reads");
+        let list: Vec<PhaseFunction> = spec.phases[0]
+            .generate
+            .as_ref()
+            .unwrap()
+            .value
+            .iter()
+            .map(|f| f.value)
+            .collect();
+        assert_eq!(list, [PhaseFunction::Frames, PhaseFunction::FramesVjp]);
+        let model = Model::from_spec(&spec).expect("validates");
+        let f = model.phases[0].functions;
+        assert!(f.frames && f.frames_vjp && !f.vjp && !f.forward_dynamics);
+        let f = model.phases[1].functions;
+        assert!(f.vjp && f.forward_dynamics && !f.frames && !f.frames_vjp);
+        // Without the clause, everything; with an empty list, the phase function alone.
+        let (spec, _) = parse(&two("")).expect("reads");
+        let model = Model::from_spec(&spec).expect("validates");
+        assert_eq!(model.phases[0].functions, crate::model::PhaseFunctions::ALL);
+        let (spec, _) = parse(&two(", generate []")).expect("reads");
+        let model = Model::from_spec(&spec).expect("validates");
+        assert_eq!(
+            model.phases[0].functions,
+            crate::model::PhaseFunctions::of([])
+        );
+        let e = errors(&two(", generate [vjp, jacobian]"));
+        assert_eq!(
+            e,
+            [format!(
+                "unknown generated function `jacobian`; {}",
+                PhaseFunction::HINT
+            )]
+        );
+        let e = errors(&two(", generate vjp"));
+        assert_eq!(
+            e,
+            [
+                "expected the generated functions in brackets: `generate [vjp, frames, frames_vjp, forward_dynamics]`"
+            ]
+        );
+        let e = errors(&two(", generate [vjp], generate [frames]"));
+        assert_eq!(e, ["duplicate `generate` in phase `p`; give it once"]);
+    }
+
+    #[test]
     fn the_ground_frame_is_read_and_checked() {
         let spec =
             parse(&SMALL.replace("name: pendulum,", "name: pendulum, ground_frame: opensim,"))
@@ -2402,7 +2527,7 @@ phase left_single_stance: single_stance on left_foot, support [left_foot];
             e,
             [
                 "expected `;` at the end of phase `p`",
-                "unknown clause `colour` in phase `q`; write `KIND on FOOT, support [FOOT, ...]` and optionally `heel_strike FOOT` and `cop RULE`, or `floating, loads [SEGMENT, ...]`",
+                "unknown clause `colour` in phase `q`; write `KIND on FOOT, support [FOOT, ...]` and optionally `heel_strike FOOT`, `cop RULE` and `generate [FUNCTION, ...]`, or `floating, loads [SEGMENT, ...]` and optionally `generate [FUNCTION, ...]`",
             ]
         );
         let e = errors(&SMALL.replace("segment link: base {", "segment link base {"));

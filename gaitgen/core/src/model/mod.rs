@@ -20,7 +20,7 @@ pub use scale::ScaleError;
 pub use spline::Spline;
 
 use crate::diagnostics::Span;
-pub use crate::spec::{CopRule, GroundFrame};
+pub use crate::spec::{CopRule, GroundFrame, PhaseFunction};
 use crate::spec::{PhaseKind, Spec};
 
 /// Index of a segment in [`Model::segments`] (canonical order, root first).
@@ -222,6 +222,72 @@ pub struct Phase {
     pub heel_strike: Option<SegmentId>,
     /// Double stance: where the feet's centres of pressure go ([`CopRule::Total`] otherwise).
     pub cop: CopRule,
+    /// Which of the phase's optional functions the generator writes (the spec's `generate`).
+    pub functions: PhaseFunctions,
+}
+
+/// Which of a phase's optional functions are generated (`generate = [...]` in the spec; all of
+/// them without it). `forward_dynamics` means nothing to a stance phase (validation refuses it
+/// in a stance phase's list).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct PhaseFunctions {
+    /// `<phase>_vjp`.
+    pub vjp: bool,
+    /// `<phase>_frames`.
+    pub frames: bool,
+    /// `<phase>_frames_vjp`.
+    pub frames_vjp: bool,
+    /// A floating phase's `<phase>_mass_matrix`, `<phase>_bias` and `<phase>_forward_dynamics`.
+    pub forward_dynamics: bool,
+}
+
+impl PhaseFunctions {
+    /// Every optional function (what a phase without `generate` gets).
+    pub const ALL: PhaseFunctions = PhaseFunctions {
+        vjp: true,
+        frames: true,
+        frames_vjp: true,
+        forward_dynamics: true,
+    };
+
+    /// Only the functions listed.
+    pub fn of(list: impl IntoIterator<Item = PhaseFunction>) -> PhaseFunctions {
+        let mut f = PhaseFunctions {
+            vjp: false,
+            frames: false,
+            frames_vjp: false,
+            forward_dynamics: false,
+        };
+        for x in list {
+            *f.get_mut(x) = true;
+        }
+        f
+    }
+
+    fn get_mut(&mut self, f: PhaseFunction) -> &mut bool {
+        match f {
+            PhaseFunction::Vjp => &mut self.vjp,
+            PhaseFunction::Frames => &mut self.frames,
+            PhaseFunction::FramesVjp => &mut self.frames_vjp,
+            PhaseFunction::ForwardDynamics => &mut self.forward_dynamics,
+        }
+    }
+
+    /// Whether function `f` is generated.
+    pub fn has(self, f: PhaseFunction) -> bool {
+        match f {
+            PhaseFunction::Vjp => self.vjp,
+            PhaseFunction::Frames => self.frames,
+            PhaseFunction::FramesVjp => self.frames_vjp,
+            PhaseFunction::ForwardDynamics => self.forward_dynamics,
+        }
+    }
+}
+
+impl Default for PhaseFunctions {
+    fn default() -> PhaseFunctions {
+        PhaseFunctions::ALL
+    }
 }
 
 impl Model {

@@ -1147,7 +1147,44 @@ impl Validator {
         })
     }
 
+    /// A phase's `generate` list: each function once; `forward_dynamics` only in a floating
+    /// phase.
+    fn generate_list(&mut self, p: &PhaseSpec) {
+        let Some(list) = &p.generate else { return };
+        let pname = &p.name.value;
+        let floating = p
+            .kind
+            .as_ref()
+            .is_some_and(|k| k.value == PhaseKind::Floating);
+        let mut seen: HashMap<PhaseFunction, Span> = HashMap::new();
+        for f in &list.value {
+            if let Some(&first) = seen.get(&f.value) {
+                self.diagnostics.push(
+                    Diagnostic::new(
+                        f.span,
+                        format!(
+                            "`{}` is listed twice in the `generate` list of phase `{pname}`",
+                            f.value.name()
+                        ),
+                    )
+                    .with_hint("list each generated function once")
+                    .with_note(first, "first listed here"),
+                );
+                continue;
+            }
+            seen.insert(f.value, f.span);
+            if f.value == PhaseFunction::ForwardDynamics && !floating && p.kind.is_some() {
+                self.error(
+                    f.span,
+                    format!("stance phase `{pname}` has no forward dynamics to generate"),
+                    "the mass matrix, bias and forward dynamics belong to a floating phase; a stance phase's optional functions are `vjp`, `frames` and `frames_vjp`",
+                );
+            }
+        }
+    }
+
     fn phase(&mut self, p: &PhaseSpec, cx: &PhaseCx<'_>) -> Option<ResolvedPhase> {
+        self.generate_list(p);
         if p.kind
             .as_ref()
             .is_some_and(|k| k.value == PhaseKind::Floating)
@@ -1493,6 +1530,9 @@ fn build(spec: &Spec, r: &Resolved) -> Model {
             supports: rp.supports.iter().map(|&s| new_id[s]).collect(),
             heel_strike: rp.heel_strike.map(|h| new_id[h]),
             cop: rp.cop,
+            functions: p.generate.as_ref().map_or(PhaseFunctions::ALL, |g| {
+                PhaseFunctions::of(g.value.iter().map(|f| f.value))
+            }),
         })
         .collect();
     let gravity = spec.gravity.as_ref().map_or([0.0, 0.0, -9.81], |g| g.value);

@@ -391,7 +391,51 @@ pub struct PhaseSpec {
     pub heel_strike: Option<Spanned<String>>,
     /// Double stance: where each foot's centre of pressure goes (`cop = "contact_points"`).
     pub cop: Option<Spanned<CopRule>>,
+    /// `generate = [...]`: which of the phase's optional functions are generated (without it,
+    /// all of them).
+    pub generate: Option<Spanned<Vec<Spanned<PhaseFunction>>>>,
     pub span: Span,
+}
+
+/// A phase's optional generated functions, named in its `generate` list. The phase function
+/// itself (the inverse dynamics, with the measured loads of a floating phase) is always
+/// generated.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum PhaseFunction {
+    /// `<phase>_vjp`, the vector-Jacobian product of the phase function.
+    Vjp,
+    /// `<phase>_frames`, the frames of the root and the feet.
+    Frames,
+    /// `<phase>_frames_vjp`, the vector-Jacobian product of the frames function.
+    FramesVjp,
+    /// A floating phase's `<phase>_mass_matrix`, `<phase>_bias` and
+    /// `<phase>_forward_dynamics`.
+    ForwardDynamics,
+}
+
+impl PhaseFunction {
+    /// Every optional function, in the order the names are listed.
+    pub const ALL: [PhaseFunction; 4] = [
+        PhaseFunction::Vjp,
+        PhaseFunction::Frames,
+        PhaseFunction::FramesVjp,
+        PhaseFunction::ForwardDynamics,
+    ];
+
+    pub const HINT: &'static str = "the optional functions are `vjp`, `frames`, `frames_vjp` and (floating phases) `forward_dynamics` (its mass matrix, bias and forward dynamics); the phase function is always generated";
+
+    pub fn parse(name: &str) -> Option<PhaseFunction> {
+        PhaseFunction::ALL.into_iter().find(|f| f.name() == name)
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            PhaseFunction::Vjp => "vjp",
+            PhaseFunction::Frames => "frames",
+            PhaseFunction::FramesVjp => "frames_vjp",
+            PhaseFunction::ForwardDynamics => "forward_dynamics",
+        }
+    }
 }
 
 /// Double stance: how the total ground reaction, shared by STA, is placed on the two feet.

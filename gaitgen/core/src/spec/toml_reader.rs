@@ -1071,12 +1071,14 @@ impl Reader {
                 "heel_strike",
                 "loads",
                 "cop",
+                "generate",
             ],
         };
         let name = self.string(&cx, "name", "every phase needs a `name`");
         cx.what = format!("phase `{}`", name.value);
         self.unknown_keys(&cx);
         let kind_hint = "`kind = \"single_stance\"`, `\"double_stance\"` or `\"floating\"`";
+        let generate = self.generate(&cx);
         let kind = match self.opt_string(&cx, "kind") {
             Some(k) => match k.value.as_str() {
                 "single_stance" => Some(Spanned::new(PhaseKind::SingleStance, k.span)),
@@ -1098,7 +1100,7 @@ impl Reader {
             .as_ref()
             .is_some_and(|k| k.value == PhaseKind::Floating)
         {
-            return self.floating_phase(&cx, name, kind, span);
+            return self.floating_phase(&cx, name, kind, generate, span);
         }
         if let Some(v) = cx.get("loads") {
             self.error_hint(
@@ -1135,8 +1137,27 @@ impl Reader {
             support,
             heel_strike,
             cop,
+            generate,
             span,
         }
+    }
+
+    /// A phase's `generate` list, the optional functions by name; `None` when absent or
+    /// unreadable (reported).
+    fn generate(&mut self, cx: &TableCx<'_, '_>) -> Option<Spanned<Vec<Spanned<PhaseFunction>>>> {
+        cx.get("generate")?;
+        let list = self.string_list(cx, "generate", "")?;
+        let mut out = Vec::new();
+        for item in &list.value {
+            match PhaseFunction::parse(&item.value) {
+                Some(f) => out.push(Spanned::new(f, item.span)),
+                None => {
+                    let message = format!("unknown generated function `{}`", item.value);
+                    self.error_hint(item.span, message, PhaseFunction::HINT);
+                }
+            }
+        }
+        Some(Spanned::new(out, list.span))
     }
 
     /// A floating phase: rooted at the floating base, with `loads` (the segments measured
@@ -1146,6 +1167,7 @@ impl Reader {
         cx: &TableCx<'_, '_>,
         name: Spanned<String>,
         kind: Option<Spanned<PhaseKind>>,
+        generate: Option<Spanned<Vec<Spanned<PhaseFunction>>>>,
         span: Span,
     ) -> PhaseSpec {
         for key in ["stance", "support", "heel_strike", "cop"] {
@@ -1170,6 +1192,7 @@ impl Reader {
             support: loads,
             heel_strike: None,
             cop: None,
+            generate,
             span,
         }
     }

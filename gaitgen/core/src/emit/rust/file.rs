@@ -427,6 +427,48 @@ fn dispatch(
     }
 }
 
+/// [`dispatch`] for an optional function of the phases (`has` says which phases generate it):
+/// as [`dispatch`] when every phase does; else each arm wraps its call in `Some`, and a phase
+/// without it gives `None`. Also returns the return type, `ty` or `Option<ty>`, and the
+/// sentence of the docs on `None`.
+fn dispatch_optional(
+    model: &Model,
+    phases: &[PhaseGraph],
+    name: fn(&str) -> Ident,
+    has: impl Fn(&crate::model::PhaseFunctions) -> bool,
+    args: impl Fn(&PhaseGraph) -> (TokenStream, TokenStream),
+    ty: TokenStream,
+) -> (TokenStream, TokenStream, Option<String>) {
+    if model.phases.iter().all(|p| has(&p.functions)) {
+        return (dispatch(model, phases, name, args), ty, None);
+    }
+    let variants = variants(model);
+    let mut without = Vec::new();
+    let calls: Vec<TokenStream> = model
+        .phases
+        .iter()
+        .zip(phases)
+        .map(|(p, pg)| {
+            if !has(&p.functions) {
+                without.push(format!("`{}`", p.name));
+                return quote!(None);
+            }
+            let (f, (args, then)) = (name(&p.name), args(pg));
+            quote!(Some(#f(#args) #then))
+        })
+        .collect();
+    let doc = format!(
+        " `None` in a phase that does not generate the function (the `generate` list of its spec): {}.",
+        without.join(", ")
+    );
+    let body = quote! {
+        match phase {
+            #(Phase::#variants => #calls,)*
+        }
+    };
+    (body, quote!(Option<#ty>), Some(doc))
+}
+
 /// Arguments of a call with nothing after it, for [`dispatch`].
 fn plain(args: TokenStream) -> (TokenStream, TokenStream) {
     (args, quote!())
@@ -484,9 +526,15 @@ pub(super) fn frames(model: &Model, phases: &[PhaseGraph], generic: &TokenStream
         " The anatomical root, `{}`.",
         model.segments[model.root()].name
     );
-    let body = dispatch(model, phases, names::frames_function, |_| {
-        plain(quote!(q, qd))
-    });
+    let (body, ret, none_doc) = dispatch_optional(
+        model,
+        phases,
+        names::frames_function,
+        |f| f.frames,
+        |_| plain(quote!(q, qd)),
+        quote!(Frames<S>),
+    );
+    let none_doc = none_doc.map(|d| quote!(#[doc = ""] #[doc = #d] #[allow(unused_variables)]));
     let values = frame_values();
     let axes = match model.ground_frame {
         GroundFrame::Gaitgen => "X right, Y forward, Z up",
@@ -521,7 +569,8 @@ pub(super) fn frames(model: &Model, phases: &[PhaseGraph], generic: &TokenStream
         }
 
         /// The frames of the root and the feet in any phase, from `q` and `qd`.
-        pub fn frames #generic(phase: Phase, q: &[S; DOFS], qd: &[S; DOFS]) -> Frames<S> {
+        #none_doc
+        pub fn frames #generic(phase: Phase, q: &[S; DOFS], qd: &[S; DOFS]) -> #ret {
             #body
         }
 
@@ -565,13 +614,28 @@ pub(super) fn cotangents(
     phases: &[PhaseGraph],
     generic: &TokenStream,
 ) -> TokenStream {
-    let vjp = dispatch(model, phases, names::vjp_function, |pg| {
-        let then = if pg.floating() { quote!(.0) } else { quote!() };
-        (with_sta(pg, quote!(, bar)), then)
-    });
-    let frames_vjp = dispatch(model, phases, names::frames_vjp_function, |_| {
-        plain(quote!(q, qd, bar))
-    });
+    let (vjp, vjp_ret, vjp_none) = dispatch_optional(
+        model,
+        phases,
+        names::vjp_function,
+        |f| f.vjp,
+        |pg| {
+            let then = if pg.floating() { quote!(.0) } else { quote!() };
+            (with_sta(pg, quote!(, bar)), then)
+        },
+        quote!(Cotangents<S>),
+    );
+    let (frames_vjp, frames_vjp_ret, frames_vjp_none) = dispatch_optional(
+        model,
+        phases,
+        names::frames_vjp_function,
+        |f| f.frames_vjp,
+        |_| plain(quote!(q, qd, bar)),
+        quote!(FrameCotangents<S>),
+    );
+    let vjp_none = vjp_none.map(|d| quote!(#[doc = ""] #[doc = #d]));
+    let frames_vjp_none =
+        frames_vjp_none.map(|d| quote!(#[doc = ""] #[doc = #d] #[allow(unused_variables)]));
     let floating = zero_loads_doc(model).map(|d| {
         let d = format!("{d} The cotangents of the loads are left out.");
         quote!(#[doc = ""] #[doc = #d])
@@ -596,14 +660,16 @@ pub(super) fn cotangents(
         /// `qd` and `qdd` from cotangents `bar` of the outputs (in the order of
         /// [`Output::values`]), `sta` held fixed.
         #floating
+        #vjp_none
         #[allow(unused_variables)]
-        pub fn inverse_dynamics_vjp #generic(phase: Phase, q: &[S; DOFS], qd: &[S; DOFS], qdd: &[S; DOFS], sta: S, bar: &[S; OUTPUT_VALUES]) -> Cotangents<S> {
+        pub fn inverse_dynamics_vjp #generic(phase: Phase, q: &[S; DOFS], qd: &[S; DOFS], qdd: &[S; DOFS], sta: S, bar: &[S; OUTPUT_VALUES]) -> #vjp_ret {
             #vjp
         }
 
         /// The vector-Jacobian product of [`frames`] in any phase: cotangents of `q` and `qd`
         /// from cotangents `bar` of [`Frames::values`].
-        pub fn frames_vjp #generic(phase: Phase, q: &[S; DOFS], qd: &[S; DOFS], bar: &[S; FRAME_VALUES]) -> FrameCotangents<S> {
+        #frames_vjp_none
+        pub fn frames_vjp #generic(phase: Phase, q: &[S; DOFS], qd: &[S; DOFS], bar: &[S; FRAME_VALUES]) -> #frames_vjp_ret {
             #frames_vjp
         }
     }

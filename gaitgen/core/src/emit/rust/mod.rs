@@ -33,8 +33,8 @@ const SECTION_MARKER: &str = "__gaitgen_section";
 pub fn file_tokens(
     model: &Model,
     phases: &[PhaseGraph],
-    frames: &[FramesGraph],
-    vjps: &[(VjpGraph, VjpGraph)],
+    frames: &[Option<FramesGraph>],
+    vjps: &[(Option<VjpGraph>, Option<VjpGraph>)],
     counts: &[OpCounts],
     forward: &[Option<ForwardGraphs>],
     options: &Options,
@@ -45,9 +45,9 @@ pub fn file_tokens(
         .map(|p| {
             let graphs = PhaseGraphs {
                 phase: &phases[p],
-                frames: &frames[p],
-                vjp: &vjps[p].0,
-                frames_vjp: &vjps[p].1,
+                frames: frames[p].as_ref(),
+                vjp: vjps[p].0.as_ref(),
+                frames_vjp: vjps[p].1.as_ref(),
                 counts: &counts[p],
             };
             let module = writer.module(p, &graphs);

@@ -25,12 +25,13 @@ pub(super) struct PhaseWriter<'a> {
     pub(super) labels: Vec<String>,
 }
 
-/// The recorded graphs of one phase.
+/// The recorded graphs of one phase; `None` for an optional function the phase does not
+/// generate (its spec's `generate` list).
 pub(super) struct PhaseGraphs<'a> {
     pub(super) phase: &'a PhaseGraph,
-    pub(super) frames: &'a FramesGraph,
-    pub(super) vjp: &'a VjpGraph,
-    pub(super) frames_vjp: &'a VjpGraph,
+    pub(super) frames: Option<&'a FramesGraph>,
+    pub(super) vjp: Option<&'a VjpGraph>,
+    pub(super) frames_vjp: Option<&'a VjpGraph>,
     pub(super) counts: &'a OpCounts,
 }
 
@@ -50,16 +51,16 @@ impl<'a> PhaseWriter<'a> {
     pub(super) fn module(&mut self, phase: usize, graphs: &PhaseGraphs) -> TokenStream {
         let name = &self.model.phases[phase].name;
         let module = format_ident!("phase_{}", name);
-        let fns = [
-            names::function(name),
-            names::frames_function(name),
-            names::vjp_function(name),
-            names::frames_vjp_function(name),
-        ];
+        let mut fns = vec![names::function(name)];
+        fns.extend(graphs.frames.map(|_| names::frames_function(name)));
+        fns.extend(graphs.vjp.map(|_| names::vjp_function(name)));
+        fns.extend(graphs.frames_vjp.map(|_| names::frames_vjp_function(name)));
         let f = self.phase_fn(phase, graphs.phase, graphs.counts);
-        let ff = self.frames_fn(phase, graphs.frames);
-        let v = self.phase_vjp_fn(phase, graphs.vjp, graphs.phase);
-        let fv = self.frames_vjp_fn(phase, graphs.frames_vjp);
+        let ff = graphs.frames.map(|g| self.frames_fn(phase, g));
+        let v = graphs
+            .vjp
+            .map(|g| self.phase_vjp_fn(phase, g, graphs.phase));
+        let fv = graphs.frames_vjp.map(|g| self.frames_vjp_fn(phase, g));
         let loads = graphs
             .phase
             .loads
