@@ -115,6 +115,10 @@ fn expected_state(model: &Model, cycle: &Cycle, t: f64, right: bool) -> Vec<([f6
     (0..model.dofs.len())
         .map(|d| {
             let name = &model.dofs[d].name;
+            if matches!(model.dofs[d].owner, DofOwner::Floating { .. }) {
+                // The floating base, idle in the stance phases a cycle runs through.
+                return ([0.0; 3], [0.0; 3]);
+            }
             if matches!(model.dofs[d].owner, DofOwner::Rollover) {
                 return if right {
                     of(cycle.ground_angle(&cycle.right_foot).unwrap(), t)
@@ -167,7 +171,11 @@ fn random_cycle(
     let mut dofs = Vec::new();
     for d in 0..model.dofs.len() {
         let name = model.dofs[d].name.clone();
-        if matches!(model.dofs[d].owner, DofOwner::Rollover) {
+        // The rollover's angle is the feet's; the floating base is idle in a cycle.
+        if matches!(
+            model.dofs[d].owner,
+            DofOwner::Rollover | DofOwner::Floating { .. }
+        ) {
             continue;
         }
         let partner = other_side(&name).filter(|o| model.dof_id(o).is_some());
@@ -1142,7 +1150,11 @@ fn cycle_text(model: &Model, symmetric: bool) -> String {
     );
     for d in 0..model.dofs.len() {
         let name = &model.dofs[d].name;
-        if matches!(model.dofs[d].owner, DofOwner::Rollover) {
+        // The rollover's angle is the feet's; the floating base is idle in a cycle.
+        if matches!(
+            model.dofs[d].owner,
+            DofOwner::Rollover | DofOwner::Floating { .. }
+        ) {
             continue;
         }
         let partner = other_side(name).filter(|o| model.dof_id(o).is_some());
@@ -1529,7 +1541,7 @@ fn sampled_columns(
     let mut cols: Vec<(String, Vec<f64>)> = model
         .dofs
         .iter()
-        .filter(|d| !matches!(d.owner, DofOwner::Rollover))
+        .filter(|d| !matches!(d.owner, DofOwner::Rollover | DofOwner::Floating { .. }))
         .map(|d| (d.name.clone(), Vec::new()))
         .collect();
     let mut feet = vec![(format!("ground_angle.{}", cycle.right_foot), Vec::new())];

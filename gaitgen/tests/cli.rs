@@ -11,7 +11,9 @@ fn check_summarises_the_default_model() {
     let stdout = text(&out.stdout);
     assert_eq!(stdout.lines().count(), 1, "{stdout}");
     assert!(
-        stdout.contains("13 segments, 25 DOFs, 4 phases"),
+        stdout.contains(
+            "13 segments, 31 DOFs, 5 phases (2 single stance, 2 double stance, 1 floating)"
+        ),
         "{stdout}"
     );
     assert!(stdout.contains("total mass 75 kg"), "{stdout}");
@@ -188,8 +190,9 @@ fn inverse_writes_every_output_column_with_round_trip_numbers() {
     ] {
         assert!(header.contains(&col), "missing {col}");
     }
-    // 3 pass-through + 25 tau + 12 joints x 6 + 2 feet x 9.
-    assert_eq!(header.len(), 3 + 25 + 72 + 18);
+    // 3 pass-through + 31 tau (25 + the floating pelvis's 6, which the input leaves out: zero)
+    // + 12 joints x 6 + 2 feet x 9.
+    assert_eq!(header.len(), 3 + 31 + 72 + 18);
     assert_eq!(lines.clone().count(), 100);
     for line in lines {
         for cell in line.split(',').skip(3) {
@@ -352,7 +355,7 @@ fn generate_writes_the_code_and_prints_operation_counts() {
     let stats = text(&out.stdout);
     let rows: Vec<&str> = stats.lines().collect();
     // Each phase function, then each vector-Jacobian product.
-    assert_eq!(rows.len(), 9, "{stats}");
+    assert_eq!(rows.len(), 11, "{stats}");
     assert!(rows[0].split_whitespace().eq([
         "function", "add", "sub", "mul", "div", "neg", "sin_cos", "total"
     ]));
@@ -361,16 +364,21 @@ fn generate_writes_the_code_and_prints_operation_counts() {
         "right_single_stance",
         "left_double_stance",
         "left_single_stance",
+        "floating",
         "right_double_stance_vjp",
         "right_single_stance_vjp",
         "left_double_stance_vjp",
         "left_single_stance_vjp",
+        "floating_vjp",
     ]) {
         let cells: Vec<&str> = row.split_whitespace().collect();
         assert_eq!(cells[0], phase);
         let n: Vec<usize> = cells[1..].iter().map(|c| c.parse().unwrap()).collect();
         assert_eq!(n[..6].iter().sum::<usize>(), n[6], "{row}");
-        assert_eq!(n[5], 25, "one sin_cos per angle: {row}");
+        // One sin_cos per angle: the stance phases' 25 (rollover included); the floating
+        // phase's 24 joint angles and its base's 3 rotations.
+        let angles = if phase.starts_with("floating") { 27 } else { 25 };
+        assert_eq!(n[5], angles, "one sin_cos per angle: {row}");
     }
     let code = std::fs::read_to_string(&file).unwrap();
     assert!(
@@ -406,8 +414,10 @@ fn default_model() -> gaitgen::Model {
 fn default_cycle_csv(samples: usize) -> (gaitgen::cycle::Cycle, String) {
     let model = default_model();
     let (cycle, motion) = gaitgen::cycle::default_cycle(&model).unwrap();
+    // Not the floating base's DOFs, idle in a cycle.
+    let base: Vec<usize> = model.floating.iter().flat_map(|b| b.dofs()).collect();
     let dofs: Vec<usize> = (0..model.dofs.len())
-        .filter(|&d| d != model.rollover.dof)
+        .filter(|&d| d != model.rollover.dof && !base.contains(&d))
         .collect();
     let mut csv = String::from("time,frame");
     for &d in &dofs {

@@ -11,7 +11,6 @@ use std::path::{Path, PathBuf};
 
 use common::{floating_spec_text, gaitgen, s, scratch_dir, text};
 use gaitgen::Model;
-use gaitgen::anthropometry::{Sex, default_skeleton_toml};
 use gaitgen::dynamics::{Input, Reference};
 use gaitgen::measured::coordinates::tait_bryan;
 use gaitgen::nalgebra::Vector3;
@@ -731,11 +730,7 @@ fn bad_inputs_are_errors_that_name_the_file_and_the_place() {
 
     // A spec without a floating phase.
     let plain = dir.join("plain.toml");
-    std::fs::write(
-        &plain,
-        default_skeleton_toml(Sex::Male, 75.0, 1.75).unwrap(),
-    )
-    .unwrap();
+    std::fs::write(&plain, common::stance_only_spec_text()).unwrap();
     let mut v = base(&coords, &grf, &out);
     v[1] = s(&plain).to_string();
     let e = fails(&args(&v), &out);

@@ -287,11 +287,11 @@ fn results_in_the_input_are_an_error_naming_them() {
         "stale_run",
         &join(&both),
         &[
-            "`tau.rollover`, `tau.left_hip_x`, `tau.left_hip_y`",
+            "`tau.rollover`, `tau.pelvis_tx`, `tau.pelvis_ty`",
             "remove",
         ],
     );
-    assert!(stderr.contains("115"), "{stderr}");
+    assert!(stderr.contains("118 more"), "{stderr}");
 
     let mut rows = sample_rows(2);
     rows[0][1] = "time".into();
@@ -343,7 +343,7 @@ fn a_result_that_is_not_finite_is_an_error_and_nothing_is_written() {
     let mut sink = Vec::new();
     let mut writer = OutputWriter::new(&model, &[], &mut sink).unwrap();
     let mut values = vec![1.0; n];
-    values[6] = f64::NAN;
+    values[12] = f64::NAN; // tau.left_ankle_z, after the rollover and the floating pelvis
     let e = writer.row(12, &[], &values).unwrap_err();
     assert!(
         matches!(&e, TableError::NotFinite { line: 12, column, .. } if column == "tau.left_ankle_z"),
@@ -354,7 +354,7 @@ fn a_result_that_is_not_finite_is_an_error_and_nothing_is_written() {
             .contains("line 12: the result `tau.left_ankle_z` is NaN"),
         "{e}"
     );
-    values[6] = -0.0;
+    values[12] = -0.0;
     writer.row(13, &[], &values).unwrap();
     writer.finish().unwrap();
     let written = String::from_utf8(sink).unwrap();

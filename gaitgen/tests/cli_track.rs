@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{default_spec, gaitgen, s, scratch_dir, text};
+use common::{gaitgen, s, scratch_dir, text};
 use gaitgen_lab::storage::Storage;
 
 #[test]
@@ -89,7 +89,10 @@ fn bad_arguments_say_what_is_wrong() {
     let o = s(&out_dir);
     let bad_cycle = dir.join("bad_cycle.toml");
     std::fs::write(&bad_cycle, "period = 1.1\n[dof.nonesuch]\na0 = 0.0\n").unwrap();
-    let spec = default_spec();
+    // A spec without a floating base.
+    let spec = dir.join("stance_only.toml");
+    std::fs::write(&spec, common::stance_only_spec_text()).unwrap();
+    let spec = s(&spec).to_string();
     let gait23 = common::root()
         .join("tests/opensim/specs/gait23.toml")
         .display()

@@ -154,7 +154,8 @@ pub fn fit_cycle(
         })
     };
     for d in &model.dofs {
-        if matches!(d.owner, DofOwner::Rollover) {
+        // The rollover's angle is the feet's; a floating base is idle in a cycle's phases.
+        if matches!(d.owner, DofOwner::Rollover | DofOwner::Floating { .. }) {
             continue;
         }
         let name = d.name.as_str();

@@ -14,7 +14,7 @@ use super::problem::{Constraints, GaitProblem, Objective, ProblemError, Row};
 use super::solver::{self, Nlp, Progress, Solution, SolveError};
 use crate::cycle::motion::other_side;
 use crate::cycle::{Cycle, CycleGradient, Events, Motion, Series};
-use crate::model::Model;
+use crate::model::{DofOwner, Model};
 
 /// Where a prediction starts.
 #[derive(Clone, Debug, PartialEq)]
@@ -145,6 +145,8 @@ pub fn standing_cycle(model: &Model, period: f64, order: usize) -> Option<Cycle>
         .iter()
         .enumerate()
         .filter(|(d, _)| *d != model.rollover.dof)
+        // A floating base is idle in the stance phases a cycle runs through.
+        .filter(|(_, dof)| !matches!(dof.owner, DofOwner::Floating { .. }))
         .filter(|(_, dof)| {
             // A left DOF with a right partner follows it.
             !(dof.name.starts_with("left_")

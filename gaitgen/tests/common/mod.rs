@@ -36,6 +36,16 @@ pub fn floating_spec_text() -> String {
     std::fs::read_to_string(root().join("generated-model/skeleton.toml")).unwrap()
 }
 
+/// The default skeleton without its floating pelvis and floating phase (cut before
+/// `[floating_base]`, which ends the file): a spec with stance phases only.
+pub fn stance_only_spec_text() -> String {
+    let text = floating_spec_text();
+    let at = text
+        .find("[floating_base]")
+        .expect("the default skeleton ends with its floating base");
+    text[..at].to_string()
+}
+
 /// [`floating_spec_text`] written into `dir` as `floating.toml`.
 pub fn write_floating_spec(dir: &Path) -> PathBuf {
     let path = dir.join("floating.toml");
