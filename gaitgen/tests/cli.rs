@@ -377,7 +377,11 @@ fn generate_writes_the_code_and_prints_operation_counts() {
         assert_eq!(n[..6].iter().sum::<usize>(), n[6], "{row}");
         // One sin_cos per angle: the stance phases' 25 (rollover included); the floating
         // phase's 24 joint angles and its base's 3 rotations.
-        let angles = if phase.starts_with("floating") { 27 } else { 25 };
+        let angles = if phase.starts_with("floating") {
+            27
+        } else {
+            25
+        };
         assert_eq!(n[5], angles, "one sin_cos per angle: {row}");
     }
     let code = std::fs::read_to_string(&file).unwrap();

@@ -286,10 +286,7 @@ fn results_in_the_input_are_an_error_naming_them() {
     let stderr = refused(
         "stale_run",
         &join(&both),
-        &[
-            "`tau.rollover`, `tau.pelvis_tx`, `tau.pelvis_ty`",
-            "remove",
-        ],
+        &["`tau.rollover`, `tau.pelvis_tx`, `tau.pelvis_ty`", "remove"],
     );
     assert!(stderr.contains("118 more"), "{stderr}");
 
