@@ -134,8 +134,8 @@ fn frames_agree_with_the_reference_kinematics() {
 }
 
 /// The shipped model's dispatchers give what the full model's do in the phases that generate
-/// the function, and `None` in its floating phase, whose `generate` list leaves the frames and
-/// their product out (its vector-Jacobian product is generated).
+/// the function, and `None` in its floating phase, whose `generate` list is empty (its phase
+/// function alone).
 #[test]
 fn the_shipped_dispatchers_leave_out_what_the_spec_does() {
     use generated_model as shipped;
@@ -151,20 +151,16 @@ fn the_shipped_dispatchers_leave_out_what_the_spec_does() {
         let (q, qd, qdd) = random_state(&model, &mut rng);
         let arr = |v: &[f64]| -> [f64; shipped::DOFS] { v.try_into().unwrap() };
         let (q, qd, qdd) = (arr(&q), arr(&qd), arr(&qdd));
-        let c = shipped::inverse_dynamics_vjp(a, &q, &qd, &qdd, 0.3, &bar);
-        let full = default_every::inverse_dynamics_vjp(b, &q, &qd, &qdd, 0.3, &bar);
-        assert_eq!(
-            (c.q, c.qd, c.qdd),
-            (full.q, full.qd, full.qdd),
-            "{}",
-            a.name()
-        );
+        let c =
+            shipped::inverse_dynamics_vjp(a, &q, &qd, &qdd, 0.3, &bar).map(|c| (c.q, c.qd, c.qdd));
         let f = shipped::frames(a, &q, &qd).map(|f| f.values());
         let fc = shipped::frames_vjp(a, &q, &qd, &fbar).map(|c| (c.q, c.qd));
         if a.is_floating() {
-            assert_eq!((f, fc), (None, None));
+            assert_eq!((c, f, fc), (None, None, None));
             continue;
         }
+        let full = default_every::inverse_dynamics_vjp(b, &q, &qd, &qdd, 0.3, &bar);
+        assert_eq!(c, Some((full.q, full.qd, full.qdd)), "{}", a.name());
         assert_eq!(
             f,
             Some(default_every::frames(b, &q, &qd).values()),

@@ -355,7 +355,7 @@ fn generate_writes_the_code_and_prints_operation_counts() {
     let stats = text(&out.stdout);
     let rows: Vec<&str> = stats.lines().collect();
     // Each phase function, then each vector-Jacobian product.
-    assert_eq!(rows.len(), 11, "{stats}");
+    assert_eq!(rows.len(), 10, "{stats}");
     assert!(rows[0].split_whitespace().eq([
         "function", "add", "sub", "mul", "div", "neg", "sin_cos", "total"
     ]));
@@ -369,7 +369,6 @@ fn generate_writes_the_code_and_prints_operation_counts() {
         "right_single_stance_vjp",
         "left_double_stance_vjp",
         "left_single_stance_vjp",
-        "floating_vjp",
     ]) {
         let cells: Vec<&str> = row.split_whitespace().collect();
         assert_eq!(cells[0], phase);

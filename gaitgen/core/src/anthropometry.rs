@@ -811,15 +811,15 @@ fn write_segment(out: &mut String, s: &SegmentParameters, joint: Option<JointSpe
 
 /// The end of the default skeleton: a floating pelvis and a floating phase beside the stance
 /// phases. Last in the file, so that the base's DOFs come after the others (DOF order is the
-/// order of the file). Its floating phase generates its phase function and that function's
-/// vector-Jacobian product only, which keeps the rebuild of `generated-model` short
-/// (docs/build-times.md).
+/// order of the file). Its floating phase generates its phase function only (the measured-gait
+/// inverse dynamics with its loads): with its VJP the rebuild of `generated-model` took 4-5 s
+/// more than without the phase, without it 0-2 s (docs/build-times.md).
 const FLOATING_PART: &str = "
 # The floating pelvis: the anatomical root's free joint to the ground (stance phases leave its
 # DOFs idle), and a floating phase whose measured loads act on the feet (`gaitgen id`,
-# `gaitgen track`). Of its optional functions only the vector-Jacobian product is generated,
-# which keeps the rebuild of generated-model short; `generate` lists the others (`frames`,
-# `frames_vjp`, `forward_dynamics`) for who needs them generated.
+# `gaitgen track`). None of its optional functions is generated, which keeps the rebuild of
+# generated-model short; list those you need in `generate` (`vjp`, `frames`, `frames_vjp`,
+# `forward_dynamics`).
 [floating_base]
 name = \"ground_pelvis\"
 translations = [\"pelvis_tx\", \"pelvis_ty\", \"pelvis_tz\"]
@@ -830,7 +830,7 @@ rotations = [\"pelvis_tilt\", \"pelvis_list\", \"pelvis_rotation\"]
 name = \"floating\"
 kind = \"floating\"
 loads = [\"right_foot\", \"left_foot\"]
-generate = [\"vjp\"]
+generate = []
 ";
 
 /// The default skeleton (13 segments, 24 joint DOFs + the rollover DOF, four gait phases; a

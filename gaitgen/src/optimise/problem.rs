@@ -24,7 +24,7 @@ use crate::cycle::motion::dof_axis;
 use crate::cycle::{CycleGradient, CyclePhase, Evaluator, Frame, Motion};
 use crate::dynamics::Numbers;
 use crate::dynamics::rollover::Profile;
-use crate::model::Model;
+use crate::model::{DofOwner, Model};
 use crate::table::output_count;
 
 /// Standard gravity (m/s^2), for body weights.
@@ -222,6 +222,10 @@ impl RangeOfMotion {
     pub fn limits(&self, model: &Model) -> Vec<Option<(f64, f64)>> {
         (0..model.dofs.len())
             .map(|d| {
+                // A floating base is idle in a cycle's phases: no limits to keep.
+                if matches!(model.dofs[d].owner, DofOwner::Floating { .. }) {
+                    return None;
+                }
                 let axis = dof_axis(model, d)?;
                 let name = &model.dofs[d].name;
                 let named = self

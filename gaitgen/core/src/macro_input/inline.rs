@@ -1722,7 +1722,7 @@ floating_base ground_pelvis {
     axes: XYZ,
     rotations: [pelvis_tilt, pelvis_list, pelvis_rotation],
 }
-phase floating: floating, loads [right_foot, left_foot], generate [vjp];
+phase floating: floating, loads [right_foot, left_foot], generate [];
 "#;
 
     fn parse(text: &str) -> Result<(Spec, Vec<TokenSpan>)> {
