@@ -30,12 +30,20 @@ pub fn default_spec() -> String {
         .to_string()
 }
 
-/// The default skeleton with a floating pelvis and a floating phase whose measured loads act
-/// on the feet: `generated-model/skeleton.toml` and `gaitgen/data/floating_base.toml`.
+/// The default skeleton, with its floating pelvis and a floating phase whose measured loads
+/// act on the feet: `generated-model/skeleton.toml`.
 pub fn floating_spec_text() -> String {
-    let skeleton = std::fs::read_to_string(root().join("generated-model/skeleton.toml")).unwrap();
-    let part = std::fs::read_to_string(root().join("gaitgen/data/floating_base.toml")).unwrap();
-    format!("{skeleton}\n{part}")
+    std::fs::read_to_string(root().join("generated-model/skeleton.toml")).unwrap()
+}
+
+/// The default skeleton without its floating pelvis and floating phase (cut before
+/// `[floating_base]`, which ends the file): a spec with stance phases only.
+pub fn stance_only_spec_text() -> String {
+    let text = floating_spec_text();
+    let at = text
+        .find("[floating_base]")
+        .expect("the default skeleton ends with its floating base");
+    text[..at].to_string()
 }
 
 /// [`floating_spec_text`] written into `dir` as `floating.toml`.
