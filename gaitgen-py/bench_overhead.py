@@ -23,9 +23,9 @@ BATCH = 10_000
 
 
 def states():
-    """Row i is the bench's `state(0.37 + 1e-4 i)`."""
+    """Row i is the bench's `state(0.37 + 1e-4 i)`, over the default model's DOFs."""
     seed = 0.37 + 1e-4 * np.arange(BATCH)[:, None]
-    k = np.arange(25)[None, :]
+    k = np.arange(len(gaitgen.Model.default().dofs))[None, :]
     wave = lambda shift, a: np.ascontiguousarray(a * np.sin((k + shift + 1.0) * seed))
     return wave(0, 0.6), wave(7, 3.0), wave(13, 20.0)
 

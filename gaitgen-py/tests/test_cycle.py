@@ -126,12 +126,18 @@ def test_fit_cycle_recovers_the_series_it_samples():
     model = gaitgen.Model.default()
     samples = 200
     got = model.evaluate_cycle(samples=samples)
-    columns = {d: np.ascontiguousarray(got["q"][:, k]) for k, d in enumerate(model.dofs) if d != "rollover"}
+    # A cycle moves neither the rollover nor the floating base (idle in the stance phases).
+    base = {d["name"] for d in model.describe()["dofs"] if d.get("floating")}
+    columns = {
+        d: np.ascontiguousarray(got["q"][:, k])
+        for k, d in enumerate(model.dofs)
+        if d != "rollover" and d not in base
+    }
     cycle, report = gaitgen.fit_cycle(model, got["time"], columns, order=5, period=1.1)
     assert isinstance(cycle, gaitgen.Cycle) and cycle.period == 1.1
     assert max(report["rms"][d] for d in columns) < 1e-12
     again = model.evaluate_cycle(cycle, samples)
-    moved = [k for k, d in enumerate(model.dofs) if d != "rollover"]
+    moved = [k for k, d in enumerate(model.dofs) if d in columns]
     assert np.abs(again["q"][:, moved] - got["q"][:, moved]).max() < 1e-12
 
 

@@ -75,4 +75,4 @@ def test_id_errors_name_the_problem(root, gait23, tmp_path):
     with pytest.raises(gaitgen.GaitgenError, match=r"method = 'shared': give 'measured' or 'distributed'"):
         gaitgen.id(model, coordinates, method="shared")
     with pytest.raises(gaitgen.GaitgenError, match=r"has no phase of kind `floating`|floating"):
-        gaitgen.id(gaitgen.Model.default(), coordinates)
+        gaitgen.id(gaitgen.Model.from_spec(root / "tests/models/pendulum.toml"), coordinates)

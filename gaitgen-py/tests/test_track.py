@@ -33,15 +33,16 @@ def test_track_equals_the_command(gaitgen_cli, tmp_path):
     assert np.abs(got["q"] - got["q_ref"]).max() < 1e-2
 
 
-def test_track_errors():
+def test_track_errors(root):
     with pytest.raises(gaitgen.GaitgenError, match=r"controller = 'lqr': give 'ff'"):
         gaitgen.track(controller="lqr")
     with pytest.raises(gaitgen.GaitgenError, match=r"step must be a positive finite number, not -0.001"):
         gaitgen.track(step=-1e-3)
     with pytest.raises(gaitgen.GaitgenError, match=r"method = 'leapfrog'"):
         gaitgen.track(method="leapfrog")
+    # A model without a floating phase has no forward dynamics to track with.
     with pytest.raises(gaitgen.GaitgenError, match=r"floating"):
-        gaitgen.track(gaitgen.Model.default())
+        gaitgen.track(gaitgen.Model.from_spec(root / "tests/models/pendulum.toml"))
 
 
 def _tracking_csv(path):
