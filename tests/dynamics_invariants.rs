@@ -38,6 +38,10 @@ fn static_standing_carries_the_weight_under_the_centre_of_mass() {
         let mut rng = Rng::new(1);
         let zeros = vec![0.0; model.dofs.len()];
         for (p, phase) in model.phases.iter().enumerate() {
+            // A floating phase's ground reactions are its measured loads (tests/floating.rs).
+            if phase.kind == PhaseKind::Floating {
+                continue;
+            }
             for _ in 0..50 {
                 let q: Vec<f64> = rng.vector(model.dofs.len(), -1.2, 1.2);
                 let sta = sta_for(phase.kind, &mut rng);
@@ -83,6 +87,10 @@ fn ground_reactions_balance_the_rate_of_change_of_momentum() {
         let mut r = Reference::new(&model);
         let mut rng = Rng::new(2);
         for (p, phase) in model.phases.iter().enumerate() {
+            // A floating phase's ground reactions are its measured loads (tests/floating.rs).
+            if phase.kind == PhaseKind::Floating {
+                continue;
+            }
             for trial in 0..6 {
                 let traj = Trajectory::random(&model, &mut rng);
                 let sta = sta_for(phase.kind, &mut rng);
@@ -214,7 +222,9 @@ fn segment_motions_are_the_derivatives_of_segment_poses() {
                 r.workspace().motion.clone()
             };
             let now = at(0.0);
-            let h = 1e-3;
+            // Fourth-order differences: h^4 times the fifth derivative of a random trajectory,
+            // and rounding of about 1e-16 / h.
+            let h = 5e-4;
             for (b, m) in now.iter().enumerate() {
                 let dpos = derivative(h, |t| at(t)[b].position);
                 let drot = derivative(h, |t| at(t)[b].rotation);
@@ -227,7 +237,12 @@ fn segment_motions_are_the_derivatives_of_segment_poses() {
                 let w_fd = Vector3::new(wx[(2, 1)], wx[(0, 2)], wx[(1, 0)]);
                 let tol = 1e-8 * (1.0 + m.w.norm() + m.v.norm());
                 assert!((m.rotation * m.v - dpos).norm() < tol, "{name}: v of {b}");
-                assert!((w_fd - m.w).norm() < tol, "{name}: w of {b}");
+                assert!(
+                    (w_fd - m.w).norm() < tol,
+                    "{name}: w of {b} in phase {p}: {} against {}",
+                    m.w,
+                    w_fd
+                );
                 let tol = 1e-7 * (1.0 + m.a.norm() + m.dw.norm());
                 assert!(
                     (m.rotation * m.a + g - dvel).norm() < tol,

@@ -58,13 +58,26 @@ fn model_invariants(m: &Model) -> Result<(), String> {
         }
     }
     let joint_dofs: usize = m.joints().map(|(_, j)| j.kind.dof_count()).sum();
-    if m.dofs.len() != 1 + joint_dofs {
-        return Err(format!("{} DOFs, expected 1 + {joint_dofs}", m.dofs.len()));
+    // The rollover DOF, the joints' and a floating base's six.
+    let base = if m.floating.is_some() { 6 } else { 0 };
+    if m.dofs.len() != 1 + joint_dofs + base {
+        return Err(format!(
+            "{} DOFs, expected 1 + {joint_dofs} + {base}",
+            m.dofs.len()
+        ));
     }
     if m.dofs[0].owner != DofOwner::Rollover || m.rollover.dof != 0 {
         return Err("DOF 0 is not the rollover DOF".into());
     }
     let mut next = 1;
+    if let Some(f) = &m.floating {
+        if f.first_dof != 1
+            || (0..6).any(|k| m.dofs[1 + k].owner != DofOwner::Floating { index: k })
+        {
+            return Err("the floating base's DOFs are not 1 to 6".into());
+        }
+        next = 7;
+    }
     for (i, j) in m.joints() {
         if j.first_dof != next {
             return Err(format!(
@@ -80,7 +93,8 @@ fn model_invariants(m: &Model) -> Result<(), String> {
         return Err("duplicate segment names".into());
     }
     for p in &m.phases {
-        if p.supports.first() != Some(&p.stance) {
+        // A floating phase is rooted at the anatomical root; its supports are its loads.
+        if p.kind != gaitgen::spec::PhaseKind::Floating && p.supports.first() != Some(&p.stance) {
             return Err(format!("phase `{}`: the stance foot is not first", p.name));
         }
         for &s in &p.supports {
