@@ -11,10 +11,10 @@
 
 mod common;
 
-use common::{Rng, default_floating, error, model, random_state, segment_com_velocity, wrenches};
+use common::{Rng, default_floating, error, kinetic_energy, model, random_state, tau_of, wrenches};
 use gaitgen::Model;
-use gaitgen::dynamics::{Forward, Input, Reference, Wrench};
-use nalgebra::{DMatrix, Vector3};
+use gaitgen::dynamics::{Forward, Reference};
+use nalgebra::DMatrix;
 
 mod floating {
     #![allow(dead_code)]
@@ -43,24 +43,6 @@ fn random_loads(rng: &mut Rng, n: usize) -> Vec<[f64; 9]> {
         .collect()
 }
 
-fn tau_of(
-    reference: &mut Reference,
-    phase: usize,
-    q: &[f64],
-    qd: &[f64],
-    qdd: &[f64],
-    external: Option<&[Wrench<f64>]>,
-) -> Vec<f64> {
-    let input = Input {
-        q,
-        qd,
-        qdd,
-        sta: 0.0,
-        external,
-    };
-    reference.solve(phase, &input).unwrap().tau.clone()
-}
-
 /// A random state with every angle within 1.2 rad of zero: three Euler angles are singular
 /// where the middle one is pi/2, and `M` is singular there too.
 fn random_floating_state(model: &Model, rng: &mut Rng) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
@@ -72,28 +54,6 @@ fn random_floating_state(model: &Model, rng: &mut Rng) -> (Vec<f64>, Vec<f64>, V
         }
     }
     (q, qd, qdd)
-}
-
-/// `|a - b|` relative to the larger of 1 and `|b|`.
-/// The segments' kinetic energy, from the reference's segment motions.
-fn kinetic_energy(
-    model: &Model,
-    reference: &mut Reference,
-    phase: usize,
-    q: &[f64],
-    qd: &[f64],
-) -> f64 {
-    let ws = reference.kinematics(phase, q, qd).unwrap().clone();
-    (0..model.segments.len())
-        .map(|b| {
-            let s = &model.segments[b];
-            let m = s.mass.nominal(model);
-            let i = nalgebra::Matrix3::from_fn(|r, c| s.inertia[r][c].nominal(model));
-            let w: Vector3<f64> = ws.motion[b].w;
-            let v = segment_com_velocity(model, &ws, b);
-            0.5 * m * v.norm_squared() + 0.5 * w.dot(&(i * w))
-        })
-        .sum()
 }
 
 #[test]

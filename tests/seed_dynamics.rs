@@ -14,10 +14,10 @@
 
 mod common;
 
-use common::{Rng, error, segment_com_velocity, wrenches};
+use common::{Rng, error, kinetic_energy, tau_of, wrenches};
 use gaitgen::Model;
-use gaitgen::dynamics::{Forward, Input, Reference, Wrench};
-use nalgebra::{DMatrix, Matrix3, Vector3};
+use gaitgen::dynamics::{Forward, Input, Reference};
+use nalgebra::{DMatrix, Vector3};
 
 const STATES: usize = 40;
 
@@ -72,45 +72,6 @@ fn random_loads(rng: &mut Rng, n: usize, planar: bool) -> Vec<[f64; 9]> {
             l
         })
         .collect()
-}
-
-fn tau_of(
-    reference: &mut Reference,
-    phase: usize,
-    q: &[f64],
-    qd: &[f64],
-    qdd: &[f64],
-    external: Option<&[Wrench<f64>]>,
-) -> Vec<f64> {
-    let input = Input {
-        q,
-        qd,
-        qdd,
-        sta: 0.0,
-        external,
-    };
-    reference.solve(phase, &input).unwrap().tau.clone()
-}
-
-/// The segments' kinetic energies, from the reference kinematics' segment motions.
-fn kinetic_energy(
-    model: &Model,
-    reference: &mut Reference,
-    phase: usize,
-    q: &[f64],
-    qd: &[f64],
-) -> f64 {
-    let ws = reference.kinematics(phase, q, qd).unwrap().clone();
-    (0..model.segments.len())
-        .map(|b| {
-            let s = &model.segments[b];
-            let m = s.mass.nominal(model);
-            let i = Matrix3::from_fn(|r, c| s.inertia[r][c].nominal(model));
-            let w: Vector3<f64> = ws.motion[b].w;
-            let v = segment_com_velocity(model, &ws, b);
-            0.5 * m * v.norm_squared() + 0.5 * w.dot(&(i * w))
-        })
-        .sum()
 }
 
 #[test]

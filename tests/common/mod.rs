@@ -245,3 +245,43 @@ pub fn max_diff(a: &[f64], b: &[f64]) -> f64 {
         .map(|(x, y)| (x - y).abs())
         .fold(0.0, f64::max)
 }
+
+/// The generalised forces of the reference at one state (`sta` 0).
+pub fn tau_of(
+    reference: &mut Reference,
+    phase: usize,
+    q: &[f64],
+    qd: &[f64],
+    qdd: &[f64],
+    external: Option<&[Wrench<f64>]>,
+) -> Vec<f64> {
+    let input = Input {
+        q,
+        qd,
+        qdd,
+        sta: 0.0,
+        external,
+    };
+    reference.solve(phase, &input).unwrap().tau.clone()
+}
+
+/// The segments' kinetic energy, from the reference kinematics' segment motions.
+pub fn kinetic_energy(
+    model: &Model,
+    reference: &mut Reference,
+    phase: usize,
+    q: &[f64],
+    qd: &[f64],
+) -> f64 {
+    let ws = reference.kinematics(phase, q, qd).unwrap().clone();
+    (0..model.segments.len())
+        .map(|b| {
+            let s = &model.segments[b];
+            let m = s.mass.nominal(model);
+            let i = nalgebra::Matrix3::from_fn(|r, c| s.inertia[r][c].nominal(model));
+            let w: Vector3<f64> = ws.motion[b].w;
+            let v = segment_com_velocity(model, &ws, b);
+            0.5 * m * v.norm_squared() + 0.5 * w.dot(&(i * w))
+        })
+        .sum()
+}

@@ -304,6 +304,18 @@ pub fn fit_planar_sole(
     fit: &SoleFit,
 ) -> Result<FittedSole, FitError> {
     check_inputs(frames, &fit.swarm)?;
+    fit_sole(fit, frames.len(), |f| {
+        squared_errors(frames, Plane::Sagittal, |s| f.contact(s, ground).wrench())
+    })
+}
+
+/// The search of a sole fit: the sole's bounds checked, then the heights whose foot's summed
+/// squared errors `sums` (over `frames` frames) cost least, and that foot's RMS errors.
+fn fit_sole(
+    fit: &SoleFit,
+    frames: usize,
+    sums: impl Fn(&PlanarFoot) -> [f64; 3],
+) -> Result<FittedSole, FitError> {
     check("lowest", fit.lowest, f64::MIN, false)?;
     check("highest", fit.highest, fit.lowest, true)?;
     in_range("points", fit.points, 2..=1_000)?;
@@ -315,17 +327,13 @@ pub fn fit_planar_sole(
         vec![fit.highest; fit.points],
         &fit.swarm,
         |heights| match foot(heights) {
-            Ok(f) => cost(
-                squared_errors(frames, Plane::Sagittal, |s| f.contact(s, ground).wrench()),
-                frames.len(),
-                &fit.swarm,
-            ),
+            Ok(f) => cost(sums(&f), frames, &fit.swarm),
             // Inside the finite bounds every foot builds; were one not to, it loses.
             Err(_) => f64::INFINITY,
         },
     )?;
     let foot = foot(&heights)?;
-    let errors = reaction_errors(&foot, frames, ground);
+    let errors = rms(sums(&foot), frames);
     Ok(FittedSole {
         foot,
         heights,
@@ -512,30 +520,7 @@ pub fn fit_planar_soles(
         })
         .collect();
     check_inputs(&single, &fit.swarm)?;
-    check("lowest", fit.lowest, f64::MIN, false)?;
-    check("highest", fit.highest, fit.lowest, true)?;
-    in_range("points", fit.points, 2..=1_000)?;
-    let foot = |heights: &[f64]| PlanarFoot::new(heights, fit.heel, fit.toe, fit.params);
-    foot(&vec![fit.lowest; fit.points])?;
-    let (heights, cost_found) = search(
-        vec![fit.lowest; fit.points],
-        vec![fit.highest; fit.points],
-        &fit.swarm,
-        |heights| match foot(heights) {
-            Ok(f) => cost(
-                total_errors(frames, |s| f.contact(s, ground).wrench()),
-                frames.len(),
-                &fit.swarm,
-            ),
-            Err(_) => f64::INFINITY,
-        },
-    )?;
-    let foot = foot(&heights)?;
-    let errors = total_reaction_errors(&foot, frames, ground);
-    Ok(FittedSole {
-        foot,
-        heights,
-        cost: cost_found,
-        errors,
+    fit_sole(fit, frames.len(), |f| {
+        total_errors(frames, |s| f.contact(s, ground).wrench())
     })
 }
