@@ -128,7 +128,7 @@ fn phases(c: &mut Criterion) {
 
 /// The measured method, one frame: the default skeleton with a floating base, measured loads
 /// on both feet (force, point of application, free torque), the reference against the
-/// generated floating function.
+/// generated floating function; and the distributed method on the same frame.
 fn measured(c: &mut Criterion) {
     let model = generated_model::model().unwrap_or_else(|e| panic!("{e}"));
     let p = model.phase_id("floating").expect("a floating phase");
@@ -167,6 +167,34 @@ fn measured(c: &mut Criterion) {
     group.bench_function("generated", |b| {
         b.iter(|| {
             black_box(floating::floating(
+                black_box(&q),
+                black_box(&qd),
+                black_box(&qdd),
+                black_box(&loads),
+            ))
+        })
+    });
+    // The distributed method on the same frame: the loads the motion needs, shared as these.
+    group.bench_function("distributed_reference", |b| {
+        b.iter(|| {
+            let input = Input {
+                q: black_box(&q),
+                qd: black_box(&qd),
+                qdd: black_box(&qdd),
+                sta: 0.0,
+                external: Some(black_box(&external)),
+            };
+            black_box(
+                solver
+                    .solve_distributed(p, &input)
+                    .map(|o| o.tau[1])
+                    .unwrap_or(f64::NAN),
+            )
+        })
+    });
+    group.bench_function("distributed_generated", |b| {
+        b.iter(|| {
+            black_box(floating::floating_distributed(
                 black_box(&q),
                 black_box(&qd),
                 black_box(&qdd),

@@ -265,3 +265,246 @@ fn the_floating_vector_jacobian_product_matches_forward_mode() {
     println!("floating VJP: worst relative error against forward mode {worst:e}");
     assert!(worst < 1e-12, "worst relative error {worst:e}");
 }
+
+/// Measured loads as a force plate gives them: vertical forces from 100 N to 900 N, points on
+/// the ground plane, horizontal forces and free torques of a walk.
+fn plate_loads(rng: &mut Rng) -> [[f64; 9]; LOADS] {
+    std::array::from_fn(|_| {
+        let fz = rng.uniform(100.0, 900.0);
+        [
+            rng.uniform(-0.1, 0.1) * fz,
+            rng.uniform(-0.25, 0.25) * fz,
+            fz,
+            rng.uniform(-0.4, 0.4),
+            rng.uniform(-0.6, 0.6),
+            0.0,
+            0.0,
+            0.0,
+            rng.uniform(-8.0, 8.0),
+        ]
+    })
+}
+
+/// The distributed method as `gaitgen id` first computed it, independently of the recursion:
+/// the total external wrench from the floating base's residuals (no load, then a unit force
+/// or moment on the root along each axis: six more solves), shared in the proportion of the
+/// measured vertical forces, each set's centre of pressure its measured one moved by the
+/// common correction that makes the moments add up. The loads to apply, per load.
+fn distributed_by_residuals(
+    reference: &mut Reference,
+    model: &Model,
+    p: usize,
+    [q, qd, qdd]: [&[f64]; 3],
+    loads: &[[f64; 9]; LOADS],
+) -> Vec<gaitgen::dynamics::Wrench<f64>> {
+    use gaitgen::dynamics::Wrench;
+    use gaitgen::nalgebra::{Matrix6, Vector3, Vector6};
+    let base = model.floating.as_ref().unwrap().first_dof;
+    let mut residual = |w: Wrench<f64>| -> Vector6<f64> {
+        let mut ext = vec![Wrench::zero(); model.segments.len()];
+        ext[model.root()] = w;
+        let input = Input {
+            q,
+            qd,
+            qdd,
+            sta: 0.0,
+            external: Some(&ext),
+        };
+        let out = reference.solve(p, &input).unwrap();
+        Vector6::from_fn(|k, _| out.tau[base + k])
+    };
+    let r0 = residual(Wrench::zero());
+    let b = Matrix6::from_fn(|i, k| {
+        let mut w = Wrench::zero();
+        if k < 3 {
+            w.force[k] = 1.0;
+        } else {
+            w.moment[k - 3] = 1.0;
+        }
+        r0[i] - residual(w)[i]
+    });
+    let t = b.lu().solve(&r0).unwrap();
+    let (f, m) = (
+        Vector3::new(t[0], t[1], t[2]),
+        Vector3::new(t[3], t[4], t[5]),
+    );
+    let measured = wrenches(model, p, loads.as_slice());
+    let supports = &model.phases[p].supports;
+    let fz: Vec<f64> = supports.iter().map(|&s| measured[s].force.z).collect();
+    let total_fz: f64 = fz.iter().sum();
+    let cops: Vec<[f64; 2]> = supports
+        .iter()
+        .map(|&s| {
+            let w = &measured[s];
+            [-w.moment.y / w.force.z, w.moment.x / w.force.z]
+        })
+        .collect();
+    let mean = cops.iter().zip(&fz).fold([0.0; 2], |a, (c, z)| {
+        [a[0] + c[0] * z / total_fz, a[1] + c[1] * z / total_fz]
+    });
+    let cop = [-m.y / f.z, m.x / f.z];
+    let d = [cop[0] - mean[0], cop[1] - mean[1]];
+    let free = m.z - (cop[0] * f.y - cop[1] * f.x);
+    cops.iter()
+        .zip(&fz)
+        .map(|(c, z)| {
+            let k = z / total_fz;
+            let p = Vector3::new(c[0] + d[0], c[1] + d[1], 0.0);
+            Wrench {
+                force: f * k,
+                moment: p.cross(&(f * k)) + Vector3::new(0.0, 0.0, k * free),
+            }
+        })
+        .collect()
+}
+
+/// The distributed method, generated and interpreted, against each other and against the
+/// residual-based computation above; it leaves no residual; given loads that are consistent
+/// with the motion, it applies them unchanged, as the measured method does.
+#[test]
+fn the_distributed_method_agrees_with_the_reference_and_leaves_no_residual() {
+    let model = model("floating_leg");
+    let p = floating_phase(&model);
+    let base = model.floating.clone().expect("a floating base");
+    let weight = model
+        .segments
+        .iter()
+        .map(|s| s.mass.nominal(&model))
+        .sum::<f64>()
+        * 9.81;
+    let mut reference = Reference::new(&model);
+    let mut oracle = Reference::new(&model);
+    let mut rng = Rng::new(44);
+    let (mut values, mut measured_values) = (Vec::new(), Vec::new());
+    let (mut worst, mut worst_oracle, mut worst_residual) = (0.0f64, 0.0f64, 0.0f64);
+    let supports = model.phases[p].supports.clone();
+    for _ in 0..STATES / 4 {
+        let (q, qd, qdd) = random_state(&model, &mut rng);
+        // Slow enough that the motion needs the ground to push upwards.
+        let qdd: Vec<f64> = qdd.iter().map(|a| a * 0.02).collect();
+        let qd: Vec<f64> = qd.iter().map(|v| v * 0.1).collect();
+        let loads = plate_loads(&mut rng);
+        let external = wrenches(&model, p, &loads);
+        let input = Input {
+            q: &q,
+            qd: &qd,
+            qdd: &qdd,
+            sta: 0.0,
+            external: Some(&external),
+        };
+        let out = reference.solve_distributed(p, &input).unwrap();
+        output_values(&model, out, &mut values);
+        let residual = base.dofs().fold(0.0f64, |m, d| m.max(out.tau[d].abs()));
+        worst_residual = worst_residual.max(residual / weight);
+        let shared = reference.workspace().shared.clone();
+        let generated =
+            floating_leg::floating_distributed(&array(&q), &array(&qd), &array(&qdd), &loads);
+        let err = worst_error(&generated.values(), &values);
+        assert!(err < 1e-12, "generated against reference: error {err:e}");
+        worst = worst.max(err);
+        // Against the residual-based computation, share by share.
+        let expected = distributed_by_residuals(&mut oracle, &model, p, [&q, &qd, &qdd], &loads);
+        for (&s, e) in supports.iter().zip(&expected) {
+            let got = &shared[s];
+            let scale = e.force.norm().max(1.0);
+            let err = ((got.force - e.force).norm() + (got.moment - e.moment).norm()) / scale;
+            assert!(
+                err < 1e-9,
+                "{}: share differs by {err:e}",
+                model.segments[s].name
+            );
+            worst_oracle = worst_oracle.max(err);
+        }
+        // The shares as measured loads: the measured method leaves no residual and the same
+        // outputs, and the distributed method gives them back.
+        let consistent = shared.clone();
+        let again = Input {
+            external: Some(&consistent),
+            ..input
+        };
+        let measured = reference.solve(p, &again).unwrap();
+        output_values(&model, measured, &mut measured_values);
+        let err = worst_error(&measured_values, &values);
+        assert!(err < 1e-9, "measured with the shares: error {err:e}");
+        reference.solve_distributed(p, &again).unwrap();
+        for &s in &supports {
+            let (a, b) = (&reference.workspace().shared[s], &consistent[s]);
+            let err = (a.force - b.force).norm() + (a.moment - b.moment).norm();
+            assert!(
+                err < 1e-9 * b.force.norm(),
+                "shares of consistent loads moved by {err:e}"
+            );
+        }
+    }
+    println!(
+        "distributed: generated {worst:e}, against the residual-based shares {worst_oracle:e}, \
+         residuals {worst_residual:e} BW"
+    );
+    assert!(
+        worst_residual < 1e-12,
+        "residual {worst_residual:e} body weights"
+    );
+}
+
+/// With no vertical load measured the distributed method applies nothing: it is the measured
+/// method with zero loads, residuals and all.
+#[test]
+fn the_distributed_method_without_loads_leaves_the_residuals() {
+    let model = model("floating_leg");
+    let mut rng = Rng::new(45);
+    let zero = [[0.0; 9]; LOADS];
+    for _ in 0..20 {
+        let (q, qd, qdd) = random_state(&model, &mut rng);
+        let (q, qd, qdd) = (array(&q), array(&qd), array(&qdd));
+        assert_eq!(
+            floating_leg::floating_distributed(&q, &qd, &qdd, &zero),
+            floating_leg::floating(&q, &qd, &qdd, &zero)
+        );
+    }
+}
+
+/// The vector-Jacobian product of the distributed method against forward mode, every input.
+#[test]
+fn the_distributed_vector_jacobian_product_matches_forward_mode() {
+    let model = model("floating_leg");
+    let mut rng = Rng::new(46);
+    let mut worst = 0.0f64;
+    let inputs = 3 * DOFS + 9 * LOADS;
+    for _ in 0..5 {
+        let (q, qd, qdd) = random_state(&model, &mut rng);
+        let (q, qd, qdd) = (array(&q), array(&qd), array(&qdd));
+        let loads = plate_loads(&mut rng);
+        let bar: [f64; OUTPUT_VALUES] = std::array::from_fn(|_| rng.uniform(-1.0, 1.0));
+        let (c, cl) = floating_leg::floating_distributed_vjp(&q, &qd, &qdd, &loads, &bar);
+        for k in 0..inputs {
+            let seeded = |v: &[f64; DOFS], which: usize| -> [Dual; DOFS] {
+                std::array::from_fn(|d| Dual(v[d], if k == which * DOFS + d { 1.0 } else { 0.0 }))
+            };
+            let dloads: [[Dual; 9]; LOADS] = std::array::from_fn(|i| {
+                std::array::from_fn(|j| {
+                    Dual(
+                        loads[i][j],
+                        if k == 3 * DOFS + 9 * i + j { 1.0 } else { 0.0 },
+                    )
+                })
+            });
+            let out = floating_leg::floating_distributed(
+                &seeded(&q, 0),
+                &seeded(&qd, 1),
+                &seeded(&qdd, 2),
+                &dloads,
+            );
+            let forward: f64 = out.values().iter().zip(&bar).map(|(o, b)| o.1 * b).sum();
+            let reverse = if k < 3 * DOFS {
+                [c.q, c.qd, c.qdd][k / DOFS][k % DOFS]
+            } else {
+                let j = k - 3 * DOFS;
+                cl[j / 9][j % 9]
+            };
+            let scale = forward.abs().max(reverse.abs()).max(1.0);
+            worst = worst.max((forward - reverse).abs() / scale);
+        }
+    }
+    println!("distributed VJP: worst relative error against forward mode {worst:e}");
+    assert!(worst < 1e-12, "worst relative error {worst:e}");
+}

@@ -3465,3 +3465,21 @@ fn forward_dynamics_in_a_stance_phase() {
         .hint("belong to a floating phase")],
     );
 }
+
+#[test]
+fn the_distributed_method_in_a_stance_phase() {
+    for name in ["distributed", "distributed_vjp"] {
+        let text = base_with(
+            "support = [\"r_foot\"]\n",
+            &format!("support = [\"r_foot\"]\ngenerate = [\"{name}\"]\n"),
+        );
+        check(
+            &text,
+            &[expect(
+                at(&text, &format!("\"{name}\"")),
+                &["stance phase `single` has no distributed method to generate"],
+            )
+            .hint("belong to a floating phase")],
+        );
+    }
+}

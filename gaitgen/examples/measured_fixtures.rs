@@ -8,8 +8,8 @@
 //!   twice a cycle around 0.95 m, upright (its rotations 0): a smooth motion with exact
 //!   derivatives, unlike the stance-rooted pelvis, whose root changes at every heel strike.
 //! * The ground reactions: the total external wrench this motion needs (the floating phase's
-//!   base forces without loads, inverted as `gaitgen::measured::distribute::total_wrench`
-//!   does), shared between the feet as the default cycle's phases say (single stance: all to
+//!   base forces without loads, inverted through six unit loads as [`total_wrench`] does),
+//!   shared between the feet as the default cycle's phases say (single stance: all to
 //!   the stance foot; double stance: the heel-strike foot takes STA), each share at the
 //!   total's centre of pressure on z = 0, with its share of the free moment.
 //! * `coordinates.mot` (gaitgen's frame, radians: `--frame gaitgen`), `grf.mot` (sets `r_`,
@@ -22,9 +22,20 @@ use std::path::Path;
 use gaitgen::anthropometry::{Sex, default_skeleton_toml};
 use gaitgen::cycle::{CyclePhase, default_cycle};
 use gaitgen::dynamics::{Input, Reference, Wrench};
-use gaitgen::measured::distribute::total_wrench;
-use gaitgen::nalgebra::Vector3;
+use gaitgen::nalgebra::{Matrix6, Vector3, Vector6};
 use gaitgen_lab::storage::Storage;
+
+/// The total external wrench `W*` with `r(W*) = 0`, from the base's residuals without loads
+/// `r0` and with each unit wrench `r_unit[k]` (force along X, Y, Z, then moment about X, Y,
+/// Z): the residuals are affine in a load, `r(W) = r0 - B W`.
+fn total_wrench(r0: [f64; 6], r_unit: [[f64; 6]; 6]) -> Option<Wrench<f64>> {
+    let b = Matrix6::from_fn(|i, k| r0[i] - r_unit[k][i]);
+    let w = b.lu().solve(&Vector6::from_column_slice(&r0))?;
+    w.iter().all(|x| x.is_finite()).then(|| Wrench {
+        force: Vector3::new(w[0], w[1], w[2]),
+        moment: Vector3::new(w[3], w[4], w[5]),
+    })
+}
 
 const RATE: f64 = 200.0;
 const START: f64 = -0.1;

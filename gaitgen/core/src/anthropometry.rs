@@ -822,7 +822,7 @@ const FLOATING_PART: &str = "
 # DOFs idle), and a floating phase whose measured loads act on the feet (`gaitgen id`,
 # `gaitgen track`). None of its optional functions is generated, which keeps the rebuild of
 # generated-model short; list those you need in `generate` (`vjp`, `frames`, `frames_vjp`,
-# `forward_dynamics`).
+# `forward_dynamics`, `distributed`, `distributed_vjp`).
 [floating_base]
 name = \"ground_pelvis\"
 translations = [\"pelvis_tx\", \"pelvis_ty\", \"pelvis_tz\"]

@@ -2,7 +2,7 @@
 //! wrenches (ground frame, moment about the ground origin; sets on one segment add up).
 
 use super::Method;
-use super::distribute::{Sharing, share, total_wrench};
+use super::distribute::{LOADED, Sharing};
 use super::loads::LoadSeries;
 use super::process::Kinematics;
 use super::trial::Signals;
@@ -107,9 +107,7 @@ pub fn solve_frames(
         joint_moment: Vec::with_capacity(rows.len()),
         sharing: Vec::new(),
     };
-    let residuals = super::residual_dofs(model);
     let frame = super::model_frame(model);
-    let root = model.root();
     let (mut q, mut qd, mut qdd) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
     let mut external = vec![Wrench::zero(); model.segments.len()];
     for (f, &i) in rows.iter().enumerate() {
@@ -120,75 +118,47 @@ pub fn solve_frames(
         }
         let place = || format!("{} (frame at {} s)", trial.place(i), kinematics.time[i]);
         external.fill(Wrench::zero());
-        match method {
-            Method::Measured => {
-                for s in loads {
-                    let w = &mut external[s.segment];
-                    w.force += Vector3::new(s.force[0][f], s.force[1][f], s.force[2][f]);
-                    w.moment += Vector3::new(s.moment[0][f], s.moment[1][f], s.moment[2][f]);
-                }
+        let up = |v: Vector3<f64>| frame.to_gaitgen([v.x, v.y, v.z])[2];
+        let mut loaded = false;
+        for s in loads {
+            let force = Vector3::new(s.force[0][f], s.force[1][f], s.force[2][f]);
+            // The distributed method shares only between sets that are on their plates.
+            if method == Method::Distributed && up(force) <= LOADED {
+                continue;
             }
-            Method::Distributed => {
-                let mut residual = |w: Option<Wrench<f64>>| -> Result<[f64; 6], IdError> {
-                    let mut ext = vec![Wrench::zero(); model.segments.len()];
-                    if let Some(w) = w {
-                        ext[root] = w;
-                    }
-                    let out = solver
-                        .solve(
-                            phase,
-                            &Input {
-                                q: &q,
-                                qd: &qd,
-                                qdd: &qdd,
-                                sta: 0.0,
-                                external: Some(&ext),
-                            },
-                        )
-                        .map_err(|e| IdError::Message(format!("{}: {e}", place())))?;
-                    Ok(match residuals {
-                        Some(dofs) => dofs.map(|d| out.tau[d]),
-                        None => std::array::from_fn(|k| out.tau[k]),
-                    })
-                };
-                let r0 = residual(None)?;
-                let mut unit = [[0.0; 6]; 6];
-                for (k, slot) in unit.iter_mut().enumerate() {
-                    let mut w = Wrench::zero();
-                    if k < 3 {
-                        w.force[k] = 1.0;
-                    } else {
-                        w.moment[k - 3] = 1.0;
-                    }
-                    *slot = residual(Some(w))?;
-                }
-                let Some(total) = total_wrench(r0, unit) else {
-                    return fail(format!(
-                        "{}: the total external load cannot be found from the floating base's \
-                         residuals (singular: the base's rotations are at gimbal lock)",
-                        place()
-                    ));
-                };
-                let (shared, sharing) = share(&total, loads, f, frame);
-                for (s, w) in loads.iter().zip(shared) {
-                    external[s.segment].force += w.force;
-                    external[s.segment].moment += w.moment;
-                }
-                results.sharing.push(sharing);
-            }
+            loaded = true;
+            let w = &mut external[s.segment];
+            w.force += force;
+            w.moment += Vector3::new(s.moment[0][f], s.moment[1][f], s.moment[2][f]);
         }
-        let out = solver
-            .solve(
-                phase,
-                &Input {
-                    q: &q,
-                    qd: &qd,
-                    qdd: &qdd,
-                    sta: 0.0,
-                    external: (!loads.is_empty()).then_some(external.as_slice()),
-                },
-            )
-            .map_err(|e| IdError::Message(format!("{}: {e}", place())))?;
+        let input = Input {
+            q: &q,
+            qd: &qd,
+            qdd: &qdd,
+            sta: 0.0,
+            external: (!loads.is_empty()).then_some(external.as_slice()),
+        };
+        match method {
+            Method::Measured => solver.solve(phase, &input),
+            Method::Distributed => solver.solve_distributed(phase, &input),
+        }
+        .map_err(|e| IdError::Message(format!("{}: {e}", place())))?;
+        if method == Method::Distributed {
+            let shared = &solver.workspace().shared;
+            let force_change = external
+                .iter()
+                .zip(shared)
+                .filter(|(m, _)| m.force != Vector3::zeros())
+                .map(|(m, s)| (s.force - m.force).norm())
+                .fold(0.0, f64::max);
+            let c = solver.workspace().correction;
+            let d = frame.to_gaitgen([c.x, c.y, c.z]);
+            results.sharing.push(Sharing {
+                correction: loaded.then_some([d[0], d[1]]),
+                force_change,
+            });
+        }
+        let out = solver.output();
         let not_finite = |column: String, value: f64| {
             fail(format!(
                 "{}: the result `{column}` is {value}, not a finite number (the measured state \

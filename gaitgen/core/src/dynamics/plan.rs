@@ -102,6 +102,10 @@ pub struct PhasePlan {
     pub shared: Vec<Share>,
     /// Double stance: where the shares' centres of pressure go.
     pub cop: CopRule,
+    /// Floating: per segment, the segments from the anatomical root (excluded) out to it
+    /// (included), the joints an external load on it passes through (empty for the root; for
+    /// every segment of a stance phase).
+    pub paths: Vec<Vec<SegmentId>>,
 }
 
 /// A foot that takes a share of the ground reaction in double stance.
@@ -125,22 +129,27 @@ impl Share {
         index: usize,
         takes_sta: bool,
     ) -> Share {
-        let mut path = Vec::new();
-        let mut b = foot;
-        while b != root {
-            path.push(b);
-            b = model.segments[b]
-                .parent
-                .expect("validated: the anatomical root is an ancestor of every segment");
-        }
-        path.reverse();
         Share {
             foot,
             index,
             takes_sta,
-            path,
+            path: path_to(model, root, foot),
         }
     }
+}
+
+/// The segments from `root` (excluded) out to `b` (included), `root` an ancestor of `b`.
+fn path_to(model: &Model, root: SegmentId, b: SegmentId) -> Vec<SegmentId> {
+    let mut path = Vec::new();
+    let mut b = b;
+    while b != root {
+        path.push(b);
+        b = model.segments[b]
+            .parent
+            .expect("validated: the anatomical root is an ancestor of every segment");
+    }
+    path.reverse();
+    path
 }
 
 impl PhasePlan {
@@ -163,6 +172,9 @@ impl PhasePlan {
                 kinetic_root_foot: None,
                 shared: Vec::new(),
                 cop: CopRule::Total,
+                paths: (0..model.segments.len())
+                    .map(|b| path_to(model, ph.stance, b))
+                    .collect(),
             };
         }
         let (kinetics, shared) = match ph.kind {
@@ -197,6 +209,7 @@ impl PhasePlan {
             kinetic_root_foot,
             shared,
             cop: ph.cop,
+            paths: vec![Vec::new(); model.segments.len()],
         }
     }
 }

@@ -7,7 +7,10 @@
 use std::fmt;
 
 use super::plan::PhasePlan;
-use super::rnea::{Numbers, Output, State, Workspace, Wrench, inverse_dynamics, kinematics};
+use super::rnea::{
+    Numbers, Output, State, Workspace, Wrench, inverse_dynamics, inverse_dynamics_distributed,
+    kinematics,
+};
 use crate::model::{Model, Value};
 
 /// The motion to evaluate: per DOF (in [`Model::dofs`] order) the coordinate, velocity and
@@ -130,6 +133,40 @@ impl Reference {
             &self.model,
             &self.numbers,
             &self.plans[phase],
+            &state,
+            &mut self.workspace,
+            &mut self.output,
+        );
+        Ok(&self.output)
+    }
+
+    /// A floating phase by the distributed method: the external loads the motion needs,
+    /// shared between the segments as `input.external` (the measured loads) is
+    /// ([`inverse_dynamics_distributed`]); the shares and the correction of the centres of
+    /// pressure are then in [`Reference::workspace`]. A stance phase is solved as by
+    /// [`Reference::solve`].
+    pub fn solve_distributed(
+        &mut self,
+        phase: usize,
+        input: &Input<'_>,
+    ) -> Result<&Output<f64>, InputError> {
+        self.check(phase, input)?;
+        let state = State {
+            q: input.q,
+            qd: input.qd,
+            qdd: input.qdd,
+            sta: input.sta,
+            external: input.external,
+        };
+        let plan = &self.plans[phase];
+        let solve = match plan.base {
+            super::plan::Base::Floating => inverse_dynamics_distributed,
+            super::plan::Base::Rollover { .. } => inverse_dynamics,
+        };
+        solve(
+            &self.model,
+            &self.numbers,
+            plan,
             &state,
             &mut self.workspace,
             &mut self.output,

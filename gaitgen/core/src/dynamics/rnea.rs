@@ -264,6 +264,12 @@ pub struct Workspace<S: Real> {
     /// Per segment: what its Newton and Euler equations demand of the loads on it, less the
     /// external and known ground loads (force; moment about its origin; segment frame).
     pub demand: Vec<(Vector3<S>, Vector3<S>)>,
+    /// The distributed method ([`inverse_dynamics_distributed`]): per segment, the share of
+    /// the total external load it was given (ground frame, moment about the ground origin).
+    pub shared: Vec<Wrench<S>>,
+    /// The distributed method: the common correction of the centres of pressure (ground
+    /// frame, on the ground plane).
+    pub correction: Vector3<S>,
 }
 
 impl<S: Real> Workspace<S> {
@@ -279,6 +285,8 @@ impl<S: Real> Workspace<S> {
                 d2: Vector3::zeros(),
             },
             demand: vec![(Vector3::zeros(), Vector3::zeros()); n],
+            shared: vec![Wrench::zero(); n],
+            correction: Vector3::zeros(),
         }
     }
 }
@@ -605,6 +613,19 @@ pub fn kinetics<S: Real>(
     ws: &mut Workspace<S>,
     out: &mut Output<S>,
 ) {
+    inward(model, nums, plan, st, ws, out);
+    generalised_forces(model, plan, st.external, ws, out);
+}
+
+/// The inward pass: every joint's load, the ground reactions of the stance feet, the residual.
+fn inward<S: Real>(
+    model: &Model,
+    nums: &Numbers<S>,
+    plan: &PhasePlan,
+    st: &State<'_, S>,
+    ws: &mut Workspace<S>,
+    out: &mut Output<S>,
+) {
     for g in out.ground.iter_mut() {
         *g = GroundReaction::zero();
     }
@@ -675,6 +696,17 @@ pub fn kinetics<S: Real>(
     if !plan.shared.is_empty() {
         share_ground_reaction(model, nums, plan, st, ws, out);
     }
+}
+
+/// Generalised forces from the joints' loads; a floating phase's loaded feet report `loads`
+/// (per segment) as their ground reactions.
+fn generalised_forces<S: Real>(
+    model: &Model,
+    plan: &PhasePlan,
+    loads: Option<&[Wrench<S>]>,
+    ws: &Workspace<S>,
+    out: &mut Output<S>,
+) {
     S::section(|| "generalised forces".to_string());
     // Generalised forces: joint moments on the joint axes; the rollover's from the stance
     // foot's ground reaction, through the ankle's path.
@@ -722,7 +754,7 @@ pub fn kinetics<S: Real>(
             let lateral = model.ground_frame.axes()[0];
             out.tau[model.rollover.dof] = g.force.dot(&ws.ankle.d1) + ankle_moment[lateral];
         }
-        Base::Floating => floating_forces(model, plan, st, ws, out),
+        Base::Floating => floating_forces(model, plan, loads, ws, out),
     }
 }
 
@@ -733,11 +765,11 @@ pub fn kinetics<S: Real>(
 fn floating_forces<S: Real>(
     model: &Model,
     plan: &PhasePlan,
-    st: &State<'_, S>,
+    loads: Option<&[Wrench<S>]>,
     ws: &Workspace<S>,
     out: &mut Output<S>,
 ) {
-    if let Some(ext) = st.external {
+    if let Some(ext) = loads {
         for &b in &plan.loaded {
             if let Some(foot) = model.rollover.foot_index(b) {
                 out.ground[foot] = GroundReaction::from_wrench(ext[b], model.ground_frame);
@@ -845,6 +877,139 @@ fn contact_point<S: Real>(
     };
     c[model.ground_frame.axes()[2]] = S::zero();
     c
+}
+
+/// A floating phase by the distributed method (seed 001, section 4, after Lugris et al.): the
+/// external loads the motion needs, shared between the segments in the proportion of the
+/// measured loads `st.external` (per segment; ground frame, moment about the ground origin).
+///
+/// The inward pass without external loads leaves at the root the total external wrench the
+/// motion needs, `F` and `M` (about the ground origin). Let `f_b`, `m_b` be segment `b`'s
+/// measured load and `L = Σ_b f_b·up` the measured vertical force. Segment `b` takes the force
+/// `s_b F`, `s_b = f_b·up / L`; its centre of pressure (on the ground plane) is its measured one
+/// `c_b = up × m_b / (f_b·up)` moved by a correction `d` common to all, chosen so that the
+/// moments add up to `M`: `d = c - Σ_b s_b c_b`, `c = up × M / (F·up)` the total's centre of
+/// pressure; and it takes the share `s_b T` of the total's free moment `T = up·(M - c × F)`.
+/// (`s_b c_b = up × m_b / L` needs no division by a segment's own force, so a segment without a
+/// load, `f_b = m_b = 0`, takes nothing.) Each share is carried out along the joints from the
+/// root to its segment, and the residual (the base's six generalised forces) is what the
+/// shares leave of the total: zero but for rounding. With no vertical load measured (`L` = 0)
+/// nothing is applied and the residuals stay. A set that counts as unloaded (`gaitgen id`: a
+/// vertical force of 20 N or less) is passed as zero.
+///
+/// The shares are in [`Workspace::shared`], `d` in [`Workspace::correction`]; a loaded foot's
+/// ground reaction is its share.
+pub fn inverse_dynamics_distributed<S: Real>(
+    model: &Model,
+    nums: &Numbers<S>,
+    plan: &PhasePlan,
+    st: &State<'_, S>,
+    ws: &mut Workspace<S>,
+    out: &mut Output<S>,
+) {
+    kinematics(model, nums, plan, st, ws);
+    let unloaded = State {
+        external: None,
+        ..*st
+    };
+    inward(model, nums, plan, &unloaded, ws, out);
+    let mut shared = std::mem::take(&mut ws.shared);
+    match (plan.base, st.external) {
+        (Base::Floating, Some(measured)) => {
+            distribute(model, plan, measured, ws, &mut shared, out);
+        }
+        _ => {
+            shared.fill(Wrench::zero());
+            ws.correction = Vector3::zeros();
+        }
+    }
+    generalised_forces(model, plan, Some(&shared), ws, out);
+    ws.shared = shared;
+}
+
+/// After the inward pass without loads: the total shared as [`inverse_dynamics_distributed`]
+/// says into `shared`, each share carried out along its path.
+fn distribute<S: Real>(
+    model: &Model,
+    plan: &PhasePlan,
+    measured: &[Wrench<S>],
+    ws: &mut Workspace<S>,
+    shared: &mut [Wrench<S>],
+    out: &mut Output<S>,
+) {
+    let root = plan.kinetics.root();
+    S::section(|| "distributed: the total external load the motion needs".to_string());
+    let total = to_ground(&ws.motion[root], out.residual.force, out.residual.moment);
+    // In gaitgen's axes (x lateral, y forward, z up): a permutation that keeps cross products.
+    let ax = model.ground_frame.axes();
+    let view = |v: &Vector3<S>| ax.map(|a| v[a]);
+    let back = |v: [S; 3]| {
+        let mut w = Vector3::zeros();
+        for (j, &a) in ax.iter().enumerate() {
+            w[a] = v[j];
+        }
+        w
+    };
+    let (big_f, big_m) = (view(&total.force), view(&total.moment));
+    let load = measured
+        .iter()
+        .fold(S::zero(), |sum, w| sum + view(&w.force)[2]);
+    // Per segment its share `s_b` and `s_b c_b`, and their sum.
+    let mut mean = [S::zero(), S::zero()];
+    for (b, w) in measured.iter().enumerate() {
+        let (f, m) = (view(&w.force), view(&w.moment));
+        let share = S::div_if_loaded(f[2], load);
+        let arm = [-S::div_if_loaded(m[1], load), S::div_if_loaded(m[0], load)];
+        mean = [mean[0] + arm[0], mean[1] + arm[1]];
+        shared[b] = Wrench {
+            force: Vector3::new(share, arm[0], arm[1]),
+            moment: Vector3::zeros(),
+        };
+    }
+    let cop = [
+        -S::div_if_loaded(big_m[1], big_f[2]),
+        S::div_if_loaded(big_m[0], big_f[2]),
+    ];
+    let d = [cop[0] - mean[0], cop[1] - mean[1]];
+    let free = big_m[2] - (cop[0] * big_f[1] - cop[1] * big_f[0]);
+    ws.correction = back([d[0], d[1], S::zero()]);
+    let m = ws.motion[root];
+    for (b, w) in shared.iter_mut().enumerate() {
+        S::section(|| {
+            format!(
+                "distributed: the share of `{}` out along its joints",
+                model.segments[b].name
+            )
+        });
+        let (share, arm) = (w.force[0], [w.force[1], w.force[2]]);
+        // `s_b (c_b + d)` x `F`, plus the share of the free moment, about the ground origin.
+        let p = [arm[0] + d[0] * share, arm[1] + d[1] * share];
+        let force = [big_f[0] * share, big_f[1] * share, big_f[2] * share];
+        let moment = [
+            p[1] * big_f[2],
+            -(p[0] * big_f[2]),
+            p[0] * big_f[1] - p[1] * big_f[0] + share * free,
+        ];
+        *w = Wrench {
+            force: back(force),
+            moment: back(moment),
+        };
+        let (mut f, mut n) = to_segment(&m, w);
+        out.residual.force -= f;
+        out.residual.moment -= n;
+        for &c in &plan.paths[b] {
+            let rt = ws.joints[c].rotation.transpose();
+            n = rt * (n - ws.joints[c].position.cross(&f));
+            f = rt * f;
+            out.joint_force[c] -= f;
+            out.joint_moment[c] -= n;
+        }
+    }
+    if model.segments[root].joint.is_some() {
+        // The root's joint to the ground carries the residual.
+        out.joint_force[root] = out.residual.force;
+        out.joint_moment[root] = out.residual.moment;
+    }
 }
 
 /// Kinematics then kinetics.

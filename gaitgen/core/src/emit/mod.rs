@@ -68,6 +68,10 @@ pub struct Generated {
     /// Per floating phase: (function name, operation counts) of its mass matrix, bias and
     /// forward dynamics (`<phase>_mass_matrix`, `<phase>_bias`, `<phase>_forward_dynamics`).
     pub forward_counts: Vec<(String, OpCounts)>,
+    /// Per floating phase that generates them: (function name, operation counts) of its
+    /// distributed method and its vector-Jacobian product (`<phase>_distributed`,
+    /// `<phase>_distributed_vjp`).
+    pub distributed_counts: Vec<(String, OpCounts)>,
 }
 
 impl Generated {
@@ -80,6 +84,7 @@ impl Generated {
             .map(|(n, c)| (n.clone(), c))
             .chain(self.vjp_counts.iter().map(|(n, c)| (format!("{n}_vjp"), c)))
             .chain(self.forward_counts.iter().map(|(n, c)| (n.clone(), c)))
+            .chain(self.distributed_counts.iter().map(|(n, c)| (n.clone(), c)))
             .collect();
         let width = rows.iter().map(|(n, _)| n.len()).max().unwrap_or(0).max(5);
         // A `spline` column only for models that have splines (the others' table is as it was).
@@ -230,8 +235,57 @@ pub fn generate(model: &Model, options: &Options) -> Result<Generated, GenerateE
             }
         }
     }
-    let (tokens, labels) =
-        rust::file_tokens(model, &phases, &frames, &vjps, &counts, &forward, options);
+    // Floating phases by the distributed method, and its vector-Jacobian product.
+    let distributed = (0..model.phases.len())
+        .map(|p| {
+            let f = functions(p);
+            (phases[p].floating() && (f.distributed || f.distributed_vjp))
+                .then(|| record::record_distributed(model, p))
+                .transpose()
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let distributed: Vec<rust::Distributed> = distributed
+        .into_iter()
+        .enumerate()
+        .map(|(p, dg)| {
+            let f = functions(p);
+            let vjp = dg
+                .as_ref()
+                .filter(|_| f.distributed_vjp)
+                .map(|dg| record::record_phase_vjp(dg, model));
+            rust::Distributed {
+                function: dg.filter(|_| f.distributed),
+                vjp,
+            }
+        })
+        .collect();
+    let mut distributed_counts = Vec::new();
+    for (p, d) in model.phases.iter().zip(&distributed) {
+        if let Some(dg) = &d.function {
+            let live = live_nodes(&dg.graph, dg.outputs.all());
+            distributed_counts.push((
+                names::distributed_function(&p.name).to_string(),
+                OpCounts::of(&dg.graph, &live),
+            ));
+        }
+        if let Some(v) = &d.vjp {
+            let live = live_nodes(&v.graph, v.outputs());
+            distributed_counts.push((
+                names::distributed_vjp_function(&p.name).to_string(),
+                OpCounts::of(&v.graph, &live),
+            ));
+        }
+    }
+    let (tokens, labels) = rust::file_tokens(
+        model,
+        &phases,
+        &frames,
+        &vjps,
+        &counts,
+        &forward,
+        &distributed,
+        options,
+    );
     let body = rust::format(tokens, &labels).map_err(|e| GenerateError::Internal(e.to_string()))?;
     let mut code = header(model, options, &counts);
     code.push_str(&body);
@@ -241,6 +295,7 @@ pub fn generate(model: &Model, options: &Options) -> Result<Generated, GenerateE
         counts: names().zip(counts).collect(),
         vjp_counts,
         forward_counts,
+        distributed_counts,
     })
 }
 

@@ -67,6 +67,16 @@ pub fn forward_function(name: &str) -> Ident {
     format_ident!("{}_forward_dynamics", name)
 }
 
+/// The distributed method of a floating phase: `floating` -> `floating_distributed`.
+pub fn distributed_function(name: &str) -> Ident {
+    format_ident!("{}_distributed", name)
+}
+
+/// Its vector-Jacobian product: `floating` -> `floating_distributed_vjp`.
+pub fn distributed_vjp_function(name: &str) -> Ident {
+    format_ident!("{}_distributed_vjp", name)
+}
+
 /// The constant naming a floating phase's loaded segments: `floating` -> `FLOATING_LOADS`.
 pub fn loads_const(name: &str) -> Ident {
     format_ident!("{}_LOADS", constant(name))
@@ -128,6 +138,15 @@ pub fn check(model: &Model) -> Result<(), GenerateError> {
         functions.push((p.name.clone(), frames_vjp_function(&p.name).to_string()));
         if p.kind == PhaseKind::Floating {
             functions.push((p.name.clone(), loads_const(&p.name).to_string()));
+            for f in [
+                mass_matrix_function,
+                bias_function,
+                forward_function,
+                distributed_function,
+                distributed_vjp_function,
+            ] {
+                functions.push((p.name.clone(), f(&p.name).to_string()));
+            }
         }
     }
     for (i, (a, ra)) in functions.iter().enumerate() {

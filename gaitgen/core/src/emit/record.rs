@@ -4,7 +4,8 @@ use crate::dynamics::Real;
 use crate::dynamics::plan::PhasePlan;
 pub use crate::dynamics::rnea::LOAD_VALUES;
 use crate::dynamics::rnea::{
-    Numbers, Output, State, Workspace, Wrench, inverse_dynamics, kinematics, measured_wrenches,
+    Numbers, Output, State, Workspace, Wrench, inverse_dynamics, inverse_dynamics_distributed,
+    kinematics, measured_wrenches,
 };
 use crate::expr::{Expr, Graph, Id, Recording};
 use crate::model::{Model, SegmentId, Value};
@@ -185,6 +186,26 @@ fn v3(v: &nalgebra::Vector3<Expr>) -> [Id; 3] {
 
 /// Records the inverse dynamics of `phase` (an index into the model's phases).
 pub fn record_phase(model: &Model, phase: usize) -> Result<PhaseGraph, RecordError> {
+    record(model, phase, inverse_dynamics)
+}
+
+/// Records a floating phase by the distributed method: the same inputs and outputs as
+/// [`record_phase`], the measured loads shared as
+/// [`inverse_dynamics_distributed`](crate::dynamics::rnea::inverse_dynamics_distributed) says.
+pub fn record_distributed(model: &Model, phase: usize) -> Result<PhaseGraph, RecordError> {
+    record(model, phase, inverse_dynamics_distributed)
+}
+
+type Solver = fn(
+    &Model,
+    &Numbers<Expr>,
+    &PhasePlan,
+    &State<'_, Expr>,
+    &mut Workspace<Expr>,
+    &mut Output<Expr>,
+);
+
+fn record(model: &Model, phase: usize, solve: Solver) -> Result<PhaseGraph, RecordError> {
     let rec = Recording::start().expect("the generator records one phase at a time per thread");
     let double_stance = model.phases[phase].kind == PhaseKind::DoubleStance;
     let Inputs { q, qd, qdd, sta } = inputs(&rec, model, double_stance);
@@ -202,7 +223,7 @@ pub fn record_phase(model: &Model, phase: usize) -> Result<PhaseGraph, RecordErr
         sta,
         external: external.as_deref(),
     };
-    inverse_dynamics(model, &nums, &plan, &state, &mut ws, &mut out);
+    solve(model, &nums, &plan, &state, &mut ws, &mut out);
     let joints: Vec<usize> = model.joints().map(|(b, _)| b).collect();
     let outputs = OutputIds {
         tau: out.tau.iter().map(|e| e.0).collect(),

@@ -227,8 +227,8 @@ pub struct Phase {
 }
 
 /// Which of a phase's optional functions are generated (`generate = [...]` in the spec; all of
-/// them without it). `forward_dynamics` means nothing to a stance phase (validation refuses it
-/// in a stance phase's list).
+/// them without it). `forward_dynamics`, `distributed` and `distributed_vjp` mean nothing to a
+/// stance phase (validation refuses them in a stance phase's list).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct PhaseFunctions {
     /// `<phase>_vjp`.
@@ -239,6 +239,10 @@ pub struct PhaseFunctions {
     pub frames_vjp: bool,
     /// A floating phase's `<phase>_mass_matrix`, `<phase>_bias` and `<phase>_forward_dynamics`.
     pub forward_dynamics: bool,
+    /// A floating phase's `<phase>_distributed`.
+    pub distributed: bool,
+    /// A floating phase's `<phase>_distributed_vjp`.
+    pub distributed_vjp: bool,
 }
 
 impl PhaseFunctions {
@@ -248,6 +252,8 @@ impl PhaseFunctions {
         frames: true,
         frames_vjp: true,
         forward_dynamics: true,
+        distributed: true,
+        distributed_vjp: true,
     };
 
     /// Only the functions listed.
@@ -257,6 +263,8 @@ impl PhaseFunctions {
             frames: false,
             frames_vjp: false,
             forward_dynamics: false,
+            distributed: false,
+            distributed_vjp: false,
         };
         for x in list {
             *f.get_mut(x) = true;
@@ -270,6 +278,8 @@ impl PhaseFunctions {
             PhaseFunction::Frames => &mut self.frames,
             PhaseFunction::FramesVjp => &mut self.frames_vjp,
             PhaseFunction::ForwardDynamics => &mut self.forward_dynamics,
+            PhaseFunction::Distributed => &mut self.distributed,
+            PhaseFunction::DistributedVjp => &mut self.distributed_vjp,
         }
     }
 
@@ -280,6 +290,8 @@ impl PhaseFunctions {
             PhaseFunction::Frames => self.frames,
             PhaseFunction::FramesVjp => self.frames_vjp,
             PhaseFunction::ForwardDynamics => self.forward_dynamics,
+            PhaseFunction::Distributed => self.distributed,
+            PhaseFunction::DistributedVjp => self.distributed_vjp,
         }
     }
 }

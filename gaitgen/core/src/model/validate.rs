@@ -1173,11 +1173,15 @@ impl Validator {
                 continue;
             }
             seen.insert(f.value, f.span);
-            if f.value == PhaseFunction::ForwardDynamics && !floating && p.kind.is_some() {
+            if f.value.floating_only() && !floating && p.kind.is_some() {
+                let what = match f.value {
+                    PhaseFunction::ForwardDynamics => "forward dynamics",
+                    _ => "distributed method",
+                };
                 self.error(
                     f.span,
-                    format!("stance phase `{pname}` has no forward dynamics to generate"),
-                    "the mass matrix, bias and forward dynamics belong to a floating phase; a stance phase's optional functions are `vjp`, `frames` and `frames_vjp`",
+                    format!("stance phase `{pname}` has no {what} to generate"),
+                    "the mass matrix, bias, forward dynamics and distributed method belong to a floating phase; a stance phase's optional functions are `vjp`, `frames` and `frames_vjp`",
                 );
             }
         }

@@ -411,18 +411,34 @@ pub enum PhaseFunction {
     /// A floating phase's `<phase>_mass_matrix`, `<phase>_bias` and
     /// `<phase>_forward_dynamics`.
     ForwardDynamics,
+    /// A floating phase's `<phase>_distributed`, its inverse dynamics by the distributed method.
+    Distributed,
+    /// `<phase>_distributed_vjp`, the vector-Jacobian product of `<phase>_distributed`.
+    DistributedVjp,
 }
 
 impl PhaseFunction {
     /// Every optional function, in the order the names are listed.
-    pub const ALL: [PhaseFunction; 4] = [
+    pub const ALL: [PhaseFunction; 6] = [
         PhaseFunction::Vjp,
         PhaseFunction::Frames,
         PhaseFunction::FramesVjp,
         PhaseFunction::ForwardDynamics,
+        PhaseFunction::Distributed,
+        PhaseFunction::DistributedVjp,
     ];
 
-    pub const HINT: &'static str = "the optional functions are `vjp`, `frames`, `frames_vjp` and (floating phases) `forward_dynamics` (its mass matrix, bias and forward dynamics); the phase function is always generated";
+    pub const HINT: &'static str = "the optional functions are `vjp`, `frames`, `frames_vjp` and (floating phases) `forward_dynamics` (its mass matrix, bias and forward dynamics), `distributed` and `distributed_vjp` (the distributed method and its vector-Jacobian product); the phase function is always generated";
+
+    /// Whether only a floating phase has the function.
+    pub fn floating_only(self) -> bool {
+        matches!(
+            self,
+            PhaseFunction::ForwardDynamics
+                | PhaseFunction::Distributed
+                | PhaseFunction::DistributedVjp
+        )
+    }
 
     pub fn parse(name: &str) -> Option<PhaseFunction> {
         PhaseFunction::ALL.into_iter().find(|f| f.name() == name)
@@ -434,6 +450,8 @@ impl PhaseFunction {
             PhaseFunction::Frames => "frames",
             PhaseFunction::FramesVjp => "frames_vjp",
             PhaseFunction::ForwardDynamics => "forward_dynamics",
+            PhaseFunction::Distributed => "distributed",
+            PhaseFunction::DistributedVjp => "distributed_vjp",
         }
     }
 }

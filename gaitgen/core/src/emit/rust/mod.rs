@@ -29,7 +29,15 @@ use phase::{PhaseGraphs, PhaseWriter};
 /// The macro name of the section markers.
 const SECTION_MARKER: &str = "__gaitgen_section";
 
+/// A floating phase's distributed method and its vector-Jacobian product, where generated.
+#[derive(Clone, Debug, Default)]
+pub struct Distributed {
+    pub function: Option<PhaseGraph>,
+    pub vjp: Option<VjpGraph>,
+}
+
 /// The whole file before formatting, and the labels of its section markers.
+#[allow(clippy::too_many_arguments)] // one slice per kind of function, all per phase
 pub fn file_tokens(
     model: &Model,
     phases: &[PhaseGraph],
@@ -37,6 +45,7 @@ pub fn file_tokens(
     vjps: &[(Option<VjpGraph>, Option<VjpGraph>)],
     counts: &[OpCounts],
     forward: &[Option<ForwardGraphs>],
+    distributed: &[Distributed],
     options: &Options,
 ) -> (TokenStream, Vec<String>) {
     let generic = file::generic_param(options);
@@ -49,6 +58,8 @@ pub fn file_tokens(
                 vjp: vjps[p].0.as_ref(),
                 frames_vjp: vjps[p].1.as_ref(),
                 counts: &counts[p],
+                distributed: distributed[p].function.as_ref(),
+                distributed_vjp: distributed[p].vjp.as_ref(),
             };
             let module = writer.module(p, &graphs);
             let forward = forward

@@ -33,6 +33,18 @@ pub(super) struct PhaseGraphs<'a> {
     pub(super) vjp: Option<&'a VjpGraph>,
     pub(super) frames_vjp: Option<&'a VjpGraph>,
     pub(super) counts: &'a OpCounts,
+    /// A floating phase's distributed method and its vector-Jacobian product.
+    pub(super) distributed: Option<&'a PhaseGraph>,
+    pub(super) distributed_vjp: Option<&'a VjpGraph>,
+}
+
+/// Which of a floating phase's two inverse dynamics a function is.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Method {
+    /// The measured loads applied as they are (the phase function).
+    Measured,
+    /// The loads the motion needs, shared as the measured ones (`<phase>_distributed`).
+    Distributed,
 }
 
 impl<'a> PhaseWriter<'a> {
@@ -55,12 +67,39 @@ impl<'a> PhaseWriter<'a> {
         fns.extend(graphs.frames.map(|_| names::frames_function(name)));
         fns.extend(graphs.vjp.map(|_| names::vjp_function(name)));
         fns.extend(graphs.frames_vjp.map(|_| names::frames_vjp_function(name)));
-        let f = self.phase_fn(phase, graphs.phase, graphs.counts);
+        // No dispatcher calls the distributed method: its names are re-exported apart, so that
+        // a crate that includes the file in a private module and leaves them unused is not
+        // warned.
+        let mut distributed_fns = Vec::new();
+        distributed_fns.extend(
+            graphs
+                .distributed
+                .map(|_| names::distributed_function(name)),
+        );
+        distributed_fns.extend(
+            graphs
+                .distributed_vjp
+                .map(|_| names::distributed_vjp_function(name)),
+        );
+        let distributed_use = (!distributed_fns.is_empty()).then(|| {
+            quote! {
+                #[allow(unused_imports)]
+                pub use #module::{#(#distributed_fns),*};
+            }
+        });
+        let f = self.phase_fn(phase, graphs.phase, graphs.counts, Method::Measured);
         let ff = graphs.frames.map(|g| self.frames_fn(phase, g));
         let v = graphs
             .vjp
-            .map(|g| self.phase_vjp_fn(phase, g, graphs.phase));
+            .map(|g| self.phase_vjp_fn(phase, g, graphs.phase, Method::Measured));
         let fv = graphs.frames_vjp.map(|g| self.frames_vjp_fn(phase, g));
+        let d = graphs.distributed.map(|g| {
+            let counts = counts_of(&g.graph, g.outputs.all().collect());
+            self.phase_fn(phase, g, &counts, Method::Distributed)
+        });
+        let dv = graphs
+            .distributed_vjp
+            .map(|g| self.phase_vjp_fn(phase, g, graphs.phase, Method::Distributed));
         let loads = graphs
             .phase
             .loads
@@ -69,11 +108,13 @@ impl<'a> PhaseWriter<'a> {
         quote! {
             #loads
             pub use #module::{#(#fns),*};
+            #distributed_use
             mod #module {
                 use super::*;
                 #f
                 #ff
                 #v #fv
+                #d #dv
             }
         }
     }
@@ -100,10 +141,20 @@ impl<'a> PhaseWriter<'a> {
         }
     }
 
-    /// `<phase>(q, qd, qdd[, sta | , loads]) -> Output<S>`, the inverse dynamics of a phase.
-    fn phase_fn(&mut self, phase: usize, pg: &PhaseGraph, counts: &OpCounts) -> TokenStream {
+    /// `<phase>(q, qd, qdd[, sta | , loads]) -> Output<S>`, the inverse dynamics of a phase;
+    /// `<phase>_distributed(q, qd, qdd, loads)` by the distributed method.
+    fn phase_fn(
+        &mut self,
+        phase: usize,
+        pg: &PhaseGraph,
+        counts: &OpCounts,
+        method: Method,
+    ) -> TokenStream {
         let ph = &self.model.phases[phase];
-        let name = names::function(&ph.name);
+        let name = match method {
+            Method::Measured => names::function(&ph.name),
+            Method::Distributed => names::distributed_function(&ph.name),
+        };
         let outputs: Vec<Id> = pg.outputs.all().collect();
         let stems = self.load_stems(pg);
         let inputs = InputNames {
@@ -113,10 +164,20 @@ impl<'a> PhaseWriter<'a> {
         };
         let body = self.body(&pg.graph, &outputs, inputs);
         let output = output_struct(&pg.outputs, &body.operand);
-        let mut docs = vec![format!(" Inverse dynamics of phase `{}`.", ph.name)];
-        match &pg.loads {
-            Some(loaded) => docs.extend(self.floating_docs(phase, loaded)),
-            None => docs.push(self.stance_doc(phase, pg.double_stance)),
+        let mut docs = vec![match method {
+            Method::Measured => format!(" Inverse dynamics of phase `{}`.", ph.name),
+            Method::Distributed => format!(
+                " Inverse dynamics of phase `{}` by the distributed method (seed 001, section 4): the external loads the motion needs, shared between the loaded segments as the measured `loads` are, so that no residual is left.",
+                ph.name
+            ),
+        }];
+        match (&pg.loads, method) {
+            (Some(loaded), Method::Measured) => docs.extend(self.floating_docs(phase, loaded)),
+            (Some(loaded), Method::Distributed) => {
+                docs.extend(self.floating_docs(phase, loaded).into_iter().take(2));
+                docs.push(distributed_doc(&names::function(&ph.name).to_string()));
+            }
+            (None, _) => docs.push(self.stance_doc(phase, pg.double_stance)),
         }
         docs.push(counts_doc(counts));
         let extra = if pg.double_stance {
@@ -240,10 +301,22 @@ impl<'a> PhaseWriter<'a> {
     /// `<phase>_vjp(q, qd, qdd[, sta], bar) -> Cotangents<S>`, the vector-Jacobian product of
     /// a phase function; of a floating phase `<phase>_vjp(q, qd, qdd, loads, bar) ->
     /// (Cotangents<S>, [[S; 9]; L])`, with the cotangents of the loads.
-    fn phase_vjp_fn(&mut self, phase: usize, vg: &VjpGraph, pg: &PhaseGraph) -> TokenStream {
+    fn phase_vjp_fn(
+        &mut self,
+        phase: usize,
+        vg: &VjpGraph,
+        pg: &PhaseGraph,
+        method: Method,
+    ) -> TokenStream {
         let ph = &self.model.phases[phase];
-        let name = names::vjp_function(&ph.name);
-        let forward = names::function(&ph.name).to_string();
+        let (name, forward) = match method {
+            Method::Measured => (names::vjp_function(&ph.name), names::function(&ph.name)),
+            Method::Distributed => (
+                names::distributed_vjp_function(&ph.name),
+                names::distributed_function(&ph.name),
+            ),
+        };
+        let forward = forward.to_string();
         let what = if pg.floating() {
             "the cotangents of `q`, `qd`, `qdd` and, second, of `loads` (in the layout of `loads`) for cotangents `bar` of its outputs (in the order of [`Output::values`])"
         } else {
@@ -316,6 +389,13 @@ impl<'a> PhaseWriter<'a> {
             quote!(FrameCotangents { q: #q, qd: #qd }),
         )
     }
+}
+
+/// The doc paragraph of a distributed method's rule and outputs.
+fn distributed_doc(measured: &str) -> String {
+    format!(
+        " The rule (`gaitgen`'s README, \"Measured gait\"): the inverse dynamics without the loads leaves at the base the total external force `F` and moment `M` the motion needs; with `L` the sum of the loads' vertical forces, each loaded segment takes the force `s F`, `s` its vertical force over `L`, at its measured centre of pressure moved by one correction common to all (so that the moments add up to `M`), and the share `s` of the total's free moment. A set that does not count as loaded is passed as zero (`gaitgen id`: 20 N or less); with no vertical load at all nothing is applied and the residuals stay. The outputs are as [`{measured}`]'s: the base's `tau` are zero but for rounding, and a loaded foot's ground reaction is its share."
+    )
 }
 
 /// `loads: &[[S; 9]; L]`, the measured-loads parameter of a floating phase's functions.
