@@ -191,7 +191,7 @@ pub fn record_phase(model: &Model, phase: usize) -> Result<PhaseGraph, RecordErr
 
 /// Records a floating phase by the distributed method: the same inputs and outputs as
 /// [`record_phase`], the measured loads shared as
-/// [`inverse_dynamics_distributed`](crate::dynamics::rnea::inverse_dynamics_distributed) says.
+/// [`inverse_dynamics_distributed`] says.
 pub fn record_distributed(model: &Model, phase: usize) -> Result<PhaseGraph, RecordError> {
     record(model, phase, inverse_dynamics_distributed)
 }
