@@ -601,6 +601,8 @@ fn contact_models_in_the_loop_run_and_bad_combinations_are_refused() {
         "joints",
         "--contact",
         "spheres",
+        "--fit-swarm",
+        "4,2",
         "--duration",
         "0.005",
         "-o",
@@ -612,6 +614,29 @@ fn contact_models_in_the_loop_run_and_bad_combinations_are_refused() {
         stdout.contains("the reactions from the contact models"),
         "{stdout}"
     );
+    assert!(
+        stdout.contains("fitted spheres (both feet; 37 frames, swarm 4x2): centres and radii"),
+        "{stdout}"
+    );
+    assert!(stdout.contains("completed 0.005 s"), "{stdout}");
+    let out = gaitgen(&[
+        "track",
+        spec,
+        "--reference",
+        trial,
+        "--actuation",
+        "joints",
+        "--contact",
+        "spheres",
+        "--given-spheres",
+        "--duration",
+        "0.005",
+        "-o",
+        s(&spheres),
+    ]);
+    let stdout = text(&out.stdout);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert!(!stdout.contains("fitted spheres"), "{stdout}");
     assert!(stdout.contains("completed 0.005 s"), "{stdout}");
     let case3 = dir.join("case3");
     let out = gaitgen(&[
@@ -660,11 +685,29 @@ fn contact_models_in_the_loop_run_and_bad_combinations_are_refused() {
         (vec![sole], "--sole applies to `--contact planar` only"),
         (
             vec!["--fit-swarm", "4,2"],
-            "--fit-swarm applies to `--contact planar` only",
+            "--fit-swarm applies to `--contact planar|spheres` only",
         ),
         (
             vec!["--contact", "spheres", sole],
             "--sole applies to `--contact planar` only",
+        ),
+        (
+            vec!["--given-spheres"],
+            "--given-spheres applies to `--contact spheres` only",
+        ),
+        (
+            vec!["--contact", "planar", "--given-spheres"],
+            "--given-spheres applies to `--contact spheres` only",
+        ),
+        (
+            vec![
+                "--contact",
+                "spheres",
+                "--given-spheres",
+                "--fit-swarm",
+                "4,2",
+            ],
+            "which --given-spheres skips: give one",
         ),
         (
             vec!["--contact", "planar", "--sole=-0.05"],

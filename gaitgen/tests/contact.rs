@@ -7,6 +7,7 @@ use gaitgen::contact::{
     BodyState, Bristle, BristleState, Contact, Friction, Ground, HuntCrossley, PlanarFoot,
     PlanarFootParams, Sphere, Swarm, total_wrench,
 };
+use gaitgen::dynamics::Wrench;
 use gaitgen::nalgebra::{Matrix3, Vector3};
 use proptest::prelude::*;
 
@@ -617,23 +618,20 @@ fn a_fit_refuses_bad_settings_and_frames() {
     assert!(e.to_string().contains("frame 3"), "{e}");
 }
 
-#[test]
-fn spheres_fitted_to_a_stance_reproduce_its_reactions() {
-    use gaitgen::contact::{FootFrame, SphereFit, fit_spheres, sphere_errors};
+/// Three spheres (two at the heel, one under the forefoot) and 24 states of a foot rolling
+/// forward over them (heel, flat, forefoot), sinking 3 mm under the lowest sphere, moving
+/// forward and a little sideways, `side` metres to the right.
+fn rolling_foot(side: f64) -> (Vec<Sphere>, Vec<BodyState>) {
     let normal = HuntCrossley::new(2e6, 1.5, 1.0).expect("valid");
     let at = |x: f64, y: f64, z: f64, r: f64| {
         Sphere::new(Vector3::new(x, y, z), r, normal, Friction::seed()).expect("valid")
     };
-    // Two heel spheres and one under the forefoot.
-    let truth = [
+    let truth = vec![
         at(0.02, -0.04, -0.05, 0.02),
         at(-0.02, -0.04, -0.05, 0.02),
         at(0.0, 0.15, -0.06, 0.015),
     ];
-    let ground = Ground::default();
-    // The foot rolls forward over the three (heel, flat, forefoot), sinking 3 mm under the
-    // lowest sphere, moving forward and a little sideways.
-    let frames: Vec<FootFrame> = (0..24)
+    let states = (0..24)
         .map(|i| {
             let t = i as f64 / 23.0;
             let angle: f64 = 0.25 - 0.6 * t;
@@ -643,17 +641,35 @@ fn spheres_fitted_to_a_stance_reproduce_its_reactions() {
                 .iter()
                 .map(|b| (rotation * b.centre).z - b.radius)
                 .fold(f64::INFINITY, f64::min);
-            let state = BodyState {
+            BodyState {
                 rotation,
-                position: Vector3::new(0.01 * t, 0.15 * t, -lowest - 0.003),
+                position: Vector3::new(side + 0.01 * t, 0.15 * t, -lowest - 0.003),
                 velocity: Vector3::new(0.01, 0.15, 0.02),
                 angular_velocity: Vector3::new(-0.6, 0.0, 0.0),
-            };
-            let contacts: Vec<Contact> = truth.iter().map(|b| b.contact(&state, &ground)).collect();
-            FootFrame {
-                state,
-                reaction: total_wrench(&contacts),
             }
+        })
+        .collect();
+    (truth, states)
+}
+
+fn spheres_wrench(spheres: &[Sphere], state: &BodyState) -> Wrench<f64> {
+    let contacts: Vec<Contact> = spheres
+        .iter()
+        .map(|b| b.contact(state, &Ground::default()))
+        .collect();
+    total_wrench(&contacts)
+}
+
+#[test]
+fn spheres_fitted_to_a_stance_reproduce_its_reactions() {
+    use gaitgen::contact::{FootFrame, SphereFit, fit_spheres, sphere_errors};
+    let ground = Ground::default();
+    let (truth, states) = rolling_foot(0.0);
+    let frames: Vec<FootFrame> = states
+        .into_iter()
+        .map(|state| FootFrame {
+            state,
+            reaction: spheres_wrench(&truth, &state),
         })
         .collect();
     let mean_normal = frames.iter().map(|f| f.reaction.force.z).sum::<f64>() / 24.0;
@@ -694,4 +710,80 @@ fn spheres_fitted_to_a_stance_reproduce_its_reactions() {
         "{after:?} vs {before:?}"
     );
     assert_eq!(fitted.spheres.len(), 3);
+}
+
+/// One set of spheres fitted to two feet and their summed reaction (the pre-process of
+/// `gaitgen track --contact spheres`): both feet carry the same three spheres, the one foot
+/// rolling 0.2 m to the right of the other and half a cycle behind it; the fit reproduces the
+/// whole reaction to a fifth of the normal force's error of spheres in the middle of the
+/// search box (the swarm stops short of the exact spheres), and its reported errors are those
+/// of its spheres.
+#[test]
+fn spheres_fitted_to_two_feet_reproduce_their_whole_reaction() {
+    use gaitgen::contact::{FeetFrame, SphereFit, fit_feet_spheres, total_sphere_errors};
+    let ground = Ground::default();
+    let (truth, right) = rolling_foot(0.1);
+    let (_, left) = rolling_foot(-0.1);
+    let frames: Vec<FeetFrame> = (0..right.len())
+        .map(|i| {
+            let states = vec![right[i], left[(i + 12) % left.len()]];
+            let reaction = states.iter().fold(Wrench::zero(), |w, s| {
+                let c = spheres_wrench(&truth, s);
+                Wrench {
+                    force: w.force + c.force,
+                    moment: w.moment + c.moment,
+                }
+            });
+            FeetFrame { states, reaction }
+        })
+        .collect();
+    let mean_normal = frames.iter().map(|f| f.reaction.force.z).sum::<f64>() / 24.0;
+    let fit = SphereFit {
+        spheres: 3,
+        swarm: Swarm {
+            particles: 30,
+            iterations: 150,
+            ..Swarm::default()
+        },
+        ..SphereFit::default()
+    };
+    let fitted = fit_feet_spheres(&frames, &ground, &fit).expect("fits");
+    let again = total_sphere_errors(&fitted.spheres, &frames, &ground);
+    assert_eq!(fitted.errors, again);
+    // The truth itself has no error; the middle of the box, for scale, a large one.
+    let exact = total_sphere_errors(&truth, &frames, &ground);
+    assert!(exact.normal < 1e-9 && exact.moment < 1e-9, "{exact:?}");
+    let middle: Vec<Sphere> = (0..3)
+        .map(|_| {
+            let n = HuntCrossley::new(1e6, 1.5, 2.5).expect("valid");
+            Sphere::new(Vector3::new(0.0, 0.06, -0.04), 0.0275, n, Friction::seed()).expect("valid")
+        })
+        .collect();
+    let before = total_sphere_errors(&middle, &frames, &ground);
+    eprintln!(
+        "mean normal {mean_normal} N\nmiddle {before:?}\nfitted {:?}",
+        fitted.errors
+    );
+    assert!(
+        fitted.errors.normal < 0.2 * mean_normal,
+        "{:?}",
+        fitted.errors
+    );
+    assert!(
+        fitted.errors.normal < 0.2 * before.normal,
+        "{:?} vs {before:?}",
+        fitted.errors
+    );
+    // The moments are about the feet's mid-point, 0.1 m from each: a force error there
+    // carries a moment error with it.
+    assert!(
+        fitted.errors.tangential < 0.3 * before.tangential,
+        "{:?} vs {before:?}",
+        fitted.errors
+    );
+    assert!(
+        fitted.errors.moment < 0.5 * before.moment,
+        "{:?} vs {before:?}",
+        fitted.errors
+    );
 }

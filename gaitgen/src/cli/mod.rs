@@ -244,8 +244,8 @@ pub struct TrackArgs {
     /// evaluated at the simulated state (seed 001 section 6.3) instead of the reference's:
     /// `planar` (the seed's volumetric foot of eq. 18 with its Table 2 parameters; the sole
     /// fitted to the reference's inverse-dynamics reactions first unless `--sole` gives it) or
-    /// `spheres` (Hunt-Crossley spheres at each foot's heel and forefoot, given parameters).
-    /// Not with `--reactions`.
+    /// `spheres` (four Hunt-Crossley spheres on each foot, their centres, radii and contact
+    /// parameters fitted the same way unless `--given-spheres`). Not with `--reactions`.
     #[arg(long, value_name = "planar|spheres")]
     pub contact: Option<String>,
     /// With `reactions` among `--outputs`: the gain K_P of the ground-reaction outputs (1/s;
@@ -261,8 +261,13 @@ pub struct TrackArgs {
     /// comma-separated (at least two); the fit is skipped.
     #[arg(long, value_name = "H,H,...", allow_hyphen_values = true)]
     pub sole: Option<String>,
-    /// With `--contact planar` and no `--sole`: the sole fit's particle swarm,
-    /// `PARTICLES,ITERATIONS` (seeded: the same fit every run). Default: 40,200.
+    /// With `--contact spheres`: the given spheres (one at the heel, two at the forefoot,
+    /// Hunt-Crossley 2e6 N/m^1.5) instead of a fit.
+    #[arg(long)]
+    pub given_spheres: bool,
+    /// With `--contact planar` and no `--sole`, or `--contact spheres` without
+    /// `--given-spheres`: the fit's particle swarm, `PARTICLES,ITERATIONS` (seeded: the same
+    /// fit every run). Default: 40,200.
     #[arg(long, value_name = "P,I")]
     pub fit_swarm: Option<String>,
     /// Computed torque control's proportional gain c_P (1/s²); c_D = 2 sqrt(c_P).

@@ -1,12 +1,13 @@
 //! `gaitgen track [SPEC] [--reference CYCLE.toml|TRIAL.mot] [--controller ff|pd|ctc] [--cp C]
 //! [--kp K --kd K] [--actuation full|joints] [--outputs DOF,...] [--weights W,NAME=W,...]
 //! [--perturbation FX,FY,FZ] [--reactions feet|base] [--contact planar|spheres [--sole H,...]
-//! [--fit-swarm P,I] [--reaction-gain K] [--reaction-weights WN,WT,WM]] [--step S]
+//! [--given-spheres] [--fit-swarm P,I] [--reaction-gain K] [--reaction-weights WN,WT,WM]]
+//! [--step S]
 //! [--integrator trapezoidal|rk4|euler] [--duration S] [-o DIR]`: forward dynamics of the
 //! model's floating phase tracking a gait cycle with every DOF actuated, or (`--actuation
 //! joints`) with the joints only, the ground reactions those of the reference's inverse
 //! dynamics, at the feet or on the base, or (`--contact`) those of contact models at the feet
-//! evaluated at the simulated state, the sole fitted first ([`crate::track`]).
+//! evaluated at the simulated state, the sole or the spheres fitted first ([`crate::track`]).
 //!
 //! The reference is a cycle file, or a trial's coordinates (`.mot` / `.sto`, read, filtered
 //! and differentiated as `gaitgen id` does). Prints the RMS errors in the form of seed 001's
@@ -29,7 +30,7 @@ use crate::measured::{Frame, model_frame, to_model};
 use crate::model::{Amount, Axis, DofOwner, Function, GeneralJoint, JointKind, Model, StepKind};
 use crate::output::{check_dir, create_dir, write_atomic};
 use crate::plot::{Chart, Series, stacked_svg};
-use crate::track::contact::{fit_soles, reaction_frames};
+use crate::track::contact::{fit_soles, fit_spheres, reaction_frames};
 use crate::track::{
     ContactLoads, Controller, DEFAULT_FLOATING, FootContact, InterpretedPlant, MAX_STEPS, Plant,
     Reactions, ReferenceMotion, TrackOptions, TrackRun, Underactuated, default_floating_model,
@@ -261,6 +262,7 @@ fn actuation(args: &TrackArgs, model: &Model, full: Controller) -> Result<Contro
                 ("--reactions", args.reactions.is_some()),
                 ("--contact", args.contact.is_some()),
                 ("--sole", args.sole.is_some()),
+                ("--given-spheres", args.given_spheres),
                 ("--fit-swarm", args.fit_swarm.is_some()),
                 ("--reaction-gain", args.reaction_gain.is_some()),
                 ("--reaction-weights", args.reaction_weights.is_some()),
@@ -376,20 +378,23 @@ pub enum ContactSettings {
         sole: Option<Vec<f64>>,
         swarm: (usize, u64),
     },
-    Spheres,
+    /// Spheres on each foot: the given ones, or fitted by a swarm of this many particles and
+    /// iterations.
+    Spheres { given: bool, swarm: (usize, u64) },
 }
 
-/// `--contact`, `--sole`, `--fit-swarm` checked against each other and `--reactions`; `None`
-/// without `--contact`.
+/// `--contact`, `--sole`, `--given-spheres`, `--fit-swarm` checked against each other and
+/// `--reactions`; `None` without `--contact`.
 fn contact_settings(args: &TrackArgs) -> Result<Option<ContactSettings>, CliError> {
     let Some(kind) = args.contact.as_deref() else {
-        for (name, given) in [
-            ("--sole", args.sole.is_some()),
-            ("--fit-swarm", args.fit_swarm.is_some()),
+        for (name, given, what) in [
+            ("--sole", args.sole.is_some(), "planar"),
+            ("--given-spheres", args.given_spheres, "spheres"),
+            ("--fit-swarm", args.fit_swarm.is_some(), "planar|spheres"),
         ] {
             if given {
                 return Err(message(format!(
-                    "{name} applies to `--contact planar` only"
+                    "{name} applies to `--contact {what}` only"
                 )));
             }
         }
@@ -401,8 +406,14 @@ fn contact_settings(args: &TrackArgs) -> Result<Option<ContactSettings>, CliErro
                 .to_string(),
         ));
     }
+    let swarm = fit_swarm(args.fit_swarm.as_deref())?;
     match kind {
         "planar" => {
+            if args.given_spheres {
+                return Err(message(
+                    "--given-spheres applies to `--contact spheres` only".to_string(),
+                ));
+            }
             let sole = match args.sole.as_deref() {
                 None => None,
                 Some(text) => {
@@ -428,46 +439,24 @@ fn contact_settings(args: &TrackArgs) -> Result<Option<ContactSettings>, CliErro
                     "--fit-swarm sets the sole's fit, which --sole skips: give one".to_string(),
                 ));
             }
-            let swarm = match args.fit_swarm.as_deref() {
-                None => (40, 200),
-                Some(text) => {
-                    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
-                    match parts[..] {
-                        [p, i] => match (p.parse::<usize>(), i.parse::<u64>()) {
-                            (Ok(p), Ok(i))
-                                if (2..=10_000).contains(&p) && (1..=1_000_000).contains(&i) =>
-                            {
-                                (p, i)
-                            }
-                            _ => {
-                                return Err(message(format!(
-                                    "--fit-swarm `{text}`: give PARTICLES (2 to 10 000) and \
-                                     ITERATIONS (1 to 1 000 000) as whole numbers"
-                                )));
-                            }
-                        },
-                        _ => {
-                            return Err(message(format!(
-                                "--fit-swarm `{text}`: give PARTICLES,ITERATIONS"
-                            )));
-                        }
-                    }
-                }
-            };
             Ok(Some(ContactSettings::Planar { sole, swarm }))
         }
         "spheres" => {
-            for (name, given) in [
-                ("--sole", args.sole.is_some()),
-                ("--fit-swarm", args.fit_swarm.is_some()),
-            ] {
-                if given {
-                    return Err(message(format!(
-                        "{name} applies to `--contact planar` only"
-                    )));
-                }
+            if args.sole.is_some() {
+                return Err(message(
+                    "--sole applies to `--contact planar` only".to_string(),
+                ));
             }
-            Ok(Some(ContactSettings::Spheres))
+            if args.given_spheres && args.fit_swarm.is_some() {
+                return Err(message(
+                    "--fit-swarm sets the spheres' fit, which --given-spheres skips: give one"
+                        .to_string(),
+                ));
+            }
+            Ok(Some(ContactSettings::Spheres {
+                given: args.given_spheres,
+                swarm,
+            }))
         }
         other => Err(message(format!(
             "--contact `{other}`: give `planar` (the seed's volumetric foot, eq. 18) or \
@@ -476,7 +465,30 @@ fn contact_settings(args: &TrackArgs) -> Result<Option<ContactSettings>, CliErro
     }
 }
 
-/// The contact models of every loaded segment, and for a fitted sole the line that reports it.
+/// `--fit-swarm P,I` (default 40,200).
+fn fit_swarm(text: Option<&str>) -> Result<(usize, u64), CliError> {
+    let Some(text) = text else {
+        return Ok((40, 200));
+    };
+    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+    match parts[..] {
+        [p, i] => match (p.parse::<usize>(), i.parse::<u64>()) {
+            (Ok(p), Ok(i)) if (2..=10_000).contains(&p) && (1..=1_000_000).contains(&i) => {
+                Ok((p, i))
+            }
+            _ => Err(message(format!(
+                "--fit-swarm `{text}`: give PARTICLES (2 to 10 000) and ITERATIONS (1 to \
+                 1 000 000) as whole numbers"
+            ))),
+        },
+        _ => Err(message(format!(
+            "--fit-swarm `{text}`: give PARTICLES,ITERATIONS"
+        ))),
+    }
+}
+
+/// The contact models of every loaded segment, and for a fitted sole or set of spheres the
+/// line that reports it.
 fn contact_models(
     settings: &ContactSettings,
     model: &Model,
@@ -523,10 +535,49 @@ fn contact_models(
             let models = vec![FootContact::Planar(foot); feet];
             Ok((ContactLoads::new(model, models), note))
         }
-        ContactSettings::Spheres => {
+        ContactSettings::Spheres { given: true, .. } => {
             let spheres = crate::track::contact::default_spheres().map_err(|e| e.to_string())?;
             let models = vec![FootContact::Spheres(spheres); feet];
             Ok((ContactLoads::new(model, models), None))
+        }
+        ContactSettings::Spheres {
+            given: false,
+            swarm,
+        } => {
+            let fit = crate::track::contact::seed_sphere_fit(swarm.0, swarm.1);
+            let probe = ContactLoads::new(model, Vec::new());
+            let every = reference.samples().div_ceil(50).max(1);
+            let frames = reaction_frames(plant, &probe, base, reference, every)
+                .map_err(|e| e.to_string())?;
+            let fitted = fit_spheres(&frames, &fit).map_err(|e| e.to_string())?;
+            let spheres: Vec<String> = fitted
+                .spheres
+                .iter()
+                .map(|s| {
+                    let c = s.centre;
+                    format!("({:.3}, {:.3}, {:.3}) r {:.3}", c.x, c.y, c.z, s.radius)
+                })
+                .collect();
+            let normal = fitted.spheres[0].normal;
+            let e = fitted.errors;
+            let note = format!(
+                "fitted spheres (both feet; {} frames, swarm {}x{}): centres and radii (m, \
+                 foot frame) {}; Hunt-Crossley {:.3e} N/m^{}, dissipation {:.3} s/m; RMS \
+                 against the inverse-dynamics reaction: normal {:.1} N, tangential {:.1} N, \
+                 moment {:.1} N m",
+                frames.len(),
+                swarm.0,
+                swarm.1,
+                spheres.join(", "),
+                normal.stiffness,
+                normal.exponent,
+                normal.dissipation,
+                e.normal,
+                e.tangential,
+                e.moment
+            );
+            let models = vec![FootContact::Spheres(fitted.spheres); feet];
+            Ok((ContactLoads::new(model, models), Some(note)))
         }
     }
 }

@@ -163,19 +163,12 @@ fn squared_errors(
         let about_ankle = |w: &Wrench<f64>| w.moment - ankle.cross(&w.force);
         let m = model(&frame.state);
         let r = &frame.reaction;
-        let df = m.force - r.force;
-        let dm = about_ankle(&m) - about_ankle(r);
-        sums[0] += df.z * df.z;
-        match plane {
-            Plane::Sagittal => {
-                sums[1] += df.y * df.y;
-                sums[2] += dm.x * dm.x;
-            }
-            Plane::Spatial => {
-                sums[1] += df.x * df.x + df.y * df.y;
-                sums[2] += dm.norm_squared();
-            }
-        }
+        add_errors(
+            &mut sums,
+            plane,
+            m.force - r.force,
+            about_ankle(&m) - about_ankle(r),
+        );
     }
     sums
 }
@@ -413,6 +406,51 @@ pub fn fit_spheres(
     fit: &SphereFit,
 ) -> Result<FittedSpheres, FitError> {
     check_inputs(frames, &fit.swarm)?;
+    fit_sphere_set(fit, frames.len(), |spheres| {
+        squared_errors(frames, Plane::Spatial, |s| {
+            sphere_wrench(spheres, s, ground)
+        })
+    })
+}
+
+/// Fits one set of spheres, the same on every body (both feet), to frames of several bodies
+/// and their whole reaction (all components; moments about the mean of the bodies' origins):
+/// the 3D counterpart of [`fit_planar_soles`].
+pub fn fit_feet_spheres(
+    frames: &[FeetFrame],
+    ground: &Ground,
+    fit: &SphereFit,
+) -> Result<FittedSpheres, FitError> {
+    check_inputs(&single_frames(frames), &fit.swarm)?;
+    fit_sphere_set(fit, frames.len(), |spheres| {
+        total_errors(frames, Plane::Spatial, |s| {
+            sphere_wrench(spheres, s, ground)
+        })
+    })
+}
+
+/// How well one set of spheres on every body of the frames reproduces their whole reactions
+/// (all components).
+pub fn total_sphere_errors(
+    spheres: &[Sphere],
+    frames: &[FeetFrame],
+    ground: &Ground,
+) -> ReactionErrors {
+    rms(
+        total_errors(frames, Plane::Spatial, |s| {
+            sphere_wrench(spheres, s, ground)
+        }),
+        frames.len(),
+    )
+}
+
+/// The search of [`fit_spheres`] and [`fit_feet_spheres`], the squared errors of a set of
+/// spheres (normal, tangential, moment) summed over `frames` frames by `sums`.
+fn fit_sphere_set(
+    fit: &SphereFit,
+    frames: usize,
+    sums: impl Fn(&[Sphere]) -> [f64; 3],
+) -> Result<FittedSpheres, FitError> {
     in_range("spheres", fit.spheres, 1..=100)?;
     for k in 0..3 {
         check("centre_low", fit.centre_low[k], f64::MIN, false)?;
@@ -443,17 +481,11 @@ pub fn fit_spheres(
     lower.extend([fit.stiffness_low.log10(), fit.dissipation_low]);
     upper.extend([fit.stiffness_high.log10(), fit.dissipation_high]);
     let (best, cost_found) = search(lower, upper, &fit.swarm, |x| match spheres_of(x, fit) {
-        Ok(spheres) => cost(
-            squared_errors(frames, Plane::Spatial, |s| {
-                sphere_wrench(&spheres, s, ground)
-            }),
-            frames.len(),
-            &fit.swarm,
-        ),
+        Ok(spheres) => cost(sums(&spheres), frames, &fit.swarm),
         Err(_) => f64::INFINITY,
     })?;
     let spheres = spheres_of(&best, fit)?;
-    let errors = sphere_errors(&spheres, frames, ground);
+    let errors = rms(sums(&spheres), frames);
     Ok(FittedSpheres {
         spheres,
         cost: cost_found,
@@ -461,9 +493,13 @@ pub fn fit_spheres(
     })
 }
 
-/// The sagittal errors of the summed contact wrenches of several bodies against the whole
-/// reaction, moments about the mean of the bodies' origins.
-fn total_errors(frames: &[FeetFrame], model: impl Fn(&BodyState) -> Wrench<f64>) -> [f64; 3] {
+/// The errors of the summed contact wrenches of several bodies against the whole reaction
+/// (as [`squared_errors`]), moments about the mean of the bodies' origins.
+fn total_errors(
+    frames: &[FeetFrame],
+    plane: Plane,
+    model: impl Fn(&BodyState) -> Wrench<f64>,
+) -> [f64; 3] {
     let mut sums = [0.0; 3];
     for frame in frames {
         let count = frame.states.len().max(1) as f64;
@@ -481,13 +517,38 @@ fn total_errors(frames: &[FeetFrame], model: impl Fn(&BodyState) -> Wrench<f64>)
             }
         });
         let r = &frame.reaction;
-        let df = m.force - r.force;
-        let dm = about(&m) - about(r);
-        sums[0] += df.z * df.z;
-        sums[1] += df.y * df.y;
-        sums[2] += dm.x * dm.x;
+        add_errors(&mut sums, plane, m.force - r.force, about(&m) - about(r));
     }
     sums
+}
+
+/// A frame's force and moment differences into the sums of squares (normal, tangential,
+/// moment) the plane counts.
+fn add_errors(sums: &mut [f64; 3], plane: Plane, df: Vector3<f64>, dm: Vector3<f64>) {
+    sums[0] += df.z * df.z;
+    match plane {
+        Plane::Sagittal => {
+            sums[1] += df.y * df.y;
+            sums[2] += dm.x * dm.x;
+        }
+        Plane::Spatial => {
+            sums[1] += df.x * df.x + df.y * df.y;
+            sums[2] += dm.norm_squared();
+        }
+    }
+}
+
+/// Each body of each frame as a frame of its own with the whole reaction (for the checks).
+fn single_frames(frames: &[FeetFrame]) -> Vec<FootFrame> {
+    frames
+        .iter()
+        .flat_map(|f| {
+            f.states.iter().map(|s| FootFrame {
+                state: *s,
+                reaction: f.reaction,
+            })
+        })
+        .collect()
 }
 
 /// How well one planar foot on every body of the frames reproduces their whole reactions
@@ -498,7 +559,9 @@ pub fn total_reaction_errors(
     ground: &Ground,
 ) -> ReactionErrors {
     rms(
-        total_errors(frames, |s| foot.contact(s, ground).wrench()),
+        total_errors(frames, Plane::Sagittal, |s| {
+            foot.contact(s, ground).wrench()
+        }),
         frames.len(),
     )
 }
@@ -510,17 +573,8 @@ pub fn fit_planar_soles(
     ground: &Ground,
     fit: &SoleFit,
 ) -> Result<FittedSole, FitError> {
-    let single: Vec<FootFrame> = frames
-        .iter()
-        .flat_map(|f| {
-            f.states.iter().map(|s| FootFrame {
-                state: *s,
-                reaction: f.reaction,
-            })
-        })
-        .collect();
-    check_inputs(&single, &fit.swarm)?;
+    check_inputs(&single_frames(frames), &fit.swarm)?;
     fit_sole(fit, frames.len(), |f| {
-        total_errors(frames, |s| f.contact(s, ground).wrench())
+        total_errors(frames, Plane::Sagittal, |s| f.contact(s, ground).wrench())
     })
 }

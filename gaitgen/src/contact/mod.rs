@@ -29,8 +29,8 @@ mod sphere;
 
 pub use fit::{
     FeetFrame, FitError, FittedSole, FittedSpheres, FootFrame, ReactionErrors, SoleFit, SphereFit,
-    Swarm, fit_planar_sole, fit_planar_soles, fit_spheres, reaction_errors, sphere_errors,
-    total_reaction_errors,
+    Swarm, fit_feet_spheres, fit_planar_sole, fit_planar_soles, fit_spheres, reaction_errors,
+    sphere_errors, total_reaction_errors, total_sphere_errors,
 };
 pub use friction::{Bristle, BristleState, Friction};
 pub use planar::{DEFAULT_SEGMENTS, PlanarFoot, PlanarFootParams};

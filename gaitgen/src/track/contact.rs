@@ -25,8 +25,8 @@ use super::TrackError;
 use super::plant::{InterpretedPlant, Plant};
 use super::reference::ReferenceMotion;
 use crate::contact::{
-    BodyState, FeetFrame, FittedSole, Friction, Ground, PlanarFoot, SoleFit, Sphere,
-    fit_planar_soles,
+    BodyState, FeetFrame, FittedSole, FittedSpheres, Friction, Ground, PlanarFoot, SoleFit, Sphere,
+    SphereFit, fit_feet_spheres, fit_planar_soles,
 };
 use crate::dynamics::rnea::BodyMotion;
 use crate::dynamics::{Dual, Real, Wrench};
@@ -423,6 +423,33 @@ pub fn seed_sole_fit(particles: usize, iterations: u64) -> SoleFit {
             seed: 1,
         },
         ..SoleFit::default()
+    }
+}
+
+/// Fits one set of spheres for every foot to the frames ([`fit_feet_spheres`]).
+pub fn fit_spheres(frames: &[FeetFrame], fit: &SphereFit) -> Result<FittedSpheres, TrackError> {
+    fit_feet_spheres(frames, &Ground::default(), fit)
+        .map_err(|e| TrackError::Model(format!("the spheres' fit: {e}")))
+}
+
+/// The spheres' fit the command line runs (the seed's section 7: one sphere at the forefoot,
+/// three at the hindfoot, found by a global search): four spheres on each foot, their centres
+/// within 0.05 m of the foot's midline, from 0.08 m behind the ankle to 0.2 m ahead and up to
+/// 0.25 m below it (the sole fit's range), radii 5 to 50 mm, one Hunt-Crossley stiffness (1e4 to 1e8 N/m^1.5, on a log
+/// scale) and dissipation (0 to 5 s/m) for all, the seed's friction; the moment weighted 10
+/// as in [`seed_sole_fit`]; `particles` and `iterations` of the swarm, seed 1.
+pub fn seed_sphere_fit(particles: usize, iterations: u64) -> SphereFit {
+    SphereFit {
+        spheres: 4,
+        centre_low: Vector3::new(-0.05, -0.08, -0.25),
+        centre_high: Vector3::new(0.05, 0.2, 0.0),
+        swarm: crate::contact::Swarm {
+            moment_weight: 10.0,
+            particles,
+            iterations,
+            seed: 1,
+        },
+        ..SphereFit::default()
     }
 }
 
