@@ -304,3 +304,111 @@ fn a_batch_runs_every_trial_of_a_folder() {
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// `gaitgen track` with a trial and its measured reactions (`--grf`): the feet carry the
+/// inverse dynamics' reactions by the distributed method, which are consistent with the
+/// motion, so at every sample the floating phase with them as loads needs nothing of the base;
+/// the underactuated run at the feet completes with no force on the base.
+#[test]
+fn a_trial_tracked_with_its_measured_reactions_at_the_feet() {
+    use gaitgen::dynamics::{Input, Reference, Wrench};
+    use gaitgen::measured::{Method, Request, run};
+    use gaitgen::track::ReferenceMotion;
+    let dir = scratch_dir("track-opensim-grf");
+    let spec = import(&dir);
+    let model = gaitgen::load_spec_file(&spec).unwrap();
+    let (coordinates, grf) = (trial("coordinates.mot"), trial("grf.mot"));
+    let request = Request {
+        spec: "gait23".to_string(),
+        coordinates: coordinates.clone(),
+        grf: Some(grf.clone()),
+        loads: None,
+        coordinate_map: None,
+        phase: None,
+        cutoff: Some(6.0),
+        from: None,
+        to: None,
+        frame: None,
+        method: Method::Distributed,
+    };
+    let analysis = run(&model, &request).unwrap();
+    let reference = ReferenceMotion::from_trial(&model, &coordinates, Some(6.0))
+        .unwrap()
+        .with_measured_reactions(&model, &analysis.results)
+        .unwrap();
+    let phase = model.phase_id("floating").unwrap();
+    let loaded = model.phases[phase].supports.clone();
+    assert_eq!(reference.loads(), loaded.len());
+    let weight = model.total_mass() * 9.80665;
+    let mut solver = Reference::new(&model);
+    let mut worst = 0.0f64;
+    let mut carried = 0.0f64;
+    for k in 0..reference.samples() {
+        let [q, qd, qdd] = reference.sample(k);
+        let mut external = vec![Wrench::zero(); model.segments.len()];
+        for (l, &b) in loaded.iter().enumerate() {
+            let r = reference.reaction(k, l).unwrap();
+            external[b].force = gaitgen::nalgebra::Vector3::new(r[0], r[1], r[2]);
+            external[b].moment = gaitgen::nalgebra::Vector3::new(r[3], r[4], r[5]);
+            carried = carried.max(r[1].abs() / weight);
+        }
+        let input = Input {
+            q,
+            qd,
+            qdd,
+            sta: 0.0,
+            external: Some(&external),
+        };
+        let out = solver.solve(phase, &input).unwrap();
+        // The root's joint to the ground is the base: its six DOFs are the first.
+        for d in 0..6 {
+            worst = worst.max(out.tau[d].abs() / weight);
+        }
+    }
+    eprintln!("reactions at the feet: base residual {worst:e} BW, vertical up to {carried} BW");
+    assert!(worst < 1e-9, "{worst:e}");
+    assert!(carried > 0.5, "the feet carry the body: {carried}");
+
+    let out = dir.join("out");
+    let o = gaitgen(&[
+        "track",
+        s(&spec),
+        "--reference",
+        s(&coordinates),
+        "--grf",
+        s(&grf),
+        "--actuation",
+        "joints",
+        "--duration",
+        "0.05",
+        "-o",
+        s(&out),
+    ]);
+    let stdout = text(&o.stdout);
+    assert!(o.status.success(), "{}{stdout}", text(&o.stderr));
+    assert!(stdout.contains("the reactions at the feet"), "{stdout}");
+    assert!(stdout.contains("completed 0.050 s"), "{stdout}");
+    // Refused: reactions of a trial for a cycle; loads without reactions.
+    for (extra, expected) in [
+        (
+            vec!["track", "--grf", s(&grf)],
+            "--grf gives a trial's ground reactions",
+        ),
+        (
+            vec![
+                "track",
+                s(&spec),
+                "--reference",
+                s(&coordinates),
+                "--loads",
+                s(&grf),
+            ],
+            "--loads names the force sets of a --grf file: give --grf too",
+        ),
+    ] {
+        let o = gaitgen(&extra);
+        assert!(!o.status.success());
+        assert!(text(&o.stderr).contains(expected), "{}", text(&o.stderr));
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}

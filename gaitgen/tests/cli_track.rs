@@ -149,7 +149,7 @@ fn bad_arguments_say_what_is_wrong() {
             ],
             // An imported model's base is its root's joint to the ground, which the
             // underactuated control takes; a trial carries no reactions for the feet.
-            "carry no ground reactions to apply at the feet; give `--reactions base`",
+            "carry no ground reactions to apply at the feet; give its measured reactions with --grf, or `--reactions base`",
         ),
         (
             vec!["--actuation", "pelvis", "-o", o],

@@ -207,6 +207,17 @@ pub struct TrackArgs {
     /// A trial reference's low-pass cut-off in Hz (zero-lag Butterworth), or `none`.
     #[arg(long, value_name = "HZ|none", default_value = "6")]
     pub cutoff: String,
+    /// With a trial as the reference: its measured ground reactions (OpenSim external loads
+    /// `.mot`, as `gaitgen id` reads them), so that the feet carry reactions
+    /// (`--reactions feet`): those of the inverse dynamics by the distributed method, the
+    /// total the motion needs shared between the feet as measured (seed 001 sections 4 and
+    /// 6.1), filtered at `--cutoff`.
+    #[arg(long, value_name = "GRF.mot")]
+    pub grf: Option<PathBuf>,
+    /// With `--grf`: which force set acts on which segment (a loads TOML or OpenSim's
+    /// `ExternalLoads` XML; default: each loaded segment takes the set of its side).
+    #[arg(long, value_name = "LOADS.(toml|xml)")]
+    pub loads: Option<PathBuf>,
     /// `ff` (computed feedforward), `pd` (PD with feedforward, the seed's Table 1 gains) or
     /// `ctc` (computed torque control).
     #[arg(long, value_name = "ff|pd|ctc", default_value = "ctc")]

@@ -1,4 +1,5 @@
-//! `gaitgen track [SPEC] [--reference CYCLE.toml|TRIAL.mot] [--controller ff|pd|ctc] [--cp C]
+//! `gaitgen track [SPEC] [--reference CYCLE.toml|TRIAL.mot [--grf GRF.mot [--loads LOADS]]]
+//! [--controller ff|pd|ctc] [--cp C]
 //! [--kp K --kd K] [--actuation full|joints] [--outputs DOF,...] [--weights W,NAME=W,...]
 //! [--perturbation FX,FY,FZ] [--reactions feet|base] [--contact planar|spheres [--sole H,...]
 //! [--given-spheres] [--fit-swarm P,I] [--reaction-gain K] [--reaction-weights WN,WT,WM]]
@@ -117,12 +118,47 @@ pub(super) fn run(args: &TrackArgs, out: &mut dyn Write) -> Result<(), CliError>
     let cutoff = super::id::parse_cutoff(&args.cutoff)?;
     let mut plant =
         InterpretedPlant::new(&model).map_err(|e| message(format!("{model_name}: {e}")))?;
+    if args.loads.is_some() && args.grf.is_none() {
+        return Err(message(
+            "--loads names the force sets of a --grf file: give --grf too".to_string(),
+        ));
+    }
     let (origin, reference) = match &args.reference {
         Some(path) if is_storage(path) => {
             let shown = path.display().to_string();
             let reference = ReferenceMotion::from_trial(&model, path, cutoff)
                 .map_err(|e| message(e.to_string()))?;
+            let reference = match &args.grf {
+                None => reference,
+                Some(grf) => {
+                    let request = crate::measured::Request {
+                        spec: model_name.clone(),
+                        coordinates: path.clone(),
+                        grf: Some(grf.clone()),
+                        loads: args.loads.clone(),
+                        coordinate_map: None,
+                        phase: None,
+                        cutoff,
+                        from: None,
+                        to: None,
+                        frame: None,
+                        method: crate::measured::Method::Distributed,
+                    };
+                    let analysis = crate::measured::run(&model, &request)
+                        .map_err(|e| message(e.to_string()))?;
+                    reference
+                        .with_measured_reactions(&model, &analysis.results)
+                        .map_err(|e| message(format!("{}: {e}", grf.display())))?
+                }
+            };
             (shown, reference)
+        }
+        _ if args.grf.is_some() => {
+            return Err(message(
+                "--grf gives a trial's ground reactions: give the trial's coordinates (.mot or \
+                 .sto) as --reference (a cycle carries its own reactions)"
+                    .to_string(),
+            ));
         }
         other => {
             let (origin, text) = match other {
@@ -155,8 +191,8 @@ pub(super) fn run(args: &TrackArgs, out: &mut dyn Write) -> Result<(), CliError>
     {
         return Err(message(format!(
             "{origin}: a trial's coordinates carry no ground reactions to apply at the feet; \
-             give `--reactions base` (the reactions from the inverse dynamics imposed on the \
-             base)"
+             give its measured reactions with --grf, or `--reactions base` (the reactions from \
+             the inverse dynamics imposed on the base)"
         )));
     }
     let mut sole_note = None;

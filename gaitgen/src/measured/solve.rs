@@ -25,6 +25,9 @@ pub struct Results {
     pub joint_moment: Vec<Vec<Vector3<f64>>>,
     /// The distributed method: what sharing did at each frame (empty for the measured method).
     pub sharing: Vec<Sharing>,
+    /// `applied[frame][segment]`: the external loads applied (ground frame, moment about the
+    /// ground origin): the measured ones, or the distributed method's shares.
+    pub applied: Vec<Vec<Wrench<f64>>>,
 }
 
 /// The rows of the trial within `[from, to]` (s; either end open).
@@ -106,6 +109,7 @@ pub fn solve_frames(
         joint_force: Vec::with_capacity(rows.len()),
         joint_moment: Vec::with_capacity(rows.len()),
         sharing: Vec::new(),
+        applied: Vec::with_capacity(rows.len()),
     };
     let frame = super::model_frame(model);
     let (mut q, mut qd, mut qdd) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
@@ -143,6 +147,10 @@ pub fn solve_frames(
             Method::Distributed => solver.solve_distributed(phase, &input),
         }
         .map_err(|e| IdError::Message(format!("{}: {e}", place())))?;
+        results.applied.push(match method {
+            Method::Measured => external.clone(),
+            Method::Distributed => solver.workspace().shared.clone(),
+        });
         if method == Method::Distributed {
             let shared = &solver.workspace().shared;
             let force_change = external

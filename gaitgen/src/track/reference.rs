@@ -482,6 +482,49 @@ impl ReferenceMotion {
         .map_err(|e| TrackError::Reference(format!("{}: {e}", path.display())))
     }
 
+    /// The same trial carrying, on each of the floating phase's loaded segments, the loads
+    /// `gaitgen id` applied at its frames (`results`, of the same trial: the distributed
+    /// method's shares are consistent with the motion), as [`ReferenceMotion::with_reactions`]
+    /// interpolates them.
+    pub fn with_measured_reactions(
+        self,
+        model: &Model,
+        results: &crate::measured::solve::Results,
+    ) -> Result<ReferenceMotion, TrackError> {
+        let phase = model
+            .phases
+            .iter()
+            .position(|p| p.kind == crate::spec::PhaseKind::Floating)
+            .ok_or_else(|| TrackError::Model("no floating phase".to_string()))?;
+        let loaded = &model.phases[phase].supports;
+        if results.applied.len() != self.times.len()
+            || results
+                .time
+                .iter()
+                .zip(&self.times)
+                .any(|(a, b)| (a - b).abs() > 1e-9 * (1.0 + b.abs()))
+        {
+            return Err(TrackError::Reference(format!(
+                "the ground reactions' {} frames are not the trial's {} samples",
+                results.applied.len(),
+                self.times.len()
+            )));
+        }
+        let reactions = results
+            .applied
+            .iter()
+            .flat_map(|frame| {
+                loaded.iter().map(|&b| {
+                    let w = &frame[b];
+                    [
+                        w.force.x, w.force.y, w.force.z, w.moment.x, w.moment.y, w.moment.z,
+                    ]
+                })
+            })
+            .collect();
+        self.with_reactions(loaded.len(), reactions)
+    }
+
     /// The number of samples.
     pub fn samples(&self) -> usize {
         self.times.len()
