@@ -638,6 +638,28 @@ fn contact_models_in_the_loop_run_and_bad_combinations_are_refused() {
     assert!(out.status.success(), "{}", text(&out.stderr));
     assert!(!stdout.contains("fitted spheres"), "{stdout}");
     assert!(stdout.contains("completed 0.005 s"), "{stdout}");
+    // The default cycle carries each foot's reaction: each foot gets a sole of its own.
+    let out = gaitgen(&[
+        "track",
+        "--actuation",
+        "joints",
+        "--contact",
+        "planar",
+        "--fit-swarm",
+        "4,2",
+        "--duration",
+        "0.005",
+        "-o",
+        s(&dir.join("per-foot")),
+    ]);
+    let stdout = text(&out.stdout);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert!(
+        stdout.contains(
+            "fitted sole (each foot to its own reaction; 34 frames, swarm 4x2): right_foot: heights"
+        ) && stdout.contains("; left_foot: heights"),
+        "{stdout}"
+    );
     let case3 = dir.join("case3");
     let out = gaitgen(&[
         "track",

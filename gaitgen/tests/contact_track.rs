@@ -7,7 +7,9 @@ use std::path::PathBuf;
 use std::sync::OnceLock;
 
 use gaitgen::contact::{BodyState, Ground, PlanarFoot, PlanarFootParams, total_reaction_errors};
-use gaitgen::track::contact::{default_spheres, fit_soles, reaction_frames, seed_sole_fit};
+use gaitgen::track::contact::{
+    default_spheres, fit_soles, foot_frames, reaction_frames, seed_sole_fit,
+};
 use gaitgen::track::{
     ContactLoads, Controller, Failure, FootContact, InterpretedPlant, Plant, Reactions,
     ReferenceMotion, TrackOptions, TrackRun, Underactuated, track,
@@ -219,6 +221,49 @@ fn the_sole_fit_is_deterministic_and_beats_no_contact() {
     let w = fit.swarm.moment_weight;
     let cost = e.normal.powi(2) + e.tangential.powi(2) + (w * e.moment).powi(2);
     assert!(a.cost < cost, "{} against {cost}", a.cost);
+}
+
+/// A reference with each foot's reaction (the default cycle's stance phases) gives each foot
+/// its own frames; at every sample the feet's reactions add up to the whole reaction found
+/// from the base's generalised forces (an independent route). A trial without reactions gives
+/// none.
+#[test]
+fn each_foot_s_frames_carry_its_share_of_the_whole_reaction() {
+    let model = gaitgen::track::default_floating_model().unwrap();
+    let (_, motion) = gaitgen::cycle::default_cycle(&model).unwrap();
+    let reference = ReferenceMotion::from_cycle(&model, &motion, 100).unwrap();
+    let mut plant = InterpretedPlant::new(&model).unwrap();
+    let c = Underactuated::joints(&model, None, None, 1e3, [0.0; 3]).unwrap();
+    let probe = ContactLoads::new(&model, Vec::new());
+    let feet = foot_frames(&mut plant, &probe, &reference, 3).expect("the cycle's reactions");
+    let whole = reaction_frames(&mut plant, &probe, c.base(), &reference, 3).unwrap();
+    assert_eq!(feet.len(), 2);
+    let weight = model.total_mass() * 9.81;
+    let mut loaded = [0usize; 2];
+    for (k, w) in whole.iter().enumerate() {
+        let (mut force, mut moment) = (Vector3::zeros(), Vector3::zeros());
+        for (f, frames) in feet.iter().enumerate() {
+            let r = &frames[k].reaction;
+            force += r.force;
+            moment += r.moment;
+            if r.force.z > 20.0 {
+                loaded[f] += 1;
+            }
+            // The state is the foot's, as the whole reaction's frames have it.
+            assert_eq!(frames[k].state, w.states[f]);
+        }
+        let err = (force - w.reaction.force).norm() / weight;
+        let err_m = (moment - w.reaction.moment).norm() / weight;
+        assert!(err < 1e-6 && err_m < 1e-6, "sample {k}: {err:e} {err_m:e}");
+    }
+    // Both feet are loaded for some of the cycle, neither all of it.
+    for n in loaded {
+        assert!(n > 0 && n < whole.len(), "{loaded:?} of {}", whole.len());
+    }
+    let (model, trial) = planar();
+    let mut plant = InterpretedPlant::new(model).unwrap();
+    let probe = ContactLoads::new(model, Vec::new());
+    assert!(foot_frames(&mut plant, &probe, trial, 3).is_none());
 }
 
 fn strategy(outputs: Option<&[String]>, reactions: bool, step: f64, duration: f64) -> TrackRun {

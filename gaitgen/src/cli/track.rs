@@ -25,13 +25,14 @@ use indicatif::{ProgressBar, ProgressStyle};
 
 use super::{CliError, TrackArgs, load, message, write_err};
 use crate::contact::PlanarFoot;
+use crate::contact::ReactionErrors;
 use crate::cycle::{DEFAULT_CYCLE_PATH, DEFAULT_CYCLE_TOML};
 use crate::integrate::Method;
 use crate::measured::{Frame, model_frame, to_model};
 use crate::model::{Amount, Axis, DofOwner, Function, GeneralJoint, JointKind, Model, StepKind};
 use crate::output::{check_dir, create_dir, write_atomic};
 use crate::plot::{Chart, Series, stacked_svg};
-use crate::track::contact::{fit_soles, fit_spheres, reaction_frames};
+use crate::track::contact::reaction_frames;
 use crate::track::{
     ContactLoads, Controller, DEFAULT_FLOATING, FootContact, InterpretedPlant, MAX_STEPS, Plant,
     Reactions, ReferenceMotion, TrackOptions, TrackRun, Underactuated, default_floating_model,
@@ -524,7 +525,9 @@ fn fit_swarm(text: Option<&str>) -> Result<(usize, u64), CliError> {
 }
 
 /// The contact models of every loaded segment, and for a fitted sole or set of spheres the
-/// line that reports it.
+/// line that reports it. Fitted to each foot's own reaction where the reference carries one
+/// per foot (a cycle, a trial with `--grf`: the seed's pre-process), else one model for both
+/// feet to the whole reaction.
 fn contact_models(
     settings: &ContactSettings,
     model: &Model,
@@ -533,59 +536,134 @@ fn contact_models(
     reference: &ReferenceMotion,
 ) -> Result<(ContactLoads, Option<String>), String> {
     let feet = plant.loads();
-    match settings {
-        ContactSettings::Planar { sole, swarm } => {
-            let fit = crate::track::contact::seed_sole_fit(swarm.0, swarm.1);
-            let (foot, note) = match sole {
-                Some(heights) => {
-                    let foot = PlanarFoot::new(heights, fit.heel, fit.toe, fit.params)
-                        .map_err(|e| format!("--sole: {e}"))?;
-                    (foot, None)
-                }
-                None => {
-                    let probe = ContactLoads::new(model, Vec::new());
-                    let every = reference.samples().div_ceil(50).max(1);
-                    let frames = reaction_frames(plant, &probe, base, reference, every)
-                        .map_err(|e| e.to_string())?;
-                    let fitted = fit_soles(&frames, &fit).map_err(|e| e.to_string())?;
-                    let heights: Vec<String> =
-                        fitted.heights.iter().map(|h| format!("{h:.4}")).collect();
-                    let e = fitted.errors;
-                    let note = format!(
-                        "fitted sole (both feet; {} frames, swarm {}x{}): heights {} m from \
-                         {} to {} m along the foot; RMS against the inverse-dynamics reaction: \
-                         normal {:.1} N, tangential {:.1} N, moment {:.1} N m",
-                        frames.len(),
-                        swarm.0,
-                        swarm.1,
-                        heights.join(","),
-                        fit.heel,
-                        fit.toe,
-                        e.normal,
-                        e.tangential,
-                        e.moment
-                    );
-                    (fitted.foot, Some(note))
-                }
-            };
-            let models = vec![FootContact::Planar(foot); feet];
-            Ok((ContactLoads::new(model, models), note))
-        }
-        ContactSettings::Spheres { given: true, .. } => {
-            let spheres = crate::track::contact::default_spheres().map_err(|e| e.to_string())?;
-            let models = vec![FootContact::Spheres(spheres); feet];
-            Ok((ContactLoads::new(model, models), None))
-        }
-        ContactSettings::Spheres {
-            given: false,
-            swarm,
+    let given = match settings {
+        ContactSettings::Planar {
+            sole: Some(heights),
+            ..
         } => {
-            let fit = crate::track::contact::seed_sphere_fit(swarm.0, swarm.1);
-            let probe = ContactLoads::new(model, Vec::new());
-            let every = reference.samples().div_ceil(50).max(1);
+            let fit = crate::track::contact::seed_sole_fit(2, 1);
+            let foot = PlanarFoot::new(heights, fit.heel, fit.toe, fit.params)
+                .map_err(|e| format!("--sole: {e}"))?;
+            Some(FootContact::Planar(foot))
+        }
+        ContactSettings::Spheres { given: true, .. } => Some(FootContact::Spheres(
+            crate::track::contact::default_spheres().map_err(|e| e.to_string())?,
+        )),
+        _ => None,
+    };
+    if let Some(contact) = given {
+        return Ok((ContactLoads::new(model, vec![contact; feet]), None));
+    }
+    let swarm = match settings {
+        ContactSettings::Planar { swarm, .. } | ContactSettings::Spheres { swarm, .. } => *swarm,
+    };
+    let probe = ContactLoads::new(model, Vec::new());
+    let every = reference.samples().div_ceil(50).max(1);
+    let names: Vec<String> = model
+        .phases
+        .iter()
+        .find(|p| p.kind == crate::spec::PhaseKind::Floating)
+        .map(|p| {
+            p.supports
+                .iter()
+                .map(|&b| model.segments[b].name.clone())
+                .collect()
+        })
+        .unwrap_or_default();
+    // Per foot where the reference has each foot's reaction, else both feet together.
+    let per_foot = crate::track::contact::foot_frames(plant, &probe, reference, every);
+    let fitted: Vec<(FootContact, String, ReactionErrors)> = match &per_foot {
+        Some(frames) => frames
+            .iter()
+            .map(|f| fit_foot(settings, swarm, FitFrames::One(f)))
+            .collect::<Result<_, _>>()?,
+        None => {
             let frames = reaction_frames(plant, &probe, base, reference, every)
                 .map_err(|e| e.to_string())?;
-            let fitted = fit_spheres(&frames, &fit).map_err(|e| e.to_string())?;
+            let one = fit_foot(settings, swarm, FitFrames::Both(&frames))?;
+            vec![one; feet]
+        }
+    };
+    let frames = reference.samples().div_ceil(every);
+    let what = match settings {
+        ContactSettings::Planar { .. } => "sole",
+        ContactSettings::Spheres { .. } => "spheres",
+    };
+    let against = |e: &ReactionErrors| {
+        format!(
+            "RMS against the inverse-dynamics reaction: normal {:.1} N, tangential {:.1} N, \
+             moment {:.1} N m",
+            e.normal, e.tangential, e.moment
+        )
+    };
+    let note = match &per_foot {
+        None => {
+            let (_, shape, e) = &fitted[0];
+            format!(
+                "fitted {what} (both feet; {frames} frames, swarm {}x{}): {shape}; {}",
+                swarm.0,
+                swarm.1,
+                against(e)
+            )
+        }
+        Some(_) => {
+            let each: Vec<String> = fitted
+                .iter()
+                .zip(&names)
+                .map(|((_, shape, e), name)| format!("{name}: {shape}; {}", against(e)))
+                .collect();
+            format!(
+                "fitted {what} (each foot to its own reaction; {frames} frames, swarm {}x{}): {}",
+                swarm.0,
+                swarm.1,
+                each.join("; ")
+            )
+        }
+    };
+    let models = fitted.into_iter().map(|(c, _, _)| c).collect();
+    Ok((ContactLoads::new(model, models), Some(note)))
+}
+
+/// What a contact model is fitted to: one foot's frames and reactions, or both feet's frames
+/// and their whole reaction.
+enum FitFrames<'a> {
+    One(&'a [crate::contact::FootFrame]),
+    Both(&'a [crate::contact::FeetFrame]),
+}
+
+/// One fit of `--contact` (the sole's heights or the spheres), with the text that describes
+/// the result and its errors.
+fn fit_foot(
+    settings: &ContactSettings,
+    swarm: (usize, u64),
+    frames: FitFrames<'_>,
+) -> Result<(FootContact, String, ReactionErrors), String> {
+    let ground = crate::contact::Ground::default();
+    let error = |e: crate::contact::FitError| e.to_string();
+    match settings {
+        ContactSettings::Planar { .. } => {
+            let fit = crate::track::contact::seed_sole_fit(swarm.0, swarm.1);
+            let fitted = match frames {
+                FitFrames::One(f) => crate::contact::fit_planar_sole(f, &ground, &fit),
+                FitFrames::Both(f) => crate::contact::fit_planar_soles(f, &ground, &fit),
+            }
+            .map_err(|e| format!("the sole fit: {}", error(e)))?;
+            let heights: Vec<String> = fitted.heights.iter().map(|h| format!("{h:.4}")).collect();
+            let shape = format!(
+                "heights {} m from {} to {} m along the foot",
+                heights.join(","),
+                fit.heel,
+                fit.toe
+            );
+            Ok((FootContact::Planar(fitted.foot), shape, fitted.errors))
+        }
+        ContactSettings::Spheres { .. } => {
+            let fit = crate::track::contact::seed_sphere_fit(swarm.0, swarm.1);
+            let fitted = match frames {
+                FitFrames::One(f) => crate::contact::fit_spheres(f, &ground, &fit),
+                FitFrames::Both(f) => crate::contact::fit_feet_spheres(f, &ground, &fit),
+            }
+            .map_err(|e| format!("the spheres' fit: {}", error(e)))?;
             let spheres: Vec<String> = fitted
                 .spheres
                 .iter()
@@ -595,25 +673,15 @@ fn contact_models(
                 })
                 .collect();
             let normal = fitted.spheres[0].normal;
-            let e = fitted.errors;
-            let note = format!(
-                "fitted spheres (both feet; {} frames, swarm {}x{}): centres and radii (m, \
-                 foot frame) {}; Hunt-Crossley {:.3e} N/m^{}, dissipation {:.3} s/m; RMS \
-                 against the inverse-dynamics reaction: normal {:.1} N, tangential {:.1} N, \
-                 moment {:.1} N m",
-                frames.len(),
-                swarm.0,
-                swarm.1,
+            let shape = format!(
+                "centres and radii (m, foot frame) {}; Hunt-Crossley {:.3e} N/m^{}, \
+                 dissipation {:.3} s/m",
                 spheres.join(", "),
                 normal.stiffness,
                 normal.exponent,
-                normal.dissipation,
-                e.normal,
-                e.tangential,
-                e.moment
+                normal.dissipation
             );
-            let models = vec![FootContact::Spheres(fitted.spheres); feet];
-            Ok((ContactLoads::new(model, models), Some(note)))
+            Ok((FootContact::Spheres(fitted.spheres), shape, fitted.errors))
         }
     }
 }

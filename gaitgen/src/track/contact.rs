@@ -25,8 +25,8 @@ use super::TrackError;
 use super::plant::{InterpretedPlant, Plant};
 use super::reference::ReferenceMotion;
 use crate::contact::{
-    BodyState, FeetFrame, FittedSole, FittedSpheres, Friction, Ground, PlanarFoot, SoleFit, Sphere,
-    SphereFit, fit_feet_spheres, fit_planar_soles,
+    BodyState, FeetFrame, FittedSole, FittedSpheres, FootFrame, Friction, Ground, PlanarFoot,
+    SoleFit, Sphere, SphereFit, fit_feet_spheres, fit_planar_soles,
 };
 use crate::dynamics::rnea::BodyMotion;
 use crate::dynamics::{Dual, Real, Wrench};
@@ -399,6 +399,40 @@ pub fn reaction_frames(
         });
     }
     Ok(frames)
+}
+
+/// Each loaded segment's own frames for a fit, from the reference's samples (every
+/// `every`-th): its state and the reaction the reference carries for it (a cycle's stance
+/// phases', a trial's measured ones shared as `gaitgen id --method distributed` shares them;
+/// zero in swing), in gaitgen's frame, moments about the ground origin. `None` when the
+/// reference carries no reactions per segment.
+pub fn foot_frames(
+    plant: &mut InterpretedPlant,
+    contact: &ContactLoads,
+    reference: &ReferenceMotion,
+    every: usize,
+) -> Option<Vec<Vec<FootFrame>>> {
+    let feet = plant.loads();
+    if feet == 0 || reference.loads() != feet {
+        return None;
+    }
+    let ax = contact.axes;
+    let mut frames = vec![Vec::new(); feet];
+    for k in (0..reference.samples()).step_by(every.max(1)) {
+        let [q, qd, _] = reference.sample(k);
+        let motion = plant.loaded_motions(q, qd);
+        for (l, m) in motion.iter().enumerate() {
+            let r = reference.reaction(k, l)?;
+            frames[l].push(FootFrame {
+                state: contact.body_state(m),
+                reaction: Wrench {
+                    force: Vector3::from_fn(|i, _| r[ax[i]]),
+                    moment: Vector3::from_fn(|i, _| r[3 + ax[i]]),
+                },
+            });
+        }
+    }
+    Some(frames)
 }
 
 /// Fits one sole for every foot to the frames ([`fit_planar_soles`]).
