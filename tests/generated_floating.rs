@@ -201,6 +201,46 @@ use common::dual::Dual;
 
 dual_scalar!(floating_leg);
 
+type Duals = [Dual; DOFS];
+type DualLoads = [[Dual; 9]; LOADS];
+
+/// The worst relative difference between a vector-Jacobian product's cotangents (`c`: `q`,
+/// `qd`, `qdd`; `cl`: the loads') and forward mode, `bar . (J e_k)` by `f` on dual numbers
+/// seeded along each input `k` in turn.
+fn against_forward_mode(
+    [q, qd, qdd]: [&[f64; DOFS]; 3],
+    loads: &[[f64; 9]; LOADS],
+    bar: &[f64; OUTPUT_VALUES],
+    (c, cl): (&floating_leg::Cotangents<f64>, &[[f64; 9]; LOADS]),
+    f: impl Fn(&Duals, &Duals, &Duals, &DualLoads) -> floating_leg::Output<Dual>,
+) -> f64 {
+    let mut worst = 0.0f64;
+    for k in 0..3 * DOFS + 9 * LOADS {
+        let seeded = |v: &[f64; DOFS], which: usize| -> Duals {
+            std::array::from_fn(|d| Dual(v[d], if k == which * DOFS + d { 1.0 } else { 0.0 }))
+        };
+        let dloads: DualLoads = std::array::from_fn(|i| {
+            std::array::from_fn(|j| {
+                Dual(
+                    loads[i][j],
+                    if k == 3 * DOFS + 9 * i + j { 1.0 } else { 0.0 },
+                )
+            })
+        });
+        let out = f(&seeded(q, 0), &seeded(qd, 1), &seeded(qdd, 2), &dloads);
+        let forward: f64 = out.values().iter().zip(bar).map(|(o, b)| o.1 * b).sum();
+        let reverse = if k < 3 * DOFS {
+            [c.q, c.qd, c.qdd][k / DOFS][k % DOFS]
+        } else {
+            let j = k - 3 * DOFS;
+            cl[j / 9][j % 9]
+        };
+        let scale = forward.abs().max(reverse.abs()).max(1.0);
+        worst = worst.max((forward - reverse).abs() / scale);
+    }
+    worst
+}
+
 /// The vector-Jacobian product of the floating function against forward mode:
 /// `(J^T bar)_k = bar . (J e_k)` for every input `k` (each of `q`, `qd`, `qdd` and every value
 /// of every load), at random states, loads and cotangents; and central differences agree with
@@ -210,35 +250,19 @@ fn the_floating_vector_jacobian_product_matches_forward_mode() {
     let model = model("floating_leg");
     let mut rng = Rng::new(21);
     let mut worst = 0.0f64;
-    let inputs = 3 * DOFS + 9 * LOADS;
     for _ in 0..10 {
         let (q, qd, qdd) = random_state(&model, &mut rng);
         let (q, qd, qdd) = (array(&q), array(&qd), array(&qdd));
         let loads = random_loads(&mut rng);
         let bar: [f64; OUTPUT_VALUES] = std::array::from_fn(|_| rng.uniform(-1.0, 1.0));
         let (c, cl) = floating_leg::floating_vjp(&q, &qd, &qdd, &loads, &bar);
-        for k in 0..inputs {
-            let seeded = |v: &[f64; DOFS], which: usize| -> [Dual; DOFS] {
-                std::array::from_fn(|d| Dual(v[d], if k == which * DOFS + d { 1.0 } else { 0.0 }))
-            };
-            let (dq, dqd, dqdd) = (seeded(&q, 0), seeded(&qd, 1), seeded(&qdd, 2));
-            let dloads: [[Dual; 9]; LOADS] = std::array::from_fn(|i| {
-                std::array::from_fn(|j| {
-                    let seed = k == 3 * DOFS + 9 * i + j;
-                    Dual(loads[i][j], if seed { 1.0 } else { 0.0 })
-                })
-            });
-            let out = floating_leg::floating(&dq, &dqd, &dqdd, &dloads);
-            let forward: f64 = out.values().iter().zip(&bar).map(|(o, b)| o.1 * b).sum();
-            let reverse = if k < 3 * DOFS {
-                [c.q, c.qd, c.qdd][k / DOFS][k % DOFS]
-            } else {
-                let j = k - 3 * DOFS;
-                cl[j / 9][j % 9]
-            };
-            let scale = forward.abs().max(reverse.abs()).max(1.0);
-            worst = worst.max((forward - reverse).abs() / scale);
-        }
+        worst = worst.max(against_forward_mode(
+            [&q, &qd, &qdd],
+            &loads,
+            &bar,
+            (&c, &cl),
+            floating_leg::floating,
+        ));
         // Central differences in the loads (the outputs are affine in each load's force for a
         // fixed point, and bilinear in force and point, so the differences are exact but for
         // rounding).
@@ -469,41 +493,19 @@ fn the_distributed_vector_jacobian_product_matches_forward_mode() {
     let model = model("floating_leg");
     let mut rng = Rng::new(46);
     let mut worst = 0.0f64;
-    let inputs = 3 * DOFS + 9 * LOADS;
     for _ in 0..5 {
         let (q, qd, qdd) = random_state(&model, &mut rng);
         let (q, qd, qdd) = (array(&q), array(&qd), array(&qdd));
         let loads = plate_loads(&mut rng);
         let bar: [f64; OUTPUT_VALUES] = std::array::from_fn(|_| rng.uniform(-1.0, 1.0));
         let (c, cl) = floating_leg::floating_distributed_vjp(&q, &qd, &qdd, &loads, &bar);
-        for k in 0..inputs {
-            let seeded = |v: &[f64; DOFS], which: usize| -> [Dual; DOFS] {
-                std::array::from_fn(|d| Dual(v[d], if k == which * DOFS + d { 1.0 } else { 0.0 }))
-            };
-            let dloads: [[Dual; 9]; LOADS] = std::array::from_fn(|i| {
-                std::array::from_fn(|j| {
-                    Dual(
-                        loads[i][j],
-                        if k == 3 * DOFS + 9 * i + j { 1.0 } else { 0.0 },
-                    )
-                })
-            });
-            let out = floating_leg::floating_distributed(
-                &seeded(&q, 0),
-                &seeded(&qd, 1),
-                &seeded(&qdd, 2),
-                &dloads,
-            );
-            let forward: f64 = out.values().iter().zip(&bar).map(|(o, b)| o.1 * b).sum();
-            let reverse = if k < 3 * DOFS {
-                [c.q, c.qd, c.qdd][k / DOFS][k % DOFS]
-            } else {
-                let j = k - 3 * DOFS;
-                cl[j / 9][j % 9]
-            };
-            let scale = forward.abs().max(reverse.abs()).max(1.0);
-            worst = worst.max((forward - reverse).abs() / scale);
-        }
+        worst = worst.max(against_forward_mode(
+            [&q, &qd, &qdd],
+            &loads,
+            &bar,
+            (&c, &cl),
+            floating_leg::floating_distributed,
+        ));
     }
     println!("distributed VJP: worst relative error against forward mode {worst:e}");
     assert!(worst < 1e-12, "worst relative error {worst:e}");

@@ -8,8 +8,8 @@ use std::fmt;
 
 use super::plan::PhasePlan;
 use super::rnea::{
-    Numbers, Output, State, Workspace, Wrench, inverse_dynamics, inverse_dynamics_distributed,
-    kinematics,
+    Numbers, Output, Solver, State, Workspace, Wrench, inverse_dynamics,
+    inverse_dynamics_distributed, kinematics,
 };
 use crate::model::{Model, Value};
 
@@ -121,23 +121,7 @@ impl Reference {
 
     /// Inverse dynamics of one phase (index into [`Model::phases`]).
     pub fn solve(&mut self, phase: usize, input: &Input<'_>) -> Result<&Output<f64>, InputError> {
-        self.check(phase, input)?;
-        let state = State {
-            q: input.q,
-            qd: input.qd,
-            qdd: input.qdd,
-            sta: input.sta,
-            external: input.external,
-        };
-        inverse_dynamics(
-            &self.model,
-            &self.numbers,
-            &self.plans[phase],
-            &state,
-            &mut self.workspace,
-            &mut self.output,
-        );
-        Ok(&self.output)
+        self.run(phase, input, inverse_dynamics)
     }
 
     /// A floating phase by the distributed method: the external loads the motion needs,
@@ -150,6 +134,24 @@ impl Reference {
         phase: usize,
         input: &Input<'_>,
     ) -> Result<&Output<f64>, InputError> {
+        let floating = self
+            .plans
+            .get(phase)
+            .is_some_and(|p| p.base == super::plan::Base::Floating);
+        if floating {
+            self.run(phase, input, inverse_dynamics_distributed)
+        } else {
+            self.run(phase, input, inverse_dynamics)
+        }
+    }
+
+    /// `solve` of one phase after the input's checks.
+    fn run(
+        &mut self,
+        phase: usize,
+        input: &Input<'_>,
+        solve: Solver<f64>,
+    ) -> Result<&Output<f64>, InputError> {
         self.check(phase, input)?;
         let state = State {
             q: input.q,
@@ -158,15 +160,10 @@ impl Reference {
             sta: input.sta,
             external: input.external,
         };
-        let plan = &self.plans[phase];
-        let solve = match plan.base {
-            super::plan::Base::Floating => inverse_dynamics_distributed,
-            super::plan::Base::Rollover { .. } => inverse_dynamics,
-        };
         solve(
             &self.model,
             &self.numbers,
-            plan,
+            &self.plans[phase],
             &state,
             &mut self.workspace,
             &mut self.output,

@@ -879,7 +879,8 @@ fn contact_point<S: Real>(
     c
 }
 
-/// A floating phase by the distributed method (seed 001, section 4, after Lugris et al.): the
+/// A floating phase by the distributed method (seed 001, section 4, after its reference [11],
+/// Lugris et al. 2013): the
 /// external loads the motion needs, shared between the segments in the proportion of the
 /// measured loads `st.external` (per segment; ground frame, moment about the ground origin).
 ///
@@ -1011,6 +1012,10 @@ fn distribute<S: Real>(
         out.joint_moment[root] = out.residual.moment;
     }
 }
+
+/// An inverse dynamics of a phase: [`inverse_dynamics`], [`inverse_dynamics_distributed`].
+pub type Solver<S> =
+    fn(&Model, &Numbers<S>, &PhasePlan, &State<'_, S>, &mut Workspace<S>, &mut Output<S>);
 
 /// Kinematics then kinetics.
 pub fn inverse_dynamics<S: Real>(

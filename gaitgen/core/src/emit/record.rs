@@ -4,8 +4,8 @@ use crate::dynamics::Real;
 use crate::dynamics::plan::PhasePlan;
 pub use crate::dynamics::rnea::LOAD_VALUES;
 use crate::dynamics::rnea::{
-    Numbers, Output, State, Workspace, Wrench, inverse_dynamics, inverse_dynamics_distributed,
-    kinematics, measured_wrenches,
+    Numbers, Output, Solver, State, Workspace, Wrench, inverse_dynamics,
+    inverse_dynamics_distributed, kinematics, measured_wrenches,
 };
 use crate::expr::{Expr, Graph, Id, Recording};
 use crate::model::{Model, SegmentId, Value};
@@ -196,16 +196,7 @@ pub fn record_distributed(model: &Model, phase: usize) -> Result<PhaseGraph, Rec
     record(model, phase, inverse_dynamics_distributed)
 }
 
-type Solver = fn(
-    &Model,
-    &Numbers<Expr>,
-    &PhasePlan,
-    &State<'_, Expr>,
-    &mut Workspace<Expr>,
-    &mut Output<Expr>,
-);
-
-fn record(model: &Model, phase: usize, solve: Solver) -> Result<PhaseGraph, RecordError> {
+fn record(model: &Model, phase: usize, solve: Solver<Expr>) -> Result<PhaseGraph, RecordError> {
     let rec = Recording::start().expect("the generator records one phase at a time per thread");
     let double_stance = model.phases[phase].kind == PhaseKind::DoubleStance;
     let Inputs { q, qd, qdd, sta } = inputs(&rec, model, double_stance);
