@@ -7,6 +7,7 @@
 //!
 //! * [`contact`]: foot-ground contact models (force elements) for forward simulations;
 //! * [`cycle`]: whole gait cycles: Fourier trajectories, cycle files, evaluation, reports;
+//! * [`device`]: assistive devices embedded in the model (orthoses' parts and spring-dampers);
 //! * [`integrate`]: fixed-step integrators (semi-implicit Euler, RK4, implicit trapezoidal);
 //! * [`optimise`]: objectives, constraints and the solver of gait prediction;
 //! * [`output`]: output paths checked before the work, files written atomically;
@@ -23,6 +24,7 @@ pub mod cli;
 pub mod contact;
 pub mod cycle;
 pub mod describe;
+pub mod device;
 pub mod integrate;
 pub mod measured;
 pub mod opensim;

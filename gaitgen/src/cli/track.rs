@@ -1,12 +1,16 @@
 //! `gaitgen track [SPEC] [--reference CYCLE.toml|TRIAL.mot] [--controller ff|pd|ctc] [--cp C]
 //! [--kp K --kd K] [--actuation full|joints] [--outputs DOF,...] [--weights W,NAME=W,...]
 //! [--perturbation FX,FY,FZ] [--reactions feet|base] [--contact planar|spheres [--sole H,...]
-//! [--fit-swarm P,I] [--reaction-gain K] [--reaction-weights WN,WT,WM]] [--step S]
+//! [--fit-swarm P,I] [--reaction-gain K] [--reaction-weights WN,WT,WM]] [--orthosis DEVICE.toml]
+//! [--step S]
 //! [--integrator trapezoidal|rk4|euler] [--duration S] [-o DIR]`: forward dynamics of the
 //! model's floating phase tracking a gait cycle with every DOF actuated, or (`--actuation
 //! joints`) with the joints only, the ground reactions those of the reference's inverse
 //! dynamics, at the feet or on the base, or (`--contact`) those of contact models at the feet
-//! evaluated at the simulated state, the sole fitted first ([`crate::track`]).
+//! evaluated at the simulated state, the sole fitted first ([`crate::track`]). With
+//! `--orthosis`, a device embedded in the model ([`crate::device`]): its parts' inertia in the
+//! model, its spring-dampers passive forces in the plant, their torques reported apart from the
+//! controller's (`device.NAME` columns, `orthosis.svg`, and per DOF in the summary).
 //!
 //! The reference is a cycle file, or a trial's coordinates (`.mot` / `.sto`, read, filtered
 //! and differentiated as `gaitgen id` does). Prints the RMS errors in the form of seed 001's
@@ -24,6 +28,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use super::{CliError, TrackArgs, load, message, write_err};
 use crate::contact::PlanarFoot;
 use crate::cycle::{DEFAULT_CYCLE_PATH, DEFAULT_CYCLE_TOML};
+use crate::device::{Device, DeviceError};
 use crate::integrate::Method;
 use crate::measured::{Frame, model_frame, to_model};
 use crate::model::{Amount, Axis, DofOwner, Function, GeneralJoint, JointKind, Model, StepKind};
@@ -41,6 +46,7 @@ pub const STATES: &str = "states.sto";
 pub const TRACKING: &str = "tracking.csv";
 pub const COORDINATES_PLOT: &str = "coordinates.svg";
 pub const TORQUES_PLOT: &str = "torques.svg";
+pub const ORTHOSIS_PLOT: &str = "orthosis.svg";
 
 /// Runs of at least this many steps get a progress bar (on a terminal).
 const PROGRESS_STEPS: usize = 2000;
@@ -72,6 +78,7 @@ pub(super) fn run(args: &TrackArgs, out: &mut dyn Write) -> Result<(), CliError>
         .as_deref()
         .into_iter()
         .chain(args.reference.as_deref())
+        .chain(args.orthosis.as_deref())
         .collect();
     check_dir(&args.output, &inputs)?;
     let (model, model_name) = match &args.spec {
@@ -96,6 +103,24 @@ pub(super) fn run(args: &TrackArgs, out: &mut dyn Write) -> Result<(), CliError>
             (model, name)
         }
     };
+    // The device's parts join the model the plant and the reference's inverse dynamics use.
+    let (model, model_name, device) = match &args.orthosis {
+        Some(path) => {
+            let device = Device::read_file(path, &model).map_err(|e| match e {
+                DeviceError::Located(e) => CliError::from(e),
+                DeviceError::Message(m) => message(m),
+            })?;
+            let name = format!(
+                "{model_name} with the device `{}` ({:.3} kg in {} parts, {} joint elements)",
+                device.name,
+                device.mass(),
+                device.attachments.len(),
+                device.elements.elements.len()
+            );
+            (device.apply(&model), name, Some(device))
+        }
+        None => (model, model_name, None),
+    };
     let controller = match args.controller.as_str() {
         "ff" => Controller::Feedforward,
         "pd" => Controller::seed_pd(
@@ -116,6 +141,12 @@ pub(super) fn run(args: &TrackArgs, out: &mut dyn Write) -> Result<(), CliError>
     let cutoff = super::id::parse_cutoff(&args.cutoff)?;
     let mut plant =
         InterpretedPlant::new(&model).map_err(|e| message(format!("{model_name}: {e}")))?;
+    if let Some(device) = &device {
+        plant = plant
+            .with_elements(device.elements.clone())
+            .map_err(|e| message(format!("{model_name}: {e}")))?;
+    }
+    let device_dofs = device.as_ref().map_or(Vec::new(), |d| d.elements.dofs());
     let (origin, reference) = match &args.reference {
         Some(path) if is_storage(path) => {
             let shown = path.display().to_string();
@@ -220,7 +251,7 @@ pub(super) fn run(args: &TrackArgs, out: &mut dyn Write) -> Result<(), CliError>
     if let Some(bar) = &bar {
         bar.finish_and_clear();
     }
-    let files = [
+    let mut files = vec![
         (STATES, states(&model, &run)?),
         (
             TRACKING,
@@ -228,11 +259,15 @@ pub(super) fn run(args: &TrackArgs, out: &mut dyn Write) -> Result<(), CliError>
                 &model,
                 &run,
                 matches!(controller, Controller::Underactuated(_)),
+                &device_dofs,
             ),
         ),
         (COORDINATES_PLOT, plot(&model, &run, false)?),
         (TORQUES_PLOT, plot(&model, &run, true)?),
     ];
+    if !device_dofs.is_empty() {
+        files.push((ORTHOSIS_PLOT, device_plot(&model, &run, &device_dofs)?));
+    }
     create_dir(&args.output)?;
     for (name, text) in &files {
         write_atomic(&args.output.join(name), text.as_bytes())?;
@@ -242,6 +277,9 @@ pub(super) fn run(args: &TrackArgs, out: &mut dyn Write) -> Result<(), CliError>
     }
     let summary = summary(&model_name, &origin, &controller, &options, &run);
     write!(out, "{summary}").map_err(write_err)?;
+    if !device_dofs.is_empty() {
+        write!(out, "{}", device_summary(&model, &run, &device_dofs)).map_err(write_err)?;
+    }
     let paths: Vec<String> = files
         .iter()
         .map(|(name, _)| args.output.join(name).display().to_string())
@@ -768,8 +806,9 @@ fn states(model: &Model, run: &TrackRun) -> Result<String, CliError> {
 /// `time`, then per DOF its coordinate, the reference's, the controller's generalised force
 /// and the reference's inverse dynamics; with the joints actuated (`external`), also the
 /// external loads' generalised force (`ext.NAME`: the reactions', at the feet or on the base,
-/// and the perturbation's).
-fn tracking_csv(model: &Model, run: &TrackRun, external: bool) -> String {
+/// and the perturbation's); on the DOFs of a device's elements (`device`), their generalised
+/// force (`device.NAME`).
+fn tracking_csv(model: &Model, run: &TrackRun, external: bool, device: &[usize]) -> String {
     let n = model.dofs.len();
     let dofs = moved(model);
     let mut s = String::from("time");
@@ -780,6 +819,9 @@ fn tracking_csv(model: &Model, run: &TrackRun, external: bool) -> String {
         ));
         if external {
             s.push_str(&format!(",ext.{name}"));
+        }
+        if device.contains(&d) {
+            s.push_str(&format!(",device.{name}"));
         }
     }
     s.push('\n');
@@ -793,6 +835,9 @@ fn tracking_csv(model: &Model, run: &TrackRun, external: bool) -> String {
             ));
             if external {
                 s.push_str(&format!(",{}", run.external[k]));
+            }
+            if device.contains(&d) {
+                s.push_str(&format!(",{}", run.device[k]));
             }
         }
         s.push('\n');
@@ -848,12 +893,9 @@ fn plot(model: &Model, run: &TrackRun, torques: bool) -> Result<String, CliError
     let column = |values: &[f64], d: usize| -> Vec<f64> {
         (0..run.times.len()).map(|r| values[r * n + d]).collect()
     };
-    // The generalised forces applied: the controller's and the external loads'.
-    let applied: Vec<f64> = run
-        .tau
-        .iter()
-        .zip(&run.external)
-        .map(|(a, b)| a + b)
+    // The generalised forces applied: the controller's, the external loads' and a device's.
+    let applied: Vec<f64> = (0..run.tau.len())
+        .map(|k| run.tau[k] + run.external[k] + run.device[k])
         .collect();
     let (sim, reference) = if torques {
         (&applied, &run.tau_ref)
@@ -897,4 +939,152 @@ fn plot(model: &Model, run: &TrackRun, torques: bool) -> Result<String, CliError
         })
         .collect();
     stacked_svg(&charts, 720, 200).map_err(|e| message(format!("the plot: {e}")))
+}
+
+/// Per device DOF over the run's samples: the RMS of the device's generalised force, of the
+/// controller's (with the external loads'), of the reference's inverse dynamics, of their
+/// error (controller + external + device - reference), and the device's share of the total,
+/// `sum(device total) / sum(total^2)` (the shares of device and controller add up to 1).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DeviceShare {
+    pub dof: usize,
+    pub device: f64,
+    pub controller: f64,
+    pub reference: f64,
+    pub error: f64,
+    pub share: f64,
+}
+
+/// [`DeviceShare`] of each of `dofs`.
+pub fn device_shares(model: &Model, run: &TrackRun, dofs: &[usize]) -> Vec<DeviceShare> {
+    let n = model.dofs.len();
+    let rows = run.times.len();
+    let rms = |f: &dyn Fn(usize) -> f64| -> f64 {
+        if rows == 0 {
+            return 0.0;
+        }
+        ((0..rows).map(|r| f(r).powi(2)).sum::<f64>() / rows as f64).sqrt()
+    };
+    dofs.iter()
+        .map(|&d| {
+            let at = |r: usize| r * n + d;
+            let controller = |r: usize| run.tau[at(r)] + run.external[at(r)];
+            let total = |r: usize| controller(r) + run.device[at(r)];
+            let (dot, norm) = (0..rows).fold((0.0, 0.0), |(a, b), r| {
+                (a + run.device[at(r)] * total(r), b + total(r) * total(r))
+            });
+            DeviceShare {
+                dof: d,
+                device: rms(&|r| run.device[at(r)]),
+                controller: rms(&controller),
+                reference: rms(&|r| run.tau_ref[at(r)]),
+                error: rms(&|r| total(r) - run.tau_ref[at(r)]),
+                share: if norm > 0.0 { dot / norm } else { 0.0 },
+            }
+        })
+        .collect()
+}
+
+/// The device's table in the summary.
+fn device_summary(model: &Model, run: &TrackRun, dofs: &[usize]) -> String {
+    let shares = device_shares(model, run, dofs);
+    let width = dofs
+        .iter()
+        .map(|&d| model.dofs[d].name.len())
+        .max()
+        .unwrap_or(0)
+        .max(3);
+    let headers = [
+        "device",
+        "controller",
+        "reference",
+        "controller+device-reference",
+        "device share",
+    ];
+    let mut s = String::from(
+        "device torques per DOF, RMS over the run (N m; N on a translational DOF); the share is \
+         the device's projection on the total\n",
+    );
+    s.push_str(&format!("  {:<width$}", "DOF"));
+    for h in headers {
+        s.push_str(&format!("  {h:>w$}", w = h.len().max(9)));
+    }
+    s.push('\n');
+    for x in &shares {
+        s.push_str(&format!("  {:<width$}", model.dofs[x.dof].name));
+        let values = [
+            format!("{:.2e}", x.device),
+            format!("{:.2e}", x.controller),
+            format!("{:.2e}", x.reference),
+            format!("{:.1e}", x.error),
+            format!("{:.1} %", 100.0 * x.share),
+        ];
+        for (v, h) in values.iter().zip(headers) {
+            s.push_str(&format!("  {v:>w$}", w = h.len().max(9)));
+        }
+        s.push('\n');
+    }
+    s
+}
+
+/// Seed 001's Fig. 15: per device DOF, the device's generalised force, the controller's (with
+/// the external loads'), their sum and the reference's inverse dynamics.
+fn device_plot(model: &Model, run: &TrackRun, dofs: &[usize]) -> Result<String, CliError> {
+    let n = model.dofs.len();
+    let column = |f: &dyn Fn(usize) -> f64| -> Vec<f64> { (0..run.times.len()).map(f).collect() };
+    let data: Vec<(String, [Vec<f64>; 4])> = dofs
+        .iter()
+        .map(|&d| {
+            let at = |r: usize| r * n + d;
+            (
+                model.dofs[d].name.clone(),
+                [
+                    column(&|r| run.device[at(r)]),
+                    column(&|r| run.tau[at(r)] + run.external[at(r)]),
+                    column(&|r| run.tau[at(r)] + run.external[at(r)] + run.device[at(r)]),
+                    column(&|r| run.tau_ref[at(r)]),
+                ],
+            )
+        })
+        .collect();
+    let unit = |d: usize| {
+        if model.is_translational(d) {
+            "generalised force (N)"
+        } else {
+            "torque (N m)"
+        }
+    };
+    let charts: Vec<Chart<'_>> = data
+        .iter()
+        .zip(dofs)
+        .map(
+            |((name, [device, controller, total, reference]), &d)| Chart {
+                title: name,
+                x_label: "time (s)",
+                y_label: unit(d),
+                x: &run.times,
+                series: vec![
+                    Series {
+                        label: "device",
+                        y: device,
+                    },
+                    Series {
+                        label: "controller",
+                        y: controller,
+                    },
+                    Series {
+                        label: "total (device + controller)",
+                        y: total,
+                    },
+                    Series {
+                        label: "inverse dynamics (reference)",
+                        y: reference,
+                    },
+                ],
+                markers: vec![],
+                bands: vec![],
+            },
+        )
+        .collect();
+    stacked_svg(&charts, 720, 220).map_err(|e| message(format!("the device's plot: {e}")))
 }

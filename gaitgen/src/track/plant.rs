@@ -12,12 +12,20 @@
 //! also gives the loads as functions of the state ([`Plant::contact_loads`]) and the Jacobian
 //! with their own derivatives ([`Plant::contact_jacobian`], seed 001 section 6.3).
 //!
+//! A plant may carry passive elements (a device's spring-dampers on DOFs,
+//! [`InterpretedPlant::with_elements`]): their generalised forces `Q_p(q, qd)` act in the
+//! forward dynamics at every evaluation beside the given ones, and its derivatives (the
+//! tangent, the Jacobians) include theirs exactly. The inverse dynamics stays the rigid bodies'
+//! (what the joints carry in all, the elements' share included): a controller that wants the
+//! accelerations `a` supplies `inverse(q, qd, a) - Q_p(q, qd)` ([`Plant::passive`]).
+//!
 //! [`InterpretedPlant`] runs any model with a floating base through the interpreted recursion
 //! (f64, and [`Dual`] for the derivatives); generated code implements the same trait in a few
 //! lines (see `benches/forward.rs`).
 
 use super::TrackError;
 use super::contact::ContactLoads;
+use crate::device::JointElements;
 use crate::dynamics::crba::DofTree;
 use crate::dynamics::forward::{ForwardPlan, ForwardWorkspace, floating_plan, solve_factored};
 use crate::dynamics::plan::PhasePlan;
@@ -43,19 +51,28 @@ pub trait Plant {
     /// The generalised forces `tau = M qdd + C(q, qd) - Q(q, loads)` (gravity in `C`, `Q` the
     /// loads' generalised forces).
     fn inverse(&mut self, q: &[f64], qd: &[f64], qdd: &[f64], loads: &[Load], tau: &mut [f64]);
-    /// The accelerations `qdd = M^-1 (tau + Q(q, loads) - C(q, qd))`.
+    /// The accelerations `qdd = M^-1 (tau + Q_p(q, qd) + Q(q, loads) - C(q, qd))`, `Q_p` the
+    /// passive elements' generalised forces ([`Plant::passive`]; none by default).
     fn forward(&mut self, q: &[f64], qd: &[f64], tau: &[f64], loads: &[Load], qdd: &mut [f64]);
 
+    /// The passive elements' generalised forces `Q_p(q, qd)` into `out` (zero without them,
+    /// the default).
+    fn passive(&mut self, q: &[f64], qd: &[f64], out: &mut [f64]) {
+        let _ = (q, qd);
+        out.fill(0.0);
+    }
+
     /// `x <- M(q)^-1 x` on the moved DOFs (model order; the rollover's entry ignored and left
-    /// 0). By default one forward dynamics at rest, `M^-1 ((x + g) - g)` with `g` the
-    /// generalised forces of gravity at `q`; a plant that keeps its factors of `M` solves with
-    /// them.
+    /// 0). By default one forward dynamics at rest, `M^-1 ((x + g - Q_p) + Q_p - g)` with `g`
+    /// the generalised forces of gravity at `q` and `Q_p` the passive ones at rest; a plant
+    /// that keeps its factors of `M` solves with them.
     fn solve_mass(&mut self, q: &[f64], x: &mut [f64]) {
         let n = q.len();
         let (zeros, mut g, mut out) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
         self.inverse(q, &zeros, &zeros, &[], &mut g);
-        for (gi, xi) in g.iter_mut().zip(x.iter()) {
-            *gi += xi;
+        self.passive(q, &zeros, &mut out);
+        for ((gi, xi), pi) in g.iter_mut().zip(x.iter()).zip(&out) {
+            *gi += xi - pi;
         }
         self.forward(q, &zeros, &g, &[], &mut out);
         x.copy_from_slice(&out);
@@ -113,7 +130,7 @@ pub trait Plant {
 
     /// The forward dynamics' derivative along `(dq, dqd, dtau)` at `(q, qd, tau)` under
     /// `loads` (held: functions of time), into `dqdd` (exact: forward-mode duals through the
-    /// recursion).
+    /// recursion), the passive forces' change along `(dq, dqd)` included.
     #[allow(clippy::too_many_arguments)]
     fn forward_tangent(
         &mut self,
@@ -128,7 +145,8 @@ pub trait Plant {
     );
 
     /// The Jacobians `jq = d qdd / d q`, `jqd = d qdd / d qd` (row-major `n x n`, row: the
-    /// acceleration) of `qdd = M^-1 (tau(q, qd) + Q(q, loads) - C(q, qd))` at `(q, qd)`, the
+    /// acceleration) of `qdd = M^-1 (tau(q, qd) + Q_p(q, qd) + Q(q, loads) - C(q, qd))` at
+    /// `(q, qd)` (the passive forces' derivatives included), the
     /// loads held (functions of time; their generalised forces' change with `q` included),
     /// for generalised forces whose own derivatives are diagonal: `d tau_i / d q_i = kq[i]`,
     /// `d tau_i / d qd_i = kqd[i]`. By default a column per [`Plant::forward_tangent`].
@@ -203,6 +221,12 @@ pub struct InterpretedPlant {
     dual_external: Vec<Wrench<Dual>>,
     /// The loaded segments' contact models, if any.
     contact: Option<ContactLoads>,
+    /// The passive elements (empty without a device), and scratch rows for their forces and
+    /// their derivatives: the given forces with theirs, and the diagonal gains with theirs.
+    elements: JointElements,
+    with_passive: Vec<f64>,
+    passive_kq: Vec<f64>,
+    passive_kqd: Vec<f64>,
 }
 
 impl InterpretedPlant {
@@ -226,6 +250,10 @@ impl InterpretedPlant {
             external: vec![Wrench::zero(); model.segments.len()],
             dual_external: vec![Wrench::zero(); model.segments.len()],
             contact: None,
+            elements: JointElements::default(),
+            with_passive: vec![0.0; n],
+            passive_kq: vec![0.0; n],
+            passive_kqd: vec![0.0; n],
             model: model.clone(),
             plan,
             tree,
@@ -252,6 +280,52 @@ impl InterpretedPlant {
 
     pub fn contact(&self) -> Option<&ContactLoads> {
         self.contact.as_ref()
+    }
+
+    /// The same plant with passive elements on its DOFs (a device's spring-dampers,
+    /// [`crate::device`]): their generalised forces join the forward dynamics'. Refused for a
+    /// DOF the forward dynamics does not move (the rollover's) or that the model lacks.
+    pub fn with_elements(
+        mut self,
+        elements: JointElements,
+    ) -> Result<InterpretedPlant, TrackError> {
+        let n = self.model.dofs.len();
+        if let Some(e) = elements
+            .elements
+            .iter()
+            .find(|e| e.dof >= n || !self.tree.order.contains(&e.dof))
+        {
+            return Err(TrackError::Model(format!(
+                "a passive element on DOF {} of {n}, which the forward dynamics does not move",
+                e.dof
+            )));
+        }
+        self.elements = elements;
+        Ok(self)
+    }
+
+    /// The passive elements (empty without a device).
+    pub fn elements(&self) -> &JointElements {
+        &self.elements
+    }
+
+    /// `tau` plus the passive forces at `(q, qd)` into `self.with_passive`, and the diagonal
+    /// gains `kq`, `kqd` plus the passive forces' derivatives into `self.passive_kq`,
+    /// `self.passive_kqd`.
+    fn add_passive(&mut self, q: &[f64], qd: &[f64], tau: &[f64], kq: &[f64], kqd: &[f64]) {
+        self.passive_kq.copy_from_slice(kq);
+        self.passive_kqd.copy_from_slice(kqd);
+        let out = &mut self.with_passive;
+        self.elements.forces_and_derivatives(
+            q,
+            qd,
+            out,
+            &mut self.passive_kq,
+            &mut self.passive_kqd,
+        );
+        for (o, t) in out.iter_mut().zip(tau) {
+            *o += t;
+        }
     }
 
     /// The loaded segments' motions at `(q, qd)` (the accelerations zero), in the floating
@@ -290,8 +364,14 @@ impl InterpretedPlant {
     ) {
         let n = q.len();
         let mut f = std::mem::take(&mut self.accelerations);
-        // Leaves M's factors in the workspace.
+        // Leaves M's factors in the workspace (the passive forces included).
         self.forward(q, qd, tau, loads, &mut f);
+        // The passive forces' own derivatives join the given forces'.
+        self.add_passive(q, qd, tau, kq, kqd);
+        let (kq, kqd) = (
+            std::mem::take(&mut self.passive_kq),
+            std::mem::take(&mut self.passive_kqd),
+        );
         let mut loaded = load_wrenches(
             &self.plan.loaded,
             loads,
@@ -309,7 +389,7 @@ impl InterpretedPlant {
         jq.fill(0.0);
         jqd.fill(0.0);
         let k = self.tree.len();
-        for (wrt, jac, gain) in [(0, &mut *jq, kq), (1, &mut *jqd, kqd)] {
+        for (wrt, jac, gain) in [(0, &mut *jq, &kq), (1, &mut *jqd, &kqd)] {
             for c in 0..k {
                 let j = self.tree.order[c];
                 if wrt == 0 {
@@ -365,6 +445,7 @@ impl InterpretedPlant {
             }
         }
         self.accelerations = f;
+        (self.passive_kq, self.passive_kqd) = (kq, kqd);
     }
 }
 
@@ -403,6 +484,15 @@ impl Plant for InterpretedPlant {
 
     fn forward(&mut self, q: &[f64], qd: &[f64], tau: &[f64], loads: &[Load], qdd: &mut [f64]) {
         let loaded = load_wrenches(&self.plan.loaded, loads, |x| x, &mut self.external);
+        let tau = if self.elements.is_empty() {
+            tau
+        } else {
+            self.elements.forces(q, qd, &mut self.with_passive);
+            for (o, t) in self.with_passive.iter_mut().zip(tau) {
+                *o += t;
+            }
+            &self.with_passive[..]
+        };
         let plan = ForwardPlan {
             model: &self.model,
             nums: &self.numbers,
@@ -415,6 +505,10 @@ impl Plant for InterpretedPlant {
             Some(at) => at.copy_from_slice(q),
             None => self.factored = Some(q.to_vec()),
         }
+    }
+
+    fn passive(&mut self, q: &[f64], qd: &[f64], out: &mut [f64]) {
+        self.elements.forces(q, qd, out);
     }
 
     /// With the factors of the last forward dynamics when it was at `q` (else one at rest
@@ -452,11 +546,23 @@ impl Plant for InterpretedPlant {
             Dual::constant,
             &mut self.dual_external,
         );
+        // The passive forces and their change along (dq, dqd) join tau's.
+        let n = q.len();
+        self.passive_kq[..n].fill(0.0);
+        self.passive_kqd[..n].fill(0.0);
+        self.elements.forces_and_derivatives(
+            q,
+            qd,
+            &mut self.with_passive,
+            &mut self.passive_kq,
+            &mut self.passive_kqd,
+        );
         let [xq, xqd, xtau, out] = &mut self.dual;
-        for i in 0..q.len() {
+        for i in 0..n {
             xq[i] = Dual(q[i], dq[i]);
             xqd[i] = Dual(qd[i], dqd[i]);
-            xtau[i] = Dual(tau[i], dtau[i]);
+            let dp = self.passive_kq[i] * dq[i] + self.passive_kqd[i] * dqd[i];
+            xtau[i] = Dual(tau[i] + self.with_passive[i], dtau[i] + dp);
         }
         let plan = ForwardPlan {
             model: &self.model,

@@ -154,8 +154,11 @@ pub struct TrackRun {
     /// The external loads' generalised forces the plant is driven with besides the
     /// controller's (underactuated: the reference's ground reactions, at the feet or at the
     /// base, and the perturbation; zero with full actuation). The errors in forces are of
-    /// `tau + external` against `tau_ref`.
+    /// `tau + external + device` against `tau_ref`.
     pub external: Vec<f64>,
+    /// The plant's passive elements' generalised forces (a device's spring-dampers,
+    /// [`Plant::passive`]; zero without them).
+    pub device: Vec<f64>,
     pub errors: TrackErrors,
     pub failure: Option<Failure>,
 }
@@ -172,6 +175,10 @@ pub struct Tracking<'a, P: Plant> {
     /// The external generalised forces, and `tau_u` plus them (what the plant is given).
     external: Vec<f64>,
     applied: Vec<f64>,
+    /// The plant's passive forces at the state, and along the reference (what feedforward
+    /// leaves to them).
+    device: Vec<f64>,
+    device_ref: Vec<f64>,
     /// The reference's reactions at the feet as the plant's loads, and the time they are of.
     loads: Vec<Load>,
     loads_at: Option<f64>,
@@ -207,6 +214,8 @@ impl<'a, P: Plant> Tracking<'a, P> {
             tau_u: zeros(),
             external: zeros(),
             applied: zeros(),
+            device: zeros(),
+            device_ref: zeros(),
             loads: vec![[0.0; 9]; loads],
             loads_at: None,
             rest: zeros(),
@@ -240,12 +249,20 @@ impl<'a, P: Plant> Tracking<'a, P> {
         (&self.tau_u, &self.external)
     }
 
-    /// The reference at `t` into `self.r` and its inverse dynamics `Q_m` into `self.tau_m`.
+    /// The plant's passive generalised forces at `(q, qd)` (a device's; zero without one).
+    pub fn device_forces(&mut self, t: f64, q: &[f64], qd: &[f64]) -> &[f64] {
+        self.actuation(t, q, qd);
+        &self.device
+    }
+
+    /// The reference at `t` into `self.r`, its inverse dynamics `Q_m` into `self.tau_m` and
+    /// the plant's passive forces along it into `self.device_ref`.
     fn reference_at(&mut self, t: f64) {
         self.motion_at(t);
         if self.tau_m_at != Some(t) {
             let [q, qd, qdd] = &self.r;
             self.plant.inverse(q, qd, qdd, &[], &mut self.tau_m);
+            self.plant.passive(q, qd, &mut self.device_ref);
             self.tau_m_at = Some(t);
         }
     }
@@ -255,6 +272,7 @@ impl<'a, P: Plant> Tracking<'a, P> {
     /// `Q_m` into `self.tau_m`).
     fn actuation(&mut self, t: f64, q: &[f64], qd: &[f64]) {
         self.controller_forces(t, q, qd);
+        self.plant.passive(q, qd, &mut self.device);
         for i in 0..q.len() {
             self.applied[i] = self.tau_u[i] + self.external[i];
         }
@@ -262,18 +280,24 @@ impl<'a, P: Plant> Tracking<'a, P> {
 
     fn controller_forces(&mut self, t: f64, q: &[f64], qd: &[f64]) {
         match self.controller {
+            // Feedforward leaves to the passive elements what they give along the reference.
             Controller::Feedforward => {
                 self.reference_at(t);
-                self.tau_u.copy_from_slice(&self.tau_m);
+                for i in 0..q.len() {
+                    self.tau_u[i] = self.tau_m[i] - self.device_ref[i];
+                }
             }
             Controller::Pd { kp, kd } => {
                 self.reference_at(t);
                 let [rq, rqd, _] = &self.r;
                 for i in 0..q.len() {
-                    self.tau_u[i] =
-                        self.tau_m[i] + kd[i] * (rqd[i] - qd[i]) + kp[i] * (rq[i] - q[i]);
+                    self.tau_u[i] = self.tau_m[i] - self.device_ref[i]
+                        + kd[i] * (rqd[i] - qd[i])
+                        + kp[i] * (rq[i] - q[i]);
                 }
             }
+            // The inverse dynamics at the commanded accelerations less the passive forces at
+            // the state: `M^-1 (ID(a) - Q_p + Q_p - C) = a` still.
             Controller::ComputedTorque { cp, cd } => {
                 self.motion_at(t);
                 let [rq, rqd, rqdd] = &self.r;
@@ -281,6 +305,10 @@ impl<'a, P: Plant> Tracking<'a, P> {
                     self.a[i] = rqdd[i] + cd * (rqd[i] - qd[i]) + cp * (rq[i] - q[i]);
                 }
                 self.plant.inverse(q, qd, &self.a, &[], &mut self.tau_u);
+                self.plant.passive(q, qd, &mut self.device);
+                for (u, p) in self.tau_u.iter_mut().zip(&self.device) {
+                    *u -= p;
+                }
             }
             Controller::Underactuated(c) => {
                 self.reference_at(t);
@@ -465,6 +493,7 @@ pub fn track<P: Plant>(
         tau: Vec::with_capacity(rows * n),
         tau_ref: Vec::with_capacity(rows * n),
         external: Vec::with_capacity(rows * n),
+        device: Vec::with_capacity(rows * n),
         errors: TrackErrors::default(),
         failure: None,
     };
@@ -480,6 +509,7 @@ pub fn track<P: Plant>(
             run.tau.extend_from_slice(&system.tau_u);
             run.tau_ref.extend_from_slice(&system.tau_m);
             run.external.extend_from_slice(&system.external);
+            run.device.extend_from_slice(&system.device);
         };
     record(&mut system, &mut run, t0, &q, &qd);
     for k in 0..steps {
@@ -529,7 +559,7 @@ fn errors(model: &Model, run: &TrackRun) -> TrackErrors {
             };
             let k = row * n + d;
             let dq = run.q[k] - run.q_ref[k];
-            let dt = run.tau[k] + run.external[k] - run.tau_ref[k];
+            let dt = run.tau[k] + run.external[k] + run.device[k] - run.tau_ref[k];
             sums[c] += dq * dq;
             counts[c] += 1;
             sums[2 + f] += dt * dt;

@@ -1,0 +1,638 @@
+//! The device file's reader: toml's spanned document walked by hand, so that one pass reports
+//! every unknown or missing key, mistyped or out-of-range value and unknown name, each with
+//! its place (the spec's reader does the same). Nothing here panics, whatever the text.
+//!
+//! The top level holds `name`, `[[attachment]]` and `[[joint_element]]`; other kinds of
+//! element (bodies of their own, point-to-point springs) would be further arrays of tables.
+
+use nalgebra::{Matrix3, SymmetricEigen};
+use toml::Spanned;
+use toml::de::{DeTable, DeValue};
+
+use super::{Attachment, Device, Engagement, JointElement, JointElements, RigidPart, located};
+use crate::SpecErrors;
+use crate::diagnostics::{Diagnostic, Span, closest};
+use crate::model::Model;
+use crate::track::joint_dofs;
+
+type Table<'i> = DeTable<'i>;
+type Value<'i> = Spanned<DeValue<'i>>;
+
+/// Relative tolerance of the inertias' symmetry and triangle inequality (as the spec's).
+const INERTIA_TOL: f64 = 1e-9;
+/// The largest magnitudes accepted.
+const MASS_MAX: f64 = 1e3;
+const COM_MAX: f64 = 10.0;
+const INERTIA_MAX: f64 = 1e3;
+const STIFFNESS_MAX: f64 = 1e7;
+const DAMPING_MAX: f64 = 1e5;
+const COORDINATE_MAX: f64 = 1e3;
+const TRANSITION_MAX: f64 = 10.0;
+const DEFAULT_TRANSITION: f64 = 0.02;
+
+const TOP: &[&str] = &["name", "attachment", "joint_element"];
+const ATTACHMENT: &[&str] = &["name", "segment", "mass", "com", "inertia"];
+const ELEMENT: &[&str] = &[
+    "name",
+    "dof",
+    "stiffness",
+    "damping",
+    "rest",
+    "engage_above",
+    "engage_below",
+    "transition",
+];
+
+fn span_of<T>(s: &Spanned<T>) -> Span {
+    s.span().into()
+}
+
+fn type_name(v: &DeValue<'_>) -> &'static str {
+    match v {
+        DeValue::String(_) => "a string",
+        DeValue::Integer(_) => "an integer",
+        DeValue::Float(_) => "a float",
+        DeValue::Boolean(_) => "a boolean",
+        DeValue::Datetime(_) => "a date-time",
+        DeValue::Array(_) => "an array",
+        DeValue::Table(_) => "a table",
+    }
+}
+
+/// Reads a device file for `model`.
+pub(super) fn parse(origin: &str, text: &str, model: &Model) -> Result<Device, SpecErrors> {
+    let (doc, errors) = DeTable::parse_recoverable(text);
+    if let Some(first) = errors.first() {
+        let d = Diagnostic::new(
+            first.span().map(Span::from),
+            format!("invalid TOML: {}", first.message().trim_end()),
+        )
+        .with_hint(
+            "a device file is `[[attachment]]` tables (segment, mass, com, inertia) and \
+             `[[joint_element]]` tables (dof, stiffness, damping, rest or engage_above / \
+             engage_below)",
+        );
+        return Err(located(origin, text, vec![d]));
+    }
+    let mut r = Reader {
+        model,
+        diagnostics: Vec::new(),
+    };
+    let doc = doc.get_ref();
+    let top = Cx {
+        table: doc,
+        span: Span::new(0, 0),
+        what: "the device file".to_string(),
+    };
+    r.unknown_keys(&top, TOP);
+    let name = match doc.get("name") {
+        Some(v) => r.string_value(v, "name").unwrap_or_default(),
+        None => origin.to_string(),
+    };
+    let mut attachments = Vec::new();
+    if let Some(v) = doc.get("attachment") {
+        for (k, (t, span)) in r.tables(v, "attachment").into_iter().enumerate() {
+            let cx = Cx {
+                table: t,
+                span,
+                what: format!("`[[attachment]]` {}", k + 1),
+            };
+            if let Some(a) = r.attachment(&cx) {
+                attachments.push(a);
+            }
+        }
+    }
+    let mut elements = Vec::new();
+    if let Some(v) = doc.get("joint_element") {
+        for (k, (t, span)) in r.tables(v, "joint_element").into_iter().enumerate() {
+            let cx = Cx {
+                table: t,
+                span,
+                what: format!("`[[joint_element]]` {}", k + 1),
+            };
+            if let Some(e) = r.element(&cx) {
+                elements.push(e);
+            }
+        }
+    }
+    if r.diagnostics.is_empty() && attachments.is_empty() && elements.is_empty() {
+        r.diagnostics.push(
+            Diagnostic::new(
+                None,
+                "the device has no `[[attachment]]` and no `[[joint_element]]`",
+            )
+            .with_hint(
+                "[[attachment]]\nsegment = \"right_shank\"\nmass = 0.5\ncom = [0.0, 0.0, \
+                     -0.2]\ninertia = [0.006, 0.006, 0.0015]\n\n[[joint_element]]\ndof = \
+                     \"right_knee_x\"\nstiffness = 40.0\ndamping = 0.5",
+            ),
+        );
+    }
+    if !r.diagnostics.is_empty() {
+        return Err(located(origin, text, r.diagnostics));
+    }
+    Ok(Device {
+        name,
+        attachments,
+        elements: JointElements::new(elements),
+    })
+}
+
+/// One table being read.
+struct Cx<'t, 'i> {
+    table: &'t Table<'i>,
+    /// Where errors about the whole table point.
+    span: Span,
+    /// What it is, for messages.
+    what: String,
+}
+
+struct Reader<'m> {
+    model: &'m Model,
+    diagnostics: Vec<Diagnostic>,
+}
+
+impl Reader<'_> {
+    fn error(&mut self, span: Span, message: impl Into<String>, hint: Option<String>) {
+        let d = Diagnostic::new(span, message);
+        self.diagnostics.push(match hint {
+            Some(h) => d.with_hint(h),
+            None => d,
+        });
+    }
+
+    fn unknown_keys(&mut self, cx: &Cx<'_, '_>, known: &[&str]) {
+        for (key, _) in cx.table.iter() {
+            let k = key.get_ref().as_ref();
+            if !known.contains(&k) {
+                let hint = match closest(k, known.iter().copied()) {
+                    Some(c) => format!("did you mean `{c}`?"),
+                    None => format!("the keys of {} are: {}", cx.what, known.join(", ")),
+                };
+                self.error(
+                    span_of(key),
+                    format!("unknown key `{k}` in {}", cx.what),
+                    Some(hint),
+                );
+            }
+        }
+    }
+
+    fn missing(&mut self, cx: &Cx<'_, '_>, key: &str, hint: &str) {
+        self.error(
+            cx.span,
+            format!("{} has no `{key}`", cx.what),
+            Some(hint.to_string()),
+        );
+    }
+
+    fn wrong_type(&mut self, v: &Value<'_>, key: &str, expected: &str) {
+        let found = type_name(v.get_ref());
+        self.error(
+            span_of(v),
+            format!("`{key}` must be {expected}, found {found}"),
+            None,
+        );
+    }
+
+    fn string_value(&mut self, v: &Value<'_>, key: &str) -> Option<String> {
+        match v.get_ref() {
+            DeValue::String(s) => Some(s.to_string()),
+            _ => {
+                self.wrong_type(v, key, "a string");
+                None
+            }
+        }
+    }
+
+    fn number_value(&mut self, v: &Value<'_>, key: &str) -> Option<f64> {
+        let x = match v.get_ref() {
+            DeValue::Float(f) => f.as_str().parse::<f64>().ok(),
+            DeValue::Integer(i) => i128::from_str_radix(i.as_str(), i.radix())
+                .ok()
+                .map(|n| n as f64),
+            _ => {
+                self.wrong_type(v, key, "a number");
+                return None;
+            }
+        };
+        match x {
+            Some(x) if x.is_finite() => Some(x),
+            _ => {
+                self.error(span_of(v), format!("`{key}` must be a finite number"), None);
+                None
+            }
+        }
+    }
+
+    /// A number within `[min, max]` (`min` excluded when `open`), with its span.
+    fn number_in(
+        &mut self,
+        v: &Value<'_>,
+        key: &str,
+        (min, open, max): (f64, bool, f64),
+        unit: &str,
+    ) -> Option<f64> {
+        let x = self.number_value(v, key)?;
+        let above = if open { x > min } else { x >= min };
+        if above && x <= max {
+            return Some(x);
+        }
+        let range = if open {
+            format!("above {min} and at most {max:e} {unit}")
+        } else {
+            format!("from {min} to {max:e} {unit}")
+        };
+        self.error(
+            span_of(v),
+            format!("`{key}` = {x} is out of range: it must be {range}"),
+            None,
+        );
+        None
+    }
+
+    fn numbers_value(&mut self, v: &Value<'_>, key: &str) -> Option<Vec<f64>> {
+        let DeValue::Array(items) = v.get_ref() else {
+            self.wrong_type(v, key, "an array of numbers");
+            return None;
+        };
+        let mut out = Vec::with_capacity(items.len());
+        let mut ok = true;
+        for item in items.iter() {
+            match self.number_value(item, key) {
+                Some(x) => out.push(x),
+                None => ok = false,
+            }
+        }
+        ok.then_some(out)
+    }
+
+    fn vec3_value(&mut self, v: &Value<'_>, key: &str) -> Option<[f64; 3]> {
+        let xs = self.numbers_value(v, key)?;
+        match <[f64; 3]>::try_from(xs.as_slice()) {
+            Ok(a) => Some(a),
+            Err(_) => {
+                self.error(
+                    span_of(v),
+                    format!("`{key}` must have 3 components, found {}", xs.len()),
+                    Some("write it as [x, y, z]".to_string()),
+                );
+                None
+            }
+        }
+    }
+
+    /// The tables of an array of tables (`[[attachment]]`, or an inline array of tables).
+    fn tables<'t, 'i>(&mut self, v: &'t Value<'i>, key: &str) -> Vec<(&'t Table<'i>, Span)> {
+        let DeValue::Array(items) = v.get_ref() else {
+            self.wrong_type(v, key, &format!("an array of tables (write `[[{key}]]`)"));
+            return Vec::new();
+        };
+        let mut out = Vec::new();
+        for item in items.iter() {
+            match item.get_ref() {
+                DeValue::Table(t) => out.push((t, span_of(item))),
+                _ => self.wrong_type(item, key, "a table"),
+            }
+        }
+        out
+    }
+
+    /// `inertia`: principal moments `[Ixx, Iyy, Izz]` or the full symmetric tensor.
+    fn inertia(&mut self, v: &Value<'_>) -> Option<[[f64; 3]; 3]> {
+        let DeValue::Array(items) = v.get_ref() else {
+            self.wrong_type(v, "inertia", "an array");
+            return None;
+        };
+        let rows_are_arrays = items
+            .iter()
+            .any(|i| matches!(i.get_ref(), DeValue::Array(_)));
+        let m = if !rows_are_arrays {
+            let [a, b, c] = self.vec3_value(v, "inertia")?;
+            [[a, 0.0, 0.0], [0.0, b, 0.0], [0.0, 0.0, c]]
+        } else {
+            if items.len() != 3 {
+                self.error(
+                    span_of(v),
+                    format!(
+                        "a full `inertia` matrix must have 3 rows, found {}",
+                        items.len()
+                    ),
+                    Some(
+                        "write [[Ixx, Ixy, Ixz], [Ixy, Iyy, Iyz], [Ixz, Iyz, Izz]] or \
+                         principal moments [Ixx, Iyy, Izz]"
+                            .to_string(),
+                    ),
+                );
+                return None;
+            }
+            let mut rows = [[0.0; 3]; 3];
+            let mut ok = true;
+            for (row, item) in rows.iter_mut().zip(items.iter()) {
+                match self.vec3_value(item, "inertia") {
+                    Some(r) => *row = r,
+                    None => ok = false,
+                }
+            }
+            if !ok {
+                return None;
+            }
+            rows
+        };
+        let span = span_of(v);
+        if let Some(x) = m.iter().flatten().find(|x| x.abs() > INERTIA_MAX) {
+            self.error(
+                span,
+                format!(
+                    "an `inertia` entry of {x} kg m^2 is out of range (at most {INERTIA_MAX:e})"
+                ),
+                None,
+            );
+            return None;
+        }
+        let scale = m.iter().flatten().fold(0.0f64, |a, x| a.max(x.abs()));
+        let tol = INERTIA_TOL * scale.max(f64::MIN_POSITIVE);
+        for i in 0..3 {
+            for j in 0..i {
+                if (m[i][j] - m[j][i]).abs() > tol {
+                    self.error(
+                        span,
+                        format!(
+                            "the `inertia` is not symmetric: I[{i}][{j}] = {} but I[{j}][{i}] = {}",
+                            m[i][j], m[j][i]
+                        ),
+                        Some("an inertia tensor is symmetric: I[i][j] = I[j][i]".to_string()),
+                    );
+                    return None;
+                }
+            }
+        }
+        let mut eig: Vec<f64> = SymmetricEigen::new(Matrix3::from_fn(|i, j| m[i][j]))
+            .eigenvalues
+            .iter()
+            .copied()
+            .collect();
+        eig.sort_by(f64::total_cmp);
+        if eig[0] <= 0.0 {
+            self.error(
+                span,
+                format!("the `inertia` is not positive definite (principal moments {eig:?})"),
+                Some("every principal moment of inertia must be positive, in kg m^2".to_string()),
+            );
+            return None;
+        }
+        if eig[2] > (eig[0] + eig[1]) * (1.0 + INERTIA_TOL) {
+            self.error(
+                span,
+                format!(
+                    "the `inertia` breaks the triangle inequality: principal moment {} exceeds \
+                     {} + {}",
+                    eig[2], eig[0], eig[1]
+                ),
+                Some(
+                    "no rigid body has one principal moment larger than the sum of the other two"
+                        .to_string(),
+                ),
+            );
+            return None;
+        }
+        Some(m)
+    }
+
+    fn attachment(&mut self, cx: &Cx<'_, '_>) -> Option<Attachment> {
+        self.unknown_keys(cx, ATTACHMENT);
+        let t = cx.table;
+        if let Some(v) = t.get("name") {
+            self.string_value(v, "name");
+        }
+        let segment = match t.get("segment") {
+            Some(v) => self.string_value(v, "segment").and_then(|name| {
+                let found = self.model.segment_id(&name);
+                if found.is_none() {
+                    let names = self.model.segments.iter().map(|s| s.name.as_str());
+                    let hint = match closest(&name, names) {
+                        Some(c) => format!("did you mean `{c}`?"),
+                        None => format!(
+                            "the model's segments are: {}",
+                            self.model
+                                .segments
+                                .iter()
+                                .map(|s| s.name.as_str())
+                                .collect::<Vec<_>>()
+                                .join(", ")
+                        ),
+                    };
+                    self.error(
+                        span_of(v),
+                        format!("the model has no segment `{name}`"),
+                        Some(hint),
+                    );
+                }
+                found
+            }),
+            None => {
+                self.missing(
+                    cx,
+                    "segment",
+                    "the segment the part is fixed to: `segment = \"right_shank\"`",
+                );
+                None
+            }
+        };
+        let mass = match t.get("mass") {
+            Some(v) => self.number_in(v, "mass", (0.0, true, MASS_MAX), "kg"),
+            None => {
+                self.missing(cx, "mass", "the part's mass in kg: `mass = 0.5`");
+                None
+            }
+        };
+        let com = match t.get("com") {
+            Some(v) => self.vec3_value(v, "com").and_then(|c| {
+                if c.iter().all(|x| x.abs() <= COM_MAX) {
+                    Some(c)
+                } else {
+                    self.error(
+                        span_of(v),
+                        format!("`com` {c:?} is out of range: each coordinate within {COM_MAX} m"),
+                        None,
+                    );
+                    None
+                }
+            }),
+            None => {
+                self.missing(
+                    cx,
+                    "com",
+                    "the part's centre of mass in the segment frame, m: `com = [0.0, 0.0, -0.2]`",
+                );
+                None
+            }
+        };
+        let inertia = match t.get("inertia") {
+            Some(v) => self.inertia(v),
+            None => {
+                self.missing(
+                    cx,
+                    "inertia",
+                    "the part's inertia about its centre of mass along the segment axes, kg m^2: \
+                     principal moments `inertia = [0.006, 0.006, 0.0015]` or the full tensor",
+                );
+                None
+            }
+        };
+        Some(Attachment {
+            segment: segment?,
+            part: RigidPart {
+                mass: mass?,
+                com: com?,
+                inertia: inertia?,
+            },
+        })
+    }
+
+    fn element(&mut self, cx: &Cx<'_, '_>) -> Option<JointElement> {
+        self.unknown_keys(cx, ELEMENT);
+        let t = cx.table;
+        if let Some(v) = t.get("name") {
+            self.string_value(v, "name");
+        }
+        let joints = joint_dofs(self.model);
+        let dof = match t.get("dof") {
+            Some(v) => self.string_value(v, "dof").and_then(|name| {
+                let found = self.model.dof_id(&name);
+                match found {
+                    Some(d) if joints.contains(&d) => Some(d),
+                    _ => {
+                        let names: Vec<&str> = joints
+                            .iter()
+                            .map(|&d| self.model.dofs[d].name.as_str())
+                            .collect();
+                        let message = match found {
+                            Some(_) => format!(
+                                "`{name}` is not a joint DOF: an element acts between a segment \
+                                 and its parent (not on the floating base or the rollover)"
+                            ),
+                            None => format!("the model has no DOF `{name}`"),
+                        };
+                        let hint = match closest(&name, names.iter().copied()) {
+                            Some(c) if found.is_none() => format!("did you mean `{c}`?"),
+                            _ => format!("the model's joint DOFs are: {}", names.join(", ")),
+                        };
+                        self.error(span_of(v), message, Some(hint));
+                        None
+                    }
+                }
+            }),
+            None => {
+                self.missing(cx, "dof", "the DOF it acts on: `dof = \"right_knee_x\"`");
+                None
+            }
+        };
+        let unit = |rate: bool| -> &'static str {
+            let translational = dof.is_some_and(|d| self.model.is_translational(d));
+            match (translational, rate) {
+                (true, false) => "N/m",
+                (true, true) => "N s/m",
+                (false, false) => "N m/rad",
+                (false, true) => "N m s/rad",
+            }
+        };
+        let (stiffness_unit, damping_unit) = (unit(false), unit(true));
+        let stiffness = match t.get("stiffness") {
+            Some(v) => self.number_in(v, "stiffness", (0.0, false, STIFFNESS_MAX), stiffness_unit),
+            None => {
+                self.missing(
+                    cx,
+                    "stiffness",
+                    "the spring's stiffness, N m/rad (N/m on a translational DOF; 0 for a \
+                     damper alone): `stiffness = 40.0`",
+                );
+                None
+            }
+        };
+        let damping = match t.get("damping") {
+            Some(v) => self.number_in(v, "damping", (0.0, false, DAMPING_MAX), damping_unit),
+            None => Some(0.0),
+        };
+        let coordinate = |r: &mut Self, key: &str| -> Option<Option<f64>> {
+            match t.get(key) {
+                Some(v) => r
+                    .number_in(v, key, (-COORDINATE_MAX, false, COORDINATE_MAX), "rad or m")
+                    .map(Some),
+                None => Some(None),
+            }
+        };
+        let rest = coordinate(self, "rest");
+        let above = coordinate(self, "engage_above");
+        let below = coordinate(self, "engage_below");
+        let transition = match t.get("transition") {
+            Some(v) => self
+                .number_in(v, "transition", (0.0, true, TRANSITION_MAX), "rad or m")
+                .map(Some),
+            None => Some(None),
+        };
+        let (rest, above, below, transition) = (rest?, above?, below?, transition?);
+        let one_sided = above.is_some() || below.is_some();
+        if one_sided && let Some(v) = t.get("rest") {
+            self.error(
+                span_of(v),
+                "`rest` beside `engage_above` / `engage_below`: a one-sided element's spring is \
+                 zero at its threshold",
+                Some("give `rest` for an element acting everywhere, or the thresholds".to_string()),
+            );
+            return None;
+        }
+        if !one_sided && let Some(v) = t.get("transition") {
+            self.error(
+                span_of(v),
+                "`transition` belongs to a one-sided element (with `engage_above` or \
+                 `engage_below`)",
+                None,
+            );
+            return None;
+        }
+        if let (Some(a), Some(b)) = (above, below)
+            && b >= a
+            && let Some(v) = t.get("engage_below")
+        {
+            self.error(
+                span_of(v),
+                format!(
+                    "`engage_below` = {b} is not below `engage_above` = {a}: the element acts \
+                     outside [engage_below, engage_above]"
+                ),
+                None,
+            );
+            return None;
+        }
+        let (stiffness, damping) = (stiffness?, damping?);
+        if stiffness == 0.0 && damping == 0.0 {
+            self.error(
+                cx.span,
+                format!(
+                    "{} has neither stiffness nor damping: it does nothing",
+                    cx.what
+                ),
+                None,
+            );
+            return None;
+        }
+        let engagement = if one_sided {
+            Engagement::Beyond {
+                below,
+                above,
+                transition: transition.unwrap_or(DEFAULT_TRANSITION),
+            }
+        } else {
+            Engagement::Always {
+                rest: rest.unwrap_or(0.0),
+            }
+        };
+        Some(JointElement {
+            dof: dof?,
+            stiffness,
+            damping,
+            engagement,
+        })
+    }
+}
