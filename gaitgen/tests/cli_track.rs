@@ -748,3 +748,114 @@ fn contact_models_in_the_loop_run_and_bad_combinations_are_refused() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn an_orthosis_reports_its_torques_apart_and_a_bad_device_file_is_refused() {
+    let dir = scratch_dir("track-orthosis");
+    let kafo = common::root().join("gaitgen/data/kafo.toml");
+    for actuation in ["full", "joints"] {
+        let out_dir = dir.join(actuation);
+        let out = gaitgen(&[
+            "track",
+            "--orthosis",
+            s(&kafo),
+            "--actuation",
+            actuation,
+            "--duration",
+            "0.05",
+            "-o",
+            s(&out_dir),
+        ]);
+        let report = text(&out.stdout);
+        assert!(out.status.success(), "{}{}", report, text(&out.stderr));
+        assert!(
+            report.contains("with the device `kafo` (2.800 kg in 6 parts, 4 joint elements)"),
+            "{report}"
+        );
+        assert!(report.contains("device torques per DOF"), "{report}");
+        for name in [
+            "right_knee_x",
+            "left_knee_x",
+            "right_ankle_x",
+            "left_ankle_x",
+        ] {
+            let row = report
+                .lines()
+                .find(|l| l.trim_start().starts_with(name))
+                .unwrap_or_else(|| panic!("no row of {name} in\n{report}"));
+            // device, controller, reference, their error, the share
+            let cells: Vec<&str> = row.split_whitespace().collect();
+            assert_eq!(cells.len(), 7, "{row}");
+            let error: f64 = cells[4].parse().unwrap();
+            assert!(error < 0.02, "{row}");
+        }
+        let svg = std::fs::read_to_string(out_dir.join("orthosis.svg")).unwrap();
+        for label in [
+            "device",
+            "controller",
+            "total (device + controller)",
+            "inverse dynamics (reference)",
+        ] {
+            assert!(svg.contains(label), "{label}");
+        }
+        // tracking.csv: `device.NAME` beside the controller's, only at the device's DOFs; the
+        // controller's, the external and the device's forces add up to the reference's.
+        let csv = std::fs::read_to_string(out_dir.join("tracking.csv")).unwrap();
+        let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+        assert_eq!(
+            header.iter().filter(|h| h.starts_with("device.")).count(),
+            4
+        );
+        let last: Vec<f64> = csv
+            .lines()
+            .last()
+            .unwrap()
+            .split(',')
+            .map(|x| x.parse().unwrap())
+            .collect();
+        let col = |h: &str| header.iter().position(|x| *x == h).unwrap();
+        let ankle = |h: &str| last[col(&h.replace("NAME", "right_ankle_x"))];
+        let external = if actuation == "joints" {
+            ankle("ext.NAME")
+        } else {
+            0.0
+        };
+        let total = ankle("tau.NAME") + external + ankle("device.NAME");
+        assert!(
+            (total - ankle("tau.NAME.reference")).abs() < 0.05,
+            "{total} against {}",
+            ankle("tau.NAME.reference")
+        );
+        assert!(ankle("device.NAME").abs() > 0.0);
+    }
+    // A bad device file: its errors at their places, nothing written.
+    let bad = dir.join("bad.toml");
+    std::fs::write(
+        &bad,
+        "[[joint_element]]\ndof = \"right_kne_x\"\nstiffness = 40.0\n",
+    )
+    .unwrap();
+    let out_dir = dir.join("bad");
+    let out = gaitgen(&["track", "--orthosis", s(&bad), "-o", s(&out_dir)]);
+    let err = text(&out.stderr);
+    assert!(!out.status.success());
+    assert!(
+        err.contains("bad.toml:2:7: the model has no DOF `right_kne_x`"),
+        "{err}"
+    );
+    assert!(err.contains("did you mean `right_knee_x`?"), "{err}");
+    assert!(!out_dir.exists());
+    let out = gaitgen(&[
+        "track",
+        "--orthosis",
+        s(&dir.join("missing.toml")),
+        "-o",
+        s(&out_dir),
+    ]);
+    assert!(!out.status.success());
+    assert!(
+        text(&out.stderr).contains("missing.toml"),
+        "{}",
+        text(&out.stderr)
+    );
+}
