@@ -73,21 +73,19 @@ fn a_part_joins_its_segment_by_the_parallel_axis_theorem() {
     let both = combine(&body, &part);
     assert_eq!(both.mass, 4.0);
     let com = [0.0, 0.01, -0.15];
-    for i in 0..3 {
-        assert!((both.com[i] - com[i]).abs() < 1e-15, "{:?}", both.com);
+    for (got, expected) in both.com.iter().zip(com) {
+        assert!((got - expected).abs() < 1e-15, "{:?}", both.com);
     }
     let gained = [[0.0312, 0.0, 0.0], [0.0, 0.03, 0.006], [0.0, 0.006, 0.0012]];
-    for i in 0..3 {
-        for j in 0..3 {
-            let expected = body.inertia[i][j] + part.inertia[i][j] + gained[i][j];
+    for (i, row) in gained.iter().enumerate() {
+        for (j, g) in row.iter().enumerate() {
+            let expected = body.inertia[i][j] + part.inertia[i][j] + g;
             assert!(
                 (both.inertia[i][j] - expected).abs() < 1e-15,
                 "I[{i}][{j}] = {} against {expected}",
                 both.inertia[i][j]
             );
-        }
-        // Symmetric to the bit.
-        for j in 0..3 {
+            // Symmetric to the bit.
             assert_eq!(both.inertia[i][j], both.inertia[j][i]);
         }
     }

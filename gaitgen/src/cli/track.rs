@@ -942,9 +942,11 @@ fn plot(model: &Model, run: &TrackRun, torques: bool) -> Result<String, CliError
 }
 
 /// Per device DOF over the run's samples: the RMS of the device's generalised force, of the
-/// controller's (with the external loads'), of the reference's inverse dynamics, of their
-/// error (controller + external + device - reference), and the device's share of the total,
-/// `sum(device total) / sum(total^2)` (the shares of device and controller add up to 1).
+/// controller's, of the reference's (its inverse dynamics less the external loads' generalised
+/// forces: with the reactions at the feet, the joint torques of the inverse dynamics under
+/// them), of their error (controller + device - reference), and the device's share of the
+/// total (controller + device), `sum(device total) / sum(total^2)` (the shares of device and
+/// controller add up to 1).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DeviceShare {
     pub dof: usize,
@@ -968,8 +970,9 @@ pub fn device_shares(model: &Model, run: &TrackRun, dofs: &[usize]) -> Vec<Devic
     dofs.iter()
         .map(|&d| {
             let at = |r: usize| r * n + d;
-            let controller = |r: usize| run.tau[at(r)] + run.external[at(r)];
+            let controller = |r: usize| run.tau[at(r)];
             let total = |r: usize| controller(r) + run.device[at(r)];
+            let reference = |r: usize| run.tau_ref[at(r)] - run.external[at(r)];
             let (dot, norm) = (0..rows).fold((0.0, 0.0), |(a, b), r| {
                 (a + run.device[at(r)] * total(r), b + total(r) * total(r))
             });
@@ -977,8 +980,8 @@ pub fn device_shares(model: &Model, run: &TrackRun, dofs: &[usize]) -> Vec<Devic
                 dof: d,
                 device: rms(&|r| run.device[at(r)]),
                 controller: rms(&controller),
-                reference: rms(&|r| run.tau_ref[at(r)]),
-                error: rms(&|r| total(r) - run.tau_ref[at(r)]),
+                reference: rms(&reference),
+                error: rms(&|r| total(r) - reference(r)),
                 share: if norm > 0.0 { dot / norm } else { 0.0 },
             }
         })
@@ -1027,8 +1030,8 @@ fn device_summary(model: &Model, run: &TrackRun, dofs: &[usize]) -> String {
     s
 }
 
-/// Seed 001's Fig. 15: per device DOF, the device's generalised force, the controller's (with
-/// the external loads'), their sum and the reference's inverse dynamics.
+/// Seed 001's Fig. 15 (and 18): per device DOF, the device's generalised force, the
+/// controller's, their sum and the reference's (as [`device_shares`] takes it).
 fn device_plot(model: &Model, run: &TrackRun, dofs: &[usize]) -> Result<String, CliError> {
     let n = model.dofs.len();
     let column = |f: &dyn Fn(usize) -> f64| -> Vec<f64> { (0..run.times.len()).map(f).collect() };
@@ -1040,9 +1043,9 @@ fn device_plot(model: &Model, run: &TrackRun, dofs: &[usize]) -> Result<String, 
                 model.dofs[d].name.clone(),
                 [
                     column(&|r| run.device[at(r)]),
-                    column(&|r| run.tau[at(r)] + run.external[at(r)]),
-                    column(&|r| run.tau[at(r)] + run.external[at(r)] + run.device[at(r)]),
-                    column(&|r| run.tau_ref[at(r)]),
+                    column(&|r| run.tau[at(r)]),
+                    column(&|r| run.tau[at(r)] + run.device[at(r)]),
+                    column(&|r| run.tau_ref[at(r)] - run.external[at(r)]),
                 ],
             )
         })

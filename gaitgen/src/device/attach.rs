@@ -46,16 +46,9 @@ pub fn combine(a: &RigidPart, b: &RigidPart) -> RigidPart {
     let mass = a.mass + b.mass;
     let com: [f64; 3] = std::array::from_fn(|i| (a.mass * a.com[i] + b.mass * b.com[i]) / mass);
     let (ia, ib) = (a.inertia_about(com), b.inertia_about(com));
-    let mut inertia: [[f64; 3]; 3] =
-        std::array::from_fn(|i| std::array::from_fn(|j| ia[i][j] + ib[i][j]));
+    let sum = |i: usize, j: usize| ia[i][j] + ib[i][j];
     // Exactly symmetric, whatever the rounding.
-    for i in 0..3 {
-        for j in 0..i {
-            let m = 0.5 * (inertia[i][j] + inertia[j][i]);
-            inertia[i][j] = m;
-            inertia[j][i] = m;
-        }
-    }
+    let inertia = std::array::from_fn(|i| std::array::from_fn(|j| 0.5 * (sum(i, j) + sum(j, i))));
     RigidPart { mass, com, inertia }
 }
 

@@ -352,20 +352,19 @@ impl Reader<'_> {
         }
         let scale = m.iter().flatten().fold(0.0f64, |a, x| a.max(x.abs()));
         let tol = INERTIA_TOL * scale.max(f64::MIN_POSITIVE);
-        for i in 0..3 {
-            for j in 0..i {
-                if (m[i][j] - m[j][i]).abs() > tol {
-                    self.error(
-                        span,
-                        format!(
-                            "the `inertia` is not symmetric: I[{i}][{j}] = {} but I[{j}][{i}] = {}",
-                            m[i][j], m[j][i]
-                        ),
-                        Some("an inertia tensor is symmetric: I[i][j] = I[j][i]".to_string()),
-                    );
-                    return None;
-                }
-            }
+        let asymmetric = (0..3)
+            .flat_map(|i| (0..i).map(move |j| (i, j)))
+            .find(|&(i, j)| (m[i][j] - m[j][i]).abs() > tol);
+        if let Some((i, j)) = asymmetric {
+            self.error(
+                span,
+                format!(
+                    "the `inertia` is not symmetric: I[{i}][{j}] = {} but I[{j}][{i}] = {}",
+                    m[i][j], m[j][i]
+                ),
+                Some("an inertia tensor is symmetric: I[i][j] = I[j][i]".to_string()),
+            );
+            return None;
         }
         let mut eig: Vec<f64> = SymmetricEigen::new(Matrix3::from_fn(|i, j| m[i][j]))
             .eigenvalues
