@@ -6,7 +6,8 @@
 //! * [`controller`]: computed feedforward, PD with feedforward (the seed's Table 1 gains),
 //!   computed torque control;
 //! * [`plant`]: the floating phase's inverse and forward dynamics, with its loads on the feet,
-//!   that the controllers drive, the interpreted one for any model with a floating base;
+//!   that the controllers drive, the interpreted one for any model with a floating base; with
+//!   a device's spring-dampers ([`crate::device`]) as passive forces in its forward dynamics;
 //! * [`underactuated`]: section 6's computed torque control with the joints actuated and the
 //!   base not (eq. 11-16), the ground reactions from the reference's inverse dynamics at the
 //!   feet (or on the base);

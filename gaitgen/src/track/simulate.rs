@@ -272,7 +272,10 @@ impl<'a, P: Plant> Tracking<'a, P> {
     /// `Q_m` into `self.tau_m`).
     fn actuation(&mut self, t: f64, q: &[f64], qd: &[f64]) {
         self.controller_forces(t, q, qd);
-        self.plant.passive(q, qd, &mut self.device);
+        // Computed torque control has them already.
+        if !matches!(self.controller, Controller::ComputedTorque { .. }) {
+            self.plant.passive(q, qd, &mut self.device);
+        }
         for i in 0..q.len() {
             self.applied[i] = self.tau_u[i] + self.external[i];
         }
