@@ -309,23 +309,19 @@ impl InterpretedPlant {
         &self.elements
     }
 
-    /// `tau` plus the passive forces at `(q, qd)` into `self.with_passive`, and the diagonal
-    /// gains `kq`, `kqd` plus the passive forces' derivatives into `self.passive_kq`,
-    /// `self.passive_kqd`.
-    fn add_passive(&mut self, q: &[f64], qd: &[f64], tau: &[f64], kq: &[f64], kqd: &[f64]) {
+    /// The diagonal gains `kq`, `kqd` plus the passive forces' derivatives at `(q, qd)` into
+    /// `self.passive_kq`, `self.passive_kqd` (the forces themselves left in
+    /// `self.with_passive`).
+    fn passive_gains(&mut self, q: &[f64], qd: &[f64], kq: &[f64], kqd: &[f64]) {
         self.passive_kq.copy_from_slice(kq);
         self.passive_kqd.copy_from_slice(kqd);
-        let out = &mut self.with_passive;
         self.elements.forces_and_derivatives(
             q,
             qd,
-            out,
+            &mut self.with_passive,
             &mut self.passive_kq,
             &mut self.passive_kqd,
         );
-        for (o, t) in out.iter_mut().zip(tau) {
-            *o += t;
-        }
     }
 
     /// The loaded segments' motions at `(q, qd)` (the accelerations zero), in the floating
@@ -367,7 +363,7 @@ impl InterpretedPlant {
         // Leaves M's factors in the workspace (the passive forces included).
         self.forward(q, qd, tau, loads, &mut f);
         // The passive forces' own derivatives join the given forces'.
-        self.add_passive(q, qd, tau, kq, kqd);
+        self.passive_gains(q, qd, kq, kqd);
         let (kq, kqd) = (
             std::mem::take(&mut self.passive_kq),
             std::mem::take(&mut self.passive_kqd),
