@@ -24,7 +24,7 @@ mod simd;
 #[cfg(feature = "std")]
 pub mod cycle;
 #[cfg(feature = "std")]
-pub use cycle::Generated;
+pub use cycle::{Generated, LoadRows};
 
 /// The skeleton description, as shipped.
 #[cfg(feature = "std")]
