@@ -18,6 +18,8 @@ pub struct Rows<'py> {
     pub rows: usize,
     /// The array had no leading row axis (one state).
     pub single: bool,
+    /// The array's shape.
+    pub shape: Vec<usize>,
 }
 
 impl Rows<'_> {
@@ -49,9 +51,9 @@ pub struct Limit(pub f64, pub &'static str);
 pub const FINITE: Option<Limit> = Some(Limit(f64::INFINITY, ""));
 
 /// Checks that `value` (the argument `name`) is a float64 array of shape `(N, *inner)` or
-/// `inner`, C-contiguous and, unless `limit` is `None` (an array to write into), finite and
-/// within the limit; `labels` names the entries of the last axis in the message about a bad
-/// value.
+/// `inner`, C-contiguous and, unless `limit` is `None` (an array to write into, or one whose
+/// values [`scan`] checks later), finite and within the limit; `labels` names the entries of
+/// the last axis in the message about a bad value.
 pub fn rows<'py>(
     name: &str,
     value: &Bound<'py, PyAny>,
@@ -109,49 +111,69 @@ pub fn rows<'py>(
         array,
         rows,
         single,
+        shape,
     };
-    let Some(limit) = limit else {
-        return Ok(checked);
-    };
-    // Branch-free over blocks (so that it vectorises: the scan is a part of every call's
-    // overhead), then the place of the first bad value where a block has one. A NaN fails
-    // the comparison, and infinity the bound below it.
+    match limit.and_then(|limit| scan(name, &checked.shape, labels, &limit, checked.values())) {
+        Some(message) => Err(error(message)),
+        None => Ok(checked),
+    }
+}
+
+/// The message about the first of `values` (the argument `name`, of `shape`, row-major) that
+/// is not finite or not within `limit` (`labels` names the entries of the last axis), if one
+/// is not. Needs no Python: it runs with the GIL released too.
+pub fn scan(
+    name: &str,
+    shape: &[usize],
+    labels: &[String],
+    limit: &Limit,
+    values: &[f64],
+) -> Option<String> {
+    // Branch-free over blocks (the scan is a part of every call's overhead), then the place
+    // of the first bad value where a block has one.
     let bound = limit.0.min(f64::MAX);
-    let fine = |c: &[f64]| c.iter().fold(true, |ok, x| ok & (x.abs() <= bound));
-    let values = checked.values();
-    let first_bad = values.chunks(256).position(|c| !fine(c)).and_then(|block| {
-        let from = block * 256;
-        let k = values[from..]
+    let fine = |c: &[f64]| within(c, bound);
+    let block = values.chunks(256).position(|c| !fine(c))?;
+    let from = block * 256;
+    let k = from
+        + values[from..]
             .iter()
             .position(|x| !fine(std::slice::from_ref(x)))?;
-        Some(from + k)
-    });
-    if let Some(k) = first_bad {
-        // The element's index along every axis of the array (no axis is empty, as it holds
-        // the element).
-        let mut index = vec![0; shape.len()];
-        let mut rest = k;
-        for (slot, n) in index.iter_mut().zip(&shape).rev() {
-            *slot = rest % n;
-            rest /= n;
-        }
-        let label = index
-            .last()
-            .and_then(|&i| labels.get(i))
-            .map_or(String::new(), |l| format!(" ({l})"));
-        let at: Vec<String> = index.iter().map(|i| i.to_string()).collect();
-        let x = values[k];
-        let rule = if x.is_finite() {
-            format!("give {}", limit.1)
-        } else {
-            "every input must be finite".to_string()
-        };
-        return Err(error(format!(
-            "`{name}[{}]`{label} is {x}; {rule}",
-            at.join(", ")
-        )));
+    // The element's index along every axis of the array (no axis is empty, as it holds the
+    // element).
+    let mut index = vec![0; shape.len()];
+    let mut rest = k;
+    for (slot, n) in index.iter_mut().zip(shape).rev() {
+        *slot = rest % n;
+        rest /= n;
     }
-    Ok(checked)
+    let label = index
+        .last()
+        .and_then(|&i| labels.get(i))
+        .map_or(String::new(), |l| format!(" ({l})"));
+    let at: Vec<String> = index.iter().map(|i| i.to_string()).collect();
+    let x = values[k];
+    let rule = if x.is_finite() {
+        format!("give {}", limit.1)
+    } else {
+        "every input must be finite".to_string()
+    };
+    Some(format!("`{name}[{}]`{label} is {x}; {rule}", at.join(", ")))
+}
+
+/// Whether every value of `values` is at most `bound` (finite, not negative) in magnitude: a
+/// NaN or an infinity is not. Branch-free, on the bits: the magnitudes of doubles order as
+/// their bit patterns with the sign cleared (NaNs above infinity above every finite value),
+/// so `bound`'s bits less a value's go negative exactly where the value is out, and one OR
+/// over integers gathers the signs (a reduction the compiler vectorises and unrolls; on
+/// floats it may not reorder one).
+pub fn within(values: &[f64], bound: f64) -> bool {
+    const MAGNITUDE: u64 = !(1 << 63);
+    let top = bound.to_bits();
+    let out = values.iter().fold(0u64, |acc, x| {
+        acc | top.wrapping_sub(x.to_bits() & MAGNITUDE)
+    });
+    out >> 63 == 0
 }
 
 /// A number for every row: a float (the same for all), or a float64 array of shape (rows,)

@@ -13,7 +13,7 @@ use gaitgen::dynamics::{Input, Reference, Wrench};
 use gaitgen::nalgebra::Vector3;
 use gaitgen::spec::PhaseKind;
 use gaitgen::table::{FORCE_LIMIT, POINT_LIMIT, Q_LIMIT, QD_LIMIT, QDD_LIMIT};
-use generated_model::Generated;
+use generated_model::{Generated, LoadRows};
 use numpy::ndarray::IxDyn;
 use numpy::{PyArrayDyn, PyArrayMethods, PyReadwriteArrayDyn};
 use pyo3::prelude::*;
@@ -209,24 +209,33 @@ fn spread(rows: &[f64], first: usize, outs: &mut [&mut [f64]], widths: &[usize])
     }
 }
 
-/// How many states go through the solvers at a time: their outputs stay in cache before they
-/// are spread over the seven arrays.
+/// How many states go through the solvers at a time: their outputs are checked while they
+/// are in cache.
 const BLOCK: usize = 16;
 
-/// The outputs of `rows` states, `BLOCK` at a time into `scratch` and from there into the
-/// arrays `outs` (row-major, `widths` values per row each); or the message of the first
-/// state that failed or gave a value that is not finite.
+/// The outputs of `rows` states into the arrays `outs` (row-major, `widths` values per row
+/// each); or the message of the first state that failed or gave a value that is not finite,
+/// or `None` where a state's value is beyond `bounds` (the bounds on `q`, `qd` and `qdd`,
+/// checked here only where given and the generated code runs).
 #[allow(clippy::too_many_arguments)]
 fn solve_rows(
     engine: &mut Engine,
     model: &gaitgen::Model,
     phase: usize,
-    [q, qd, qdd]: [&[f64]; 3],
+    state: [&[f64]; 3],
     sta: &[f64],
     external: Option<&[f64]>,
     outs: &mut [&mut [f64]],
     widths: &[usize],
-) -> Result<(), String> {
+    bounds: Option<[f64; 3]>,
+) -> Result<(), Option<String>> {
+    if let (Some(g), None) = (&mut engine.generated, external)
+        && let [a, b, c, d, e, f, h] = outs
+    {
+        let mut outs = LoadRows::new([a, b, c, d, e, f, h].map(|x| &mut **x));
+        return solve_generated(g, model, phase, state, sta, &mut outs, bounds);
+    }
+    let [q, qd, qdd] = state;
     let (n, m, segments) = (model.dofs.len(), output_count(model), model.segments.len());
     let rows = sta.len();
     let mut scratch = std::mem::take(&mut engine.scratch);
@@ -237,65 +246,108 @@ fn solve_rows(
     while start < rows && result.is_ok() {
         let count = BLOCK.min(rows - start);
         let block = &mut scratch[..count * m];
-        let states = start * n..(start + count) * n;
-        match (&mut engine.generated, external) {
-            (Some(g), None) => g.loads_many(
-                phase,
-                count,
-                n,
-                &q[states.clone()],
-                &qd[states.clone()],
-                &qdd[states],
-                &sta[start..start + count],
-                block,
-            ),
-            _ => {
-                for i in 0..count {
-                    let r = start + i;
-                    let at = r * n..(r + 1) * n;
-                    if let Some(e) = external {
-                        for (s, w) in wrenches.iter_mut().enumerate() {
-                            let v = &e[(r * segments + s) * 6..(r * segments + s + 1) * 6];
-                            w.force = Vector3::new(v[0], v[1], v[2]);
-                            w.moment = Vector3::new(v[3], v[4], v[5]);
-                        }
-                    }
-                    let input = Input {
-                        q: &q[at.clone()],
-                        qd: &qd[at.clone()],
-                        qdd: &qdd[at],
-                        sta: sta[r],
-                        external: external.map(|_| wrenches.as_slice()),
-                    };
-                    match engine.reference.solve(phase, &input) {
-                        Ok(o) => output_values_into(model, o, &mut block[i * m..(i + 1) * m]),
-                        Err(e) => {
-                            result = Err(format!("row {r}: {e}"));
-                            break;
-                        }
-                    }
+        for i in 0..count {
+            let r = start + i;
+            let at = r * n..(r + 1) * n;
+            if let Some(e) = external {
+                for (s, w) in wrenches.iter_mut().enumerate() {
+                    let v = &e[(r * segments + s) * 6..(r * segments + s + 1) * 6];
+                    w.force = Vector3::new(v[0], v[1], v[2]);
+                    w.moment = Vector3::new(v[3], v[4], v[5]);
+                }
+            }
+            let input = Input {
+                q: &q[at.clone()],
+                qd: &qd[at.clone()],
+                qdd: &qdd[at],
+                sta: sta[r],
+                external: external.map(|_| wrenches.as_slice()),
+            };
+            match engine.reference.solve(phase, &input) {
+                Ok(o) => output_values_into(model, o, &mut block[i * m..(i + 1) * m]),
+                Err(e) => {
+                    result = Err(format!("row {r}: {e}"));
+                    break;
                 }
             }
         }
-        // Branch-free first (so that it vectorises, as the input scan does), the place of
-        // the first value that is not finite only where there is one.
-        if result.is_ok()
-            && !block.iter().fold(true, |ok, x| ok & x.is_finite())
-            && let Some(k) = block.iter().position(|x| !x.is_finite())
-        {
-            result = Err(format!(
-                "row {}: output `{}` is not finite ({}); the state is outside what the model \
-                 can evaluate",
-                start + k / m,
-                output_columns(model)[k % m],
-                block[k]
-            ));
+        if result.is_ok() && !arrays::within(block, f64::MAX) {
+            let k = block.iter().position(|x| !x.is_finite()).unwrap_or(0);
+            result = Err(not_finite(model, start + k / m, k % m, block[k]));
         }
         spread(block, start, outs, widths);
         start += count;
     }
     engine.scratch = scratch;
-    result
+    result.map_err(Some)
+}
+
+/// The generated code's outputs of `sta.len()` states, written straight into `outs` a block
+/// of states at a time; its outputs are checked to be finite by the generated code as it
+/// writes them, and the block's states against `bounds` (where given) right after, while
+/// they are in cache (checked before, they would be read from memory twice, and the scan
+/// would wait for them where the phase functions' work hides it). A block that fails gives
+/// `None` for a state beyond the bounds, or else the first output that is not finite.
+fn solve_generated(
+    g: &mut Generated,
+    model: &gaitgen::Model,
+    phase: usize,
+    state: [&[f64]; 3],
+    sta: &[f64],
+    outs: &mut LoadRows<'_>,
+    bounds: Option<[f64; 3]>,
+) -> Result<(), Option<String>> {
+    let [q, qd, qdd] = state;
+    let n = model.dofs.len();
+    let rows = sta.len();
+    let mut start = 0;
+    while start < rows {
+        let count = BLOCK.min(rows - start);
+        let states = start * n..(start + count) * n;
+        let mut block = outs.rows(start..start + count);
+        let finite = g.loads_many_into(
+            phase,
+            count,
+            n,
+            &q[states.clone()],
+            &qd[states.clone()],
+            &qdd[states.clone()],
+            &sta[start..start + count],
+            &mut block,
+        );
+        if let Some(bounds) = bounds
+            && !state
+                .iter()
+                .zip(bounds)
+                .all(|(x, b)| arrays::within(&x[states.clone()], b))
+        {
+            return Err(None);
+        }
+        if !finite {
+            // The first value that is not finite, in the order of the output columns.
+            let arrays = block.arrays();
+            for i in 0..count {
+                let mut column = 0;
+                for (a, w) in arrays.iter().zip(LoadRows::WIDTHS) {
+                    if let Some(c) = a[i * w..(i + 1) * w].iter().position(|x| !x.is_finite()) {
+                        return Err(Some(not_finite(model, start + i, column + c, a[i * w + c])));
+                    }
+                    column += w;
+                }
+            }
+        }
+        start += count;
+    }
+    Ok(())
+}
+
+/// The message of output `column` of row `row`, `x`, which is not finite.
+fn not_finite(model: &gaitgen::Model, row: usize, column: usize, x: f64) -> String {
+    format!(
+        "row {row}: output `{}` is not finite ({x}); the state is outside what the model can \
+         evaluate",
+        output_columns(model)[column]
+    )
 }
 
 #[pymethods]
@@ -441,41 +493,53 @@ impl Model {
         let p = self.phase(phase)?;
         let names = self.dof_names();
         let n = names.len();
-        let states: [Rows<'py>; 3] = [
-            arrays::rows("q", q, &[n], &names, Some(Limit(Q_LIMIT, "|q| <= 1e6 rad")))?,
-            arrays::rows(
-                "qd",
-                qd,
-                &[n],
-                &names,
-                Some(Limit(QD_LIMIT, "|qd| <= 1e4 rad/s")),
-            )?,
-            arrays::rows(
-                "qdd",
-                qdd,
-                &[n],
-                &names,
-                Some(Limit(QDD_LIMIT, "|qdd| <= 1e6 rad/s^2")),
-            )?,
+        let limits = [
+            ("q", Limit(Q_LIMIT, "|q| <= 1e6 rad")),
+            ("qd", Limit(QD_LIMIT, "|qd| <= 1e4 rad/s")),
+            ("qdd", Limit(QDD_LIMIT, "|qdd| <= 1e6 rad/s^2")),
         ];
+        // The states' values are checked after their shapes: here before the work, or, on
+        // the generated code's path, by the solver a block of states at a time, while the
+        // block is in cache (one pass over the inputs instead of two). Either way the error
+        // is the one of checking the arguments in order: the first bad value of `q`, then of
+        // `qd`, then of `qdd`, before whatever is wrong with the arguments after them.
+        let bad_state = |states: &[Rows<'_>]| {
+            states.iter().zip(&limits).find_map(|(s, (name, limit))| {
+                arrays::scan(name, &s.shape, &names, limit, s.values())
+            })
+        };
+        let after = |states: &[Rows<'_>], e: PyErr| bad_state(states).map_or(e, error);
+        let mut states: Vec<Rows<'py>> = Vec::with_capacity(3);
+        for ((name, _), value) in limits.iter().zip([q, qd, qdd]) {
+            match arrays::rows(name, value, &[n], &names, None) {
+                Ok(s) => states.push(s),
+                Err(e) => return Err(after(&states, e)),
+            }
+        }
         let (rows, single) = (states[0].rows, states[0].single);
         for (name, s) in ["qd", "qdd"].iter().zip(&states[1..]) {
             if s.rows != rows || s.single != single {
-                return Err(error(format!(
-                    "`{name}` has {} rows and `q` {rows}: give the same number of states",
-                    if s.single { 1 } else { s.rows }
-                )));
+                return Err(after(
+                    &states,
+                    error(format!(
+                        "`{name}` has {} rows and `q` {rows}: give the same number of states",
+                        if s.single { 1 } else { s.rows }
+                    )),
+                ));
             }
         }
         let kind = self.model.phases[p].kind;
         let sta = match sta {
-            Some(s) => arrays::per_row("sta", s, rows, single)?,
+            Some(s) => arrays::per_row("sta", s, rows, single).map_err(|e| after(&states, e))?,
             None if kind == PhaseKind::DoubleStance => {
-                return Err(error(format!(
-                    "phase `{}` is a double stance: give `sta`, the fraction of it (0 to 1) \
-                     each state is at",
-                    self.model.phases[p].name
-                )));
+                return Err(after(
+                    &states,
+                    error(format!(
+                        "phase `{}` is a double stance: give `sta`, the fraction of it (0 to 1) \
+                         each state is at",
+                        self.model.phases[p].name
+                    )),
+                ));
             }
             None => vec![0.0; rows],
         };
@@ -484,9 +548,10 @@ impl Model {
             .enumerate()
             .find(|(_, s)| !(0.0..=1.0).contains(*s))
         {
-            return Err(error(format!(
-                "`sta` is {s} (row {r}); it must lie within [0, 1]"
-            )));
+            return Err(after(
+                &states,
+                error(format!("`sta` is {s} (row {r}); it must lie within [0, 1]")),
+            ));
         }
         let segments: Vec<String> = self.model.segments.iter().map(|s| s.name.clone()).collect();
         let external = external
@@ -500,19 +565,32 @@ impl Model {
                 );
                 arrays::rows("external", e, &[segments.len(), 6], &labels, Some(limit))
             })
-            .transpose()?;
+            .transpose()
+            .map_err(|e| after(&states, e))?;
         if let Some(e) = &external
             && (e.rows != rows || e.single != single)
         {
-            return Err(error(format!(
-                "`external` has {} rows and `q` {rows}: give one set of wrenches per state",
-                if e.single { 1 } else { e.rows }
-            )));
+            return Err(after(
+                &states,
+                error(format!(
+                    "`external` has {} rows and `q` {rows}: give one set of wrenches per state",
+                    if e.single { 1 } else { e.rows }
+                )),
+            ));
         }
-        let (dict, mut arrays) = self.output_arrays(py, rows, single, out)?;
+        let (dict, mut arrays) = self
+            .output_arrays(py, rows, single, out)
+            .map_err(|e| after(&states, e))?;
         let widths = self.widths();
         let mut slices = slices(&mut arrays)?;
+        // The solver checks the states' values where it runs the generated code.
+        let deferred = external.is_none() && self.engine().generated.is_some();
+        if !deferred && let Some(message) = bad_state(&states) {
+            return Err(error(message));
+        }
         let state = [states[0].values(), states[1].values(), states[2].values()];
+        let shapes = [0, 1, 2].map(|i| states[i].shape.clone());
+        let bounds = limits.each_ref().map(|(_, l)| l.0.min(f64::MAX));
         let external_values = external.as_ref().map(|e| e.values());
         let model = &self.model;
         py.detach(|| {
@@ -526,7 +604,22 @@ impl Model {
                 external_values,
                 &mut slices,
                 &widths,
+                deferred.then_some(bounds),
             )
+            .map_err(|message| {
+                // A bad input value is reported first, as if checked before the work.
+                let first = || {
+                    let mut all = state.iter().zip(&shapes).zip(&limits);
+                    all.find_map(|((v, shape), (name, limit))| {
+                        arrays::scan(name, shape, &names, limit, v)
+                    })
+                };
+                deferred
+                    .then(first)
+                    .flatten()
+                    .or(message)
+                    .unwrap_or_else(|| "an input is out of bounds".to_string())
+            })
         })
         .map_err(error)?;
         Ok(dict)

@@ -195,6 +195,43 @@ def test_bad_arrays_give_clear_errors(case):
     assert isinstance(error.value, gaitgen.GaitgenError) == (kind is gaitgen.GaitgenError)
 
 
+def test_a_bad_state_value_is_reported_as_if_checked_first():
+    # On the generated code's path the states' values are checked a block of states at a
+    # time as the solver reaches it: the error is still the first bad value of `q`, then of
+    # `qd`, then of `qdd`, wherever it lies, and before what is wrong with later arguments.
+    model = gaitgen.Model.default()
+    dofs = model.dofs
+    q, qd, qdd, _ = random_states(model, 100)
+    late_q = q.copy()
+    late_q[90, 4] = np.inf
+    early_qd = qd.copy()
+    early_qd[3, 1] = np.nan
+    last_qdd = qdd.copy()
+    last_qdd[99, 30] = 2e6
+    wrong_out = model.inverse("right_single_stance", q[:7], qd[:7], qdd[:7])
+    in_q = f"`q[90, 4]` ({dofs[4]}) is inf; every input must be finite"
+    cases = [
+        (dict(q=late_q), in_q),
+        (dict(q=late_q, qd=early_qd, qdd=last_qdd), in_q),
+        (dict(qd=early_qd, qdd=last_qdd), f"`qd[3, 1]` ({dofs[1]}) is NaN; every input must be finite"),
+        (dict(qdd=last_qdd), f"`qdd[99, 30]` ({dofs[30]}) is 2000000; give |qdd| <= 1e6 rad/s^2"),
+        (dict(q=late_q, qd=np.zeros((99, 31))), in_q),
+        (dict(q=late_q, qdd=np.zeros((100, 30))), in_q),
+        (dict(q=late_q, sta=np.zeros(3)), in_q),
+        (dict(q=late_q, external=np.zeros((100, 13, 3))), in_q),
+        (dict(q=late_q, out=wrong_out), in_q),
+        (dict(q=late_q[90]), f"`q[4]` ({dofs[4]}) is inf; every input must be finite"),
+    ]
+    for change, message in cases:
+        args = dict(phase="right_single_stance", q=q, qd=qd, qdd=qdd)
+        args.update(change)
+        if args["q"].ndim == 1:
+            args.update(qd=qd[90], qdd=qdd[90])
+        with pytest.raises(gaitgen.GaitgenError) as error:
+            model.inverse(**args)
+        assert message in str(error.value), (sorted(change), str(error.value))
+
+
 def test_the_gil_is_released_while_it_runs():
     # A long call (the interpreted reference over many states) in a thread, while this
     # thread counts in a Python loop. Holding the GIL, the call would stop the loop for its
