@@ -41,6 +41,8 @@ pub struct Model {
     /// Where the spec came from, for messages.
     pub origin: String,
     pub engine: Mutex<Engine>,
+    /// Whether the engine has the generated code (known without taking its lock).
+    pub generated: bool,
 }
 
 impl Model {
@@ -50,6 +52,7 @@ impl Model {
             .with_lanes(4);
         let generated = (*CycleModel::model(&generated) == model).then_some(generated);
         Ok(Model {
+            generated: generated.is_some(),
             engine: Mutex::new(Engine {
                 generated,
                 reference: Reference::new(&model),
@@ -450,7 +453,7 @@ impl Model {
     /// interpreted reference solver.
     #[getter]
     fn generated(&self) -> bool {
-        self.engine().generated.is_some()
+        self.generated
     }
 
     fn __repr__(&self) -> String {
@@ -584,7 +587,7 @@ impl Model {
         let widths = self.widths();
         let mut slices = slices(&mut arrays)?;
         // The solver checks the states' values where it runs the generated code.
-        let deferred = external.is_none() && self.engine().generated.is_some();
+        let deferred = external.is_none() && self.generated;
         if !deferred && let Some(message) = bad_state(&states) {
             return Err(error(message));
         }
