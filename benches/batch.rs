@@ -1,8 +1,9 @@
 //! 10 000 states of right single stance through the generated code four at a time, as
-//! `gaitgen.Model.inverse` runs them for the default model: the Rust side of the Python
-//! package's per-call overhead (`gaitgen-py/bench_overhead.py` times the same states from
-//! Python and runs this). A file of its own, so that building it does not build the other
-//! benchmarks' generated variants.
+//! `gaitgen.Model.inverse` runs them for the default model (which calls
+//! `Generated::loads_many_into`: the same phase functions and field-by-field writes, into its
+//! seven arrays instead of one): the Rust side of the Python package's per-call overhead
+//! (`gaitgen-py/bench_overhead.py` times the same states from Python and runs this). A file of
+//! its own, so that building it does not build the other benchmarks' generated variants.
 
 use std::hint::black_box;
 
