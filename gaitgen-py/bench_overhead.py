@@ -46,12 +46,17 @@ def rust_median() -> float:
     return json.loads(estimates.read_text())["median"]["point_estimate"] * 1e-9
 
 
-def python_median(reuse: bool, runs: int = 100) -> float:
+def python_median(reuse: bool, runs: int = 100, warm_up: float = 3.0) -> float:
     """The median time of one call: with new output arrays each time, or writing into the
-    arrays of the call before (`out=`, as the Rust side reuses its buffer)."""
+    arrays of the call before (`out=`, as the Rust side reuses its buffer). Calls for
+    `warm_up` seconds first, as criterion warms the Rust side up for 3 s: on the shared
+    machine a fresh process's first seconds run up to twice as slow."""
     model = gaitgen.Model.default()
     q, qd, qdd = states()
     out = model.inverse("right_single_stance", q, qd, qdd)
+    until = time.perf_counter() + warm_up
+    while time.perf_counter() < until:
+        model.inverse("right_single_stance", q, qd, qdd, out=out if reuse else None)
     times = []
     for _ in range(runs):
         start = time.perf_counter()
