@@ -879,10 +879,10 @@ fn contact_point<S: Real>(
     c
 }
 
-/// A floating phase by the distributed method (seed 001, section 4, after its reference [11],
-/// Lugris et al. 2013): the
-/// external loads the motion needs, shared between the segments in the proportion of the
-/// measured loads `st.external` (per segment; ground frame, moment about the ground origin).
+/// A floating phase by the distributed method (seed 001, section 4, after its reference 11,
+/// Lugris et al. 2013): the external loads the motion needs, shared between the segments in
+/// the proportion of the measured loads `st.external` (per segment; ground frame, moment about
+/// the ground origin).
 ///
 /// The inward pass without external loads leaves at the root the total external wrench the
 /// motion needs, `F` and `M` (about the ground origin). Let `f_b`, `m_b` be segment `b`'s
