@@ -42,7 +42,10 @@ fn positive(name: &str, x: f64) -> PyResult<f64> {
 /// `"joints,-lumbosacral_x,pelvis_ty"`; default every joint DOF), `weights` (a list, one per
 /// output, or the command's `"W,NAME=W"` text), `perturbation` (a constant force on the
 /// pelvis, `(FX, FY, FZ)` N in the ground frame) and `reactions` (`feet`, the default: the
-/// reference's ground reactions applied at the feet; `base`: imposed on the base).
+/// reference's ground reactions applied at the feet; `base`: imposed on the base). A trial's
+/// coordinates carry no reactions: `grf` (the path of its external loads `.mot`, with `loads`
+/// a loads TOML or OpenSim `ExternalLoads` XML where the sets need naming) gives the feet those
+/// of `gaitgen.id(..., method="distributed")` on the trial, as `gaitgen track --grf` does.
 ///
 /// Returns a dict: `time` (T,), `q` and `q_ref` (T, DOFs), `tau` (the controller's
 /// generalised forces) and `tau_ref` (the reference's) (T, DOFs), `external` (T, DOFs; the
@@ -51,7 +54,7 @@ fn positive(name: &str, x: f64) -> PyResult<f64> {
 /// `translation` m, `angle` rad, `force` N, `moment` Nm, `torque` Nm), `failure` (None, or
 /// why and when the run ended early) and `dofs`. The GIL is released while it runs.
 #[pyfunction]
-#[pyo3(signature = (model=None, reference=None, controller="ctc", cp=1e3, kp=350.0, kd=1.0, step=1e-3, method="trapezoidal", duration=None, samples=100, cutoff=Some(6.0), actuation="full", outputs=None, weights=None, perturbation=None, reactions=None))]
+#[pyo3(signature = (model=None, reference=None, controller="ctc", cp=1e3, kp=350.0, kd=1.0, step=1e-3, method="trapezoidal", duration=None, samples=100, cutoff=Some(6.0), actuation="full", outputs=None, weights=None, perturbation=None, reactions=None, grf=None, loads=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn track<'py>(
     py: Python<'py>,
@@ -71,6 +74,8 @@ pub fn track<'py>(
     weights: Option<&Bound<'py, PyAny>>,
     perturbation: Option<[f64; 3]>,
     reactions: Option<&str>,
+    grf: Option<PathBuf>,
+    loads: Option<PathBuf>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let (owned, name);
     let model = match model {
@@ -158,6 +163,19 @@ pub fn track<'py>(
     if let Some(c) = cutoff {
         positive("cutoff", c)?;
     }
+    let trial = reference.is_some_and(|r| r.cast::<Cycle>().is_err());
+    if grf.is_some() && !trial {
+        return Err(error(
+            "grf gives a trial's ground reactions: give the trial's coordinates (.mot or .sto) \
+             as reference (a cycle carries its own reactions)"
+                .to_string(),
+        ));
+    }
+    if loads.is_some() && grf.is_none() {
+        return Err(error(
+            "loads names the force sets of a grf file: give grf too".to_string(),
+        ));
+    }
     let mut plant = InterpretedPlant::new(model).map_err(|e| error(format!("{name}: {e}")))?;
     let reference = match reference {
         None => {
@@ -173,7 +191,31 @@ pub fn track<'py>(
             }
             Err(_) => {
                 let path: PathBuf = r.extract()?;
-                ReferenceMotion::from_trial(model, &path, cutoff).map_err(error)?
+                let trial = ReferenceMotion::from_trial(model, &path, cutoff).map_err(error)?;
+                match &grf {
+                    None => trial,
+                    Some(grf) => {
+                        let request = gaitgen::measured::Request {
+                            spec: name.clone(),
+                            coordinates: path.clone(),
+                            grf: Some(grf.clone()),
+                            loads: loads.clone(),
+                            coordinate_map: None,
+                            phase: None,
+                            cutoff,
+                            from: None,
+                            to: None,
+                            frame: None,
+                            method: gaitgen::measured::Method::Distributed,
+                        };
+                        let analysis = py
+                            .detach(|| gaitgen::measured::run(model, &request))
+                            .map_err(|e| error(e.to_string()))?;
+                        trial
+                            .with_measured_reactions(model, &analysis.results)
+                            .map_err(|e| error(format!("{}: {e}", grf.display())))?
+                    }
+                }
             }
         },
     };

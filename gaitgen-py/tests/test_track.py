@@ -113,3 +113,35 @@ def test_joints_actuated_errors():
         gaitgen.track(actuation="joints", perturbation=(0, float("nan"), 0))
     with pytest.raises(gaitgen.GaitgenError, match=r"the model has no DOF `nonesuch`"):
         gaitgen.track(actuation="joints", outputs=["nonesuch"])
+
+
+def test_a_trial_with_its_measured_reactions_equals_the_command(gaitgen_cli, root, tmp_path):
+    # The imported gait23 trial with its ground reactions at the feet (the distributed shares
+    # of gaitgen id), joints actuated: the binding's run is the command's, to the bit.
+    spec = root / "tests/opensim/specs/gait23.toml"
+    trial, grf = root / "tests/opensim/trial/coordinates.mot", root / "tests/opensim/trial/grf.mot"
+    model = gaitgen.Model.from_spec(spec)
+    got = gaitgen.track(model, reference=trial, grf=grf, actuation="joints", duration=0.02)
+    out = tmp_path / "track"
+    cmd = [gaitgen_cli, "track", spec, "--reference", trial, "--grf", grf, "--actuation", "joints"]
+    done = run(cmd + ["--duration", "0.02", "-o", out])
+    assert done.returncode == 0, done.stderr
+    assert "the reactions at the feet" in done.stdout
+    rows = _tracking_csv(out)
+    assert len(rows) == len(got["time"]) == 21
+    assert got["failure"] is None
+    dofs = got["dofs"]
+    moved = [name for name in dofs if name in rows[0]]
+    assert len(moved) >= 17
+    for i, row in enumerate(rows):
+        for name in moved:
+            d = dofs.index(name)
+            assert float(row[name]) == got["q"][i, d]
+            assert float(row[f"tau.{name}"]) == got["tau"][i, d]
+            assert float(row[f"ext.{name}"]) == got["external"][i, d]
+    # The feet carry the reactions: their generalised forces are not zero.
+    assert np.abs(got["external"]).max() > 10.0
+    with pytest.raises(gaitgen.GaitgenError, match=r"grf gives a trial's ground reactions"):
+        gaitgen.track(grf=grf)
+    with pytest.raises(gaitgen.GaitgenError, match=r"loads names the force sets of a grf file"):
+        gaitgen.track(model, reference=trial, loads=grf)

@@ -203,4 +203,6 @@ def track(
     weights: Sequence[float] | str | None = None,
     perturbation: tuple[float, float, float] | None = None,
     reactions: str | None = None,
+    grf: str | PathLike[str] | None = None,
+    loads: str | PathLike[str] | None = None,
 ) -> TrackRun: ...
