@@ -25,8 +25,8 @@ use super::TrackError;
 use super::plant::{InterpretedPlant, Plant};
 use super::reference::ReferenceMotion;
 use crate::contact::{
-    BodyState, FeetFrame, FittedSole, FittedSpheres, FootFrame, Friction, Ground, PlanarFoot,
-    SoleFit, Sphere, SphereFit, fit_feet_spheres, fit_planar_soles,
+    BodyState, FeetFrame, FittedSole, FootFrame, Friction, Ground, PlanarFoot, SoleFit, Sphere,
+    SphereFit, fit_planar_soles,
 };
 use crate::dynamics::rnea::BodyMotion;
 use crate::dynamics::{Dual, Real, Wrench};
@@ -458,12 +458,6 @@ pub fn seed_sole_fit(particles: usize, iterations: u64) -> SoleFit {
         },
         ..SoleFit::default()
     }
-}
-
-/// Fits one set of spheres for every foot to the frames ([`fit_feet_spheres`]).
-pub fn fit_spheres(frames: &[FeetFrame], fit: &SphereFit) -> Result<FittedSpheres, TrackError> {
-    fit_feet_spheres(frames, &Ground::default(), fit)
-        .map_err(|e| TrackError::Model(format!("the spheres' fit: {e}")))
 }
 
 /// The spheres' fit the command line runs (the seed's section 7: one sphere at the forefoot,

@@ -847,16 +847,30 @@ fn share_ground_reaction<S: Real>(
         });
         // The share on the root, then at each joint out to the foot (force, and moment about
         // the segment's origin, in its frame): the part of the joint's load the foot carries.
-        let (mut f, mut n) = to_segment(m, &g);
-        out.residual.force -= f;
-        out.residual.moment -= n;
-        for &b in &foot.path {
-            let rt = ws.joints[b].rotation.transpose();
-            n = rt * (n - ws.joints[b].position.cross(&f));
-            f = rt * f;
-            out.joint_force[b] -= f;
-            out.joint_moment[b] -= n;
-        }
+        carry_out(m, &g, &foot.path, ws, out);
+    }
+}
+
+/// An external load `w` (ground frame, moment about the ground origin) on the segment at the
+/// end of `path` (the segments from the kinetic root, whose motion is `m`, out to it), taken
+/// off the root's residual and off the load of every joint it passes: the part of each joint's
+/// load the external one carries.
+fn carry_out<S: Real>(
+    m: &BodyMotion<S>,
+    w: &Wrench<S>,
+    path: &[SegmentId],
+    ws: &Workspace<S>,
+    out: &mut Output<S>,
+) {
+    let (mut f, mut n) = to_segment(m, w);
+    out.residual.force -= f;
+    out.residual.moment -= n;
+    for &b in path {
+        let rt = ws.joints[b].rotation.transpose();
+        n = rt * (n - ws.joints[b].position.cross(&f));
+        f = rt * f;
+        out.joint_force[b] -= f;
+        out.joint_moment[b] -= n;
     }
 }
 
@@ -995,16 +1009,7 @@ fn distribute<S: Real>(
             force: back(force),
             moment: back(moment),
         };
-        let (mut f, mut n) = to_segment(&m, w);
-        out.residual.force -= f;
-        out.residual.moment -= n;
-        for &c in &plan.paths[b] {
-            let rt = ws.joints[c].rotation.transpose();
-            n = rt * (n - ws.joints[c].position.cross(&f));
-            f = rt * f;
-            out.joint_force[c] -= f;
-            out.joint_moment[c] -= n;
-        }
+        carry_out(&m, w, &plan.paths[b], ws, out);
     }
     if model.segments[root].joint.is_some() {
         // The root's joint to the ground carries the residual.
