@@ -149,6 +149,7 @@ pub fn track<'py>(
                 weights,
                 perturbation.as_deref(),
                 reactions,
+                &[],
             )
             .map_err(|e| error(e.to_string().trim_start_matches("error: ").to_string()))?;
             Controller::Underactuated(c)

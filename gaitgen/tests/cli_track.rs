@@ -815,6 +815,97 @@ fn contact_models_in_the_loop_run_and_bad_combinations_are_refused() {
 }
 
 #[test]
+fn an_orthosis_as_bodies_reports_its_cuffs_and_is_left_free() {
+    // The shipped KAFO as bodies of their own, both actuations: the summary and the CSV carry
+    // the cuffs' misalignments and forces, interaction.svg draws them, the orthoses' DOFs are
+    // in the states with no controller torque; feedforward, which would drive them, is refused.
+    let dir = scratch_dir("track-orthosis-bodies");
+    let kafo = common::root().join("gaitgen/data/kafo_bodies.toml");
+    for actuation in ["full", "joints"] {
+        let out_dir = dir.join(actuation);
+        let out = gaitgen(&[
+            "track",
+            "--orthosis",
+            s(&kafo),
+            "--actuation",
+            actuation,
+            "--duration",
+            "0.05",
+            "-o",
+            s(&out_dir),
+        ]);
+        let report = text(&out.stdout);
+        assert!(out.status.success(), "{}{}", report, text(&out.stderr));
+        assert!(
+            report.contains("4 bodies of its own on 4 springs") && report.contains("4 free DOFs"),
+            "{report}"
+        );
+        assert!(
+            report.contains("limb/device interaction per spring"),
+            "{report}"
+        );
+        for name in [
+            "right_knee_cuff",
+            "right_hip_cuff",
+            "left_knee_cuff",
+            "left_hip_cuff",
+        ] {
+            let row = report
+                .lines()
+                .find(|l| l.trim_start().starts_with(name))
+                .unwrap_or_else(|| panic!("no row of {name} in\n{report}"));
+            // name, RMS mm, max mm, RMS N, max N
+            let cells: Vec<&str> = row.split_whitespace().collect();
+            assert_eq!(cells.len(), 9, "{row}");
+            let rms: f64 = cells[1].parse().unwrap();
+            assert!(rms > 0.0 && rms < 50.0, "{row}");
+        }
+        let svg = std::fs::read_to_string(out_dir.join("interaction.svg")).unwrap();
+        assert!(svg.contains("misalignment") && svg.contains("right_hip_cuff"));
+        let csv = std::fs::read_to_string(out_dir.join("tracking.csv")).unwrap();
+        let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+        let col = |h: &str| {
+            header
+                .iter()
+                .position(|x| *x == h)
+                .unwrap_or_else(|| panic!("no column {h}"))
+        };
+        let rows: Vec<Vec<f64>> = csv
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+            .collect();
+        assert_eq!(rows.len(), 51);
+        for r in &rows {
+            assert_eq!(r[col("tau.right_kafo_knee")], 0.0);
+            assert!(r[col("spring.right_knee_cuff.force")] > 0.0);
+        }
+        // The device acts across the ankles and knees.
+        assert!(header.contains(&"device.right_ankle_x") && header.contains(&"device.left_knee_x"));
+        let states = std::fs::read_to_string(out_dir.join("states.sto")).unwrap();
+        assert!(states.contains("right_kafo_ankle"));
+    }
+    let out_dir = dir.join("ff");
+    let out = gaitgen(&[
+        "track",
+        "--orthosis",
+        s(&kafo),
+        "--controller",
+        "ff",
+        "-o",
+        s(&out_dir),
+    ]);
+    assert!(!out.status.success());
+    assert!(
+        text(&out.stderr).contains("a device's bodies are left to their own dynamics"),
+        "{}",
+        text(&out.stderr)
+    );
+    assert!(!out_dir.exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
 fn an_orthosis_reports_its_torques_apart_and_a_bad_device_file_is_refused() {
     let dir = scratch_dir("track-orthosis");
     let kafo = common::root().join("gaitgen/data/kafo.toml");

@@ -801,7 +801,7 @@ fn other_mistakes_are_refused_with_the_reason() {
         ),
         (
             "name = \"nothing\"\n",
-            "the device has no `[[attachment]]` and no `[[joint_element]]`",
+            "the device has no `[[attachment]]`, no `[[joint_element]]` and no `[[body]]`",
         ),
         ("[[attachment]\n", "invalid TOML"),
     ] {

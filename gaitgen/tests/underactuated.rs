@@ -523,7 +523,11 @@ fn section_6_1_joints_actuated_with_the_inverse_dynamics_reactions_track() {
                 e.force < 0.05 && e.moment < 0.05 && e.torque < 1e-2,
                 "{e:?}"
             ),
-            Reactions::Contact => unreachable!("the contact models run in contact_track.rs"),
+            Reactions::Contact | Reactions::None => {
+                unreachable!(
+                    "the contact models run in contact_track.rs, the devices in orthosis_bodies.rs"
+                )
+            }
         }
         let base: Vec<DofId> = model.floating.as_ref().unwrap().dofs().collect();
         assert!(

@@ -322,11 +322,14 @@ pub struct TrackArgs {
     /// Samples of the reference per cycle (interpolated to the step by quintic pieces).
     #[arg(long, value_name = "N", default_value_t = 100)]
     pub samples: usize,
-    /// A device embedded in the model (an orthosis, seed 001 section 7.1): a TOML file of
-    /// `[[attachment]]` parts, whose inertia joins their segments' in the plant and in the
-    /// reference's inverse dynamics, and `[[joint_element]]` spring-dampers, which act as
-    /// passive generalised forces in the plant beside the controller's (e.g.
-    /// `gaitgen/data/kafo.toml`). Their torques are reported apart from the controller's.
+    /// A device (an orthosis, seed 001 section 7): a TOML file of `[[attachment]]` parts,
+    /// whose inertia joins their segments' in the plant and in the reference's inverse
+    /// dynamics, `[[joint_element]]` spring-dampers, which act as passive generalised forces
+    /// in the plant beside the controller's (e.g. `gaitgen/data/kafo.toml`), and `[[body]]`
+    /// bodies of its own on revolute joints, joined to the limb by `[[spring]]`
+    /// spring-dampers, left free by the controller (e.g. `gaitgen/data/kafo_bodies.toml`).
+    /// Its torques are reported apart from the controller's, its springs' misalignments and
+    /// forces besides.
     #[arg(long, value_name = "DEVICE.toml")]
     pub orthosis: Option<PathBuf>,
     /// The folder to write states.sto, tracking.csv and the plots into (created if needed).

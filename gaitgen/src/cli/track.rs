@@ -10,9 +10,12 @@
 //! joints`) with the joints only, the ground reactions those of the reference's inverse
 //! dynamics, at the feet or on the base, or (`--contact`) those of contact models at the feet
 //! evaluated at the simulated state, the sole or the spheres fitted first ([`crate::track`]).
-//! With `--orthosis`, a device embedded in the model ([`crate::device`]): its parts' inertia
-//! in the model, its spring-dampers passive forces in the plant, their torques reported apart
-//! from the controller's (`device.NAME` columns, `orthosis.svg`, and per DOF in the summary).
+//! With `--orthosis`, a device ([`crate::device`]): its parts' inertia in the model, its
+//! spring-dampers passive forces in the plant, their torques reported apart from the
+//! controller's (`device.NAME` columns, `orthosis.svg`, and per DOF in the summary); its bodies
+//! of their own in the plant's model, left free (computed torque control of the subject's DOFs
+//! with full actuation), embedded in the reference's, with their springs' misalignments and
+//! forces (`spring.NAME.*` columns, `interaction.svg`, and per spring in the summary).
 //!
 //! The reference is a cycle file, or a trial's coordinates (`.mot` / `.sto`, read, filtered
 //! and differentiated as `gaitgen id` does). Prints the RMS errors in the form of seed 001's
@@ -50,6 +53,7 @@ pub const TRACKING: &str = "tracking.csv";
 pub const COORDINATES_PLOT: &str = "coordinates.svg";
 pub const TORQUES_PLOT: &str = "torques.svg";
 pub const ORTHOSIS_PLOT: &str = "orthosis.svg";
+pub const INTERACTION_PLOT: &str = "interaction.svg";
 
 /// Runs of at least this many steps get a progress bar (on a terminal).
 const PROGRESS_STEPS: usize = 2000;
@@ -106,24 +110,43 @@ pub(super) fn run(args: &TrackArgs, out: &mut dyn Write) -> Result<(), CliError>
             (model, name)
         }
     };
-    // The device's parts join the model the plant and the reference's inverse dynamics use.
-    let (model, model_name, device) = match &args.orthosis {
+    // The device's parts join the model the plant and the reference's inverse dynamics use;
+    // its bodies join the plant's as segments of their own, and the reference's as parts of
+    // the segments they run beside (the device embedded).
+    let (model, reference_model, model_name, device) = match &args.orthosis {
         Some(path) => {
             let device = Device::read_file(path, &model).map_err(|e| match e {
                 DeviceError::Located(e) => CliError::from(e),
                 DeviceError::Message(m) => message(m),
             })?;
+            let bodies = if device.bodies.is_empty() {
+                String::new()
+            } else {
+                format!(
+                    ", {} bodies of its own on {} springs",
+                    device.bodies.len(),
+                    device.springs.len()
+                )
+            };
             let name = format!(
-                "{model_name} with the device `{}` ({:.3} kg in {} parts, {} joint elements)",
+                "{model_name} with the device `{}` ({:.3} kg in {} parts{bodies}, {} joint \
+                 elements)",
                 device.name,
                 device.mass(),
                 device.attachments.len(),
                 device.elements.elements.len()
             );
-            (device.apply(&model), name, Some(device))
+            (
+                device.apply(&model),
+                device.embedded(&model),
+                name,
+                Some(device),
+            )
         }
-        None => (model, model_name, None),
+        None => (model.clone(), model, model_name, None),
     };
+    // A device's bodies are left to their own dynamics.
+    let free = device.as_ref().map_or(Vec::new(), Device::body_dofs);
     let controller = match args.controller.as_str() {
         "ff" => Controller::Feedforward,
         "pd" => Controller::seed_pd(
@@ -139,7 +162,7 @@ pub(super) fn run(args: &TrackArgs, out: &mut dyn Write) -> Result<(), CliError>
             )));
         }
     };
-    let controller = actuation(args, &model, controller)?;
+    let controller = actuation(args, &model, controller, &free)?;
     let contact = contact_settings(args)?;
     let cutoff = super::id::parse_cutoff(&args.cutoff)?;
     let mut plant =
@@ -147,9 +170,14 @@ pub(super) fn run(args: &TrackArgs, out: &mut dyn Write) -> Result<(), CliError>
     if let Some(device) = &device {
         plant = plant
             .with_elements(device.elements.clone())
+            .and_then(|p| p.with_springs(device.springs.clone()))
             .map_err(|e| message(format!("{model_name}: {e}")))?;
     }
-    let device_dofs = device.as_ref().map_or(Vec::new(), |d| d.elements.dofs());
+    // The subject's DOFs the device acts across (a device's bodies' own are free).
+    let device_dofs = device
+        .as_ref()
+        .map_or(Vec::new(), |d| d.spanned_dofs(&model));
+    let springs = device.as_ref().map_or(Vec::new(), |d| d.springs.clone());
     if args.loads.is_some() && args.grf.is_none() {
         return Err(message(
             "--loads names the force sets of a --grf file: give --grf too".to_string(),
@@ -158,7 +186,7 @@ pub(super) fn run(args: &TrackArgs, out: &mut dyn Write) -> Result<(), CliError>
     let (origin, reference) = match &args.reference {
         Some(path) if is_storage(path) => {
             let shown = path.display().to_string();
-            let reference = ReferenceMotion::from_trial(&model, path, cutoff)
+            let reference = ReferenceMotion::from_trial(&reference_model, path, cutoff)
                 .map_err(|e| message(e.to_string()))?;
             let reference = match &args.grf {
                 None => reference,
@@ -176,10 +204,10 @@ pub(super) fn run(args: &TrackArgs, out: &mut dyn Write) -> Result<(), CliError>
                         frame: None,
                         method: crate::measured::Method::Distributed,
                     };
-                    let analysis = crate::measured::run(&model, &request)
+                    let analysis = crate::measured::run(&reference_model, &request)
                         .map_err(|e| message(e.to_string()))?;
                     reference
-                        .with_measured_reactions(&model, &analysis.results)
+                        .with_measured_reactions(&reference_model, &analysis.results)
                         .map_err(|e| message(format!("{}: {e}", grf.display())))?
                 }
             };
@@ -211,11 +239,17 @@ pub(super) fn run(args: &TrackArgs, out: &mut dyn Write) -> Result<(), CliError>
                     DEFAULT_CYCLE_TOML.to_string(),
                 ),
             };
-            let (_, motion) = crate::cycle::load(&origin, &text, &model)?;
-            let reference = ReferenceMotion::from_cycle(&model, &motion, args.samples)
+            let (_, motion) = crate::cycle::load(&origin, &text, &reference_model)?;
+            let reference = ReferenceMotion::from_cycle(&reference_model, &motion, args.samples)
                 .map_err(|e| message(format!("{origin}: {e}")))?;
             (origin, reference)
         }
+    };
+    let reference = match &device {
+        Some(device) => device
+            .reference(&model, reference)
+            .map_err(|e| message(format!("{origin}: {e}")))?,
+        None => reference,
     };
     if let Controller::Underactuated(c) = &controller
         && c.reactions() == Reactions::Feet
@@ -289,6 +323,9 @@ pub(super) fn run(args: &TrackArgs, out: &mut dyn Write) -> Result<(), CliError>
     if let Some(bar) = &bar {
         bar.finish_and_clear();
     }
+    // The springs' misalignments and forces along the run.
+    let interaction =
+        crate::device::springs::interaction(&model, &springs, &run.q, &run.qd).unwrap_or_default();
     let mut files = vec![
         (STATES, states(&model, &run)?),
         (
@@ -298,6 +335,8 @@ pub(super) fn run(args: &TrackArgs, out: &mut dyn Write) -> Result<(), CliError>
                 &run,
                 matches!(controller, Controller::Underactuated(_)),
                 &device_dofs,
+                &springs,
+                &interaction,
             ),
         ),
         (COORDINATES_PLOT, plot(&model, &run, false)?),
@@ -305,6 +344,12 @@ pub(super) fn run(args: &TrackArgs, out: &mut dyn Write) -> Result<(), CliError>
     ];
     if !device_dofs.is_empty() {
         files.push((ORTHOSIS_PLOT, device_plot(&model, &run, &device_dofs)?));
+    }
+    if !springs.is_empty() {
+        files.push((
+            INTERACTION_PLOT,
+            interaction_plot(&run, &springs, &interaction)?,
+        ));
     }
     create_dir(&args.output)?;
     for (name, text) in &files {
@@ -318,6 +363,9 @@ pub(super) fn run(args: &TrackArgs, out: &mut dyn Write) -> Result<(), CliError>
     if !device_dofs.is_empty() {
         write!(out, "{}", device_summary(&model, &run, &device_dofs)).map_err(write_err)?;
     }
+    if !springs.is_empty() {
+        write!(out, "{}", interaction_summary(&springs, &interaction)).map_err(write_err)?;
+    }
     let paths: Vec<String> = files
         .iter()
         .map(|(name, _)| args.output.join(name).display().to_string())
@@ -327,7 +375,12 @@ pub(super) fn run(args: &TrackArgs, out: &mut dyn Write) -> Result<(), CliError>
 
 /// `--actuation`, and with `joints` the underactuated controller from `--outputs`,
 /// `--weights` and `--perturbation` (refused with full actuation).
-fn actuation(args: &TrackArgs, model: &Model, full: Controller) -> Result<Controller, CliError> {
+fn actuation(
+    args: &TrackArgs,
+    model: &Model,
+    full: Controller,
+    free: &[usize],
+) -> Result<Controller, CliError> {
     match args.actuation.as_str() {
         "full" => {
             let given = [
@@ -342,11 +395,24 @@ fn actuation(args: &TrackArgs, model: &Model, full: Controller) -> Result<Contro
                 ("--reaction-gain", args.reaction_gain.is_some()),
                 ("--reaction-weights", args.reaction_weights.is_some()),
             ];
-            match given.iter().find(|(_, g)| *g) {
-                Some((name, _)) => Err(message(format!(
+            match (given.iter().find(|(_, g)| *g), &full) {
+                (Some((name, _)), _) => Err(message(format!(
                     "{name} applies to `--actuation joints` only"
                 ))),
-                None => Ok(full),
+                (None, _) if free.is_empty() => Ok(full),
+                // A device's bodies: the subject's DOFs under computed torque control, the
+                // bodies' left free.
+                (None, Controller::ComputedTorque { cp, .. }) => {
+                    Underactuated::new(model, true, free, None, None, *cp, [0.0; 3])
+                        .map(Controller::Underactuated)
+                        .map_err(|e| message(format!("--orthosis: {e}")))
+                }
+                (None, _) => Err(message(format!(
+                    "--controller {}: a device's bodies are left to their own dynamics, which \
+                     only computed torque control (`--controller ctc`) does (feedforward and PD \
+                     would drive them too)",
+                    args.controller
+                ))),
             }
         }
         "joints" => {
@@ -401,6 +467,7 @@ fn actuation(args: &TrackArgs, model: &Model, full: Controller) -> Result<Contro
                 args.weights.as_deref().map(WeightsArg::Text),
                 args.perturbation.as_deref(),
                 args.reactions.as_deref(),
+                free,
             )?;
             let c = match contact {
                 Some(_) => c.with_reactions(Reactions::Contact),
@@ -733,7 +800,8 @@ pub enum WeightsArg<'a> {
 
 /// The underactuated control of `--actuation joints` from the texts of `--outputs` (default
 /// `joints`), `--weights`, `--perturbation` and `--reactions` (default `feet`) as the command
-/// reads them, with `C_P = cp` (also what the Python binding's `track` reads).
+/// reads them, with `C_P = cp`, the DOFs `free` (a device's bodies') neither actuated nor
+/// tracked (also what the Python binding's `track` reads).
 pub fn underactuated(
     model: &Model,
     cp: f64,
@@ -741,8 +809,9 @@ pub fn underactuated(
     weights_arg: Option<WeightsArg<'_>>,
     perturbation_text: Option<&str>,
     reactions: Option<&str>,
+    free: &[usize],
 ) -> Result<Underactuated, CliError> {
-    let outputs = outputs(model, outputs_text.unwrap_or("joints"))?;
+    let outputs = outputs(model, outputs_text.unwrap_or("joints"), free)?;
     let weights = match weights_arg {
         Some(WeightsArg::Text(text)) => Some(weights(text, &outputs)?),
         Some(WeightsArg::Values(w)) => Some(w.to_vec()),
@@ -759,15 +828,22 @@ pub fn underactuated(
              `base` (the reactions' generalised forces imposed on the base)"
         ))
     })?;
-    Ok(
-        Underactuated::joints(model, Some(&outputs), weights.as_deref(), cp, perturbation)
-            .map_err(|e| message(format!("--actuation joints: {e}")))?
-            .with_reactions(reactions),
+    Ok(Underactuated::new(
+        model,
+        false,
+        free,
+        Some(&outputs),
+        weights.as_deref(),
+        cp,
+        perturbation,
     )
+    .map_err(|e| message(format!("--actuation joints: {e}")))?
+    .with_reactions(reactions))
 }
 
-/// The names of `--outputs`: DOF names, `joints`, `all`, `-NAME`; in order, each once.
-fn outputs(model: &Model, text: &str) -> Result<Vec<String>, CliError> {
+/// The names of `--outputs`: DOF names, `joints`, `all`, `-NAME`; in order, each once; the
+/// DOFs `free` (a device's bodies') left out of `joints` and `all`.
+fn outputs(model: &Model, text: &str, free: &[usize]) -> Result<Vec<String>, CliError> {
     let mut names: Vec<String> = Vec::new();
     let add = |names: &mut Vec<String>, name: &str| {
         if !names.iter().any(|n| n == name) {
@@ -782,12 +858,12 @@ fn outputs(model: &Model, text: &str) -> Result<Vec<String>, CliError> {
                 )));
             }
             "joints" => {
-                for d in joint_dofs(model) {
+                for d in joint_dofs(model).into_iter().filter(|d| !free.contains(d)) {
                     add(&mut names, &model.dofs[d].name);
                 }
             }
             "all" => {
-                for d in moved(model) {
+                for d in moved(model).into_iter().filter(|d| !free.contains(d)) {
                     add(&mut names, &model.dofs[d].name);
                 }
             }
@@ -961,9 +1037,18 @@ fn states(model: &Model, run: &TrackRun) -> Result<String, CliError> {
 /// `time`, then per DOF its coordinate, the reference's, the controller's generalised force
 /// and the reference's inverse dynamics; with the joints actuated (`external`), also the
 /// external loads' generalised force (`ext.NAME`: the reactions', at the feet or on the base,
-/// and the perturbation's); on the DOFs of a device's elements (`device`), their generalised
-/// force (`device.NAME`).
-fn tracking_csv(model: &Model, run: &TrackRun, external: bool, device: &[usize]) -> String {
+/// and the perturbation's); on the DOFs a device acts across (`device`), its generalised
+/// force (`device.NAME`); then per spring of a device its misalignment (m) and force (N)
+/// (`spring.NAME.misalignment`, `spring.NAME.force`; `interaction` a row of `[|d|, |F|]` per
+/// spring per sample).
+fn tracking_csv(
+    model: &Model,
+    run: &TrackRun,
+    external: bool,
+    device: &[usize],
+    springs: &[crate::device::PointSpring],
+    interaction: &[[f64; 2]],
+) -> String {
     let n = model.dofs.len();
     let dofs = moved(model);
     let mut s = String::from("time");
@@ -978,6 +1063,10 @@ fn tracking_csv(model: &Model, run: &TrackRun, external: bool, device: &[usize])
         if device.contains(&d) {
             s.push_str(&format!(",device.{name}"));
         }
+    }
+    for spring in springs {
+        let name = &spring.name;
+        s.push_str(&format!(",spring.{name}.misalignment,spring.{name}.force"));
     }
     s.push('\n');
     for (r, t) in run.times.iter().enumerate() {
@@ -994,6 +1083,10 @@ fn tracking_csv(model: &Model, run: &TrackRun, external: bool, device: &[usize])
             if device.contains(&d) {
                 s.push_str(&format!(",{}", run.device[k]));
             }
+        }
+        let m = springs.len();
+        for x in interaction.get(r * m..(r + 1) * m).unwrap_or(&[]) {
+            s.push_str(&format!(",{},{}", x[0], x[1]));
         }
         s.push('\n');
     }
@@ -1183,6 +1276,87 @@ fn device_summary(model: &Model, run: &TrackRun, dofs: &[usize]) -> String {
         s.push('\n');
     }
     s
+}
+
+/// The springs' table in the summary: per spring the RMS and the largest misalignment and
+/// force over the run.
+fn interaction_summary(springs: &[crate::device::PointSpring], interaction: &[[f64; 2]]) -> String {
+    let m = springs.len();
+    let rows = interaction.len().checked_div(m).unwrap_or(0);
+    let width = springs
+        .iter()
+        .map(|s| s.name.len())
+        .max()
+        .unwrap_or(0)
+        .max(6);
+    let mut s = format!(
+        "limb/device interaction per spring over the run (seed 001's Fig. 21)\n  {:<width$}  \
+         {:>18}  {:>18}  {:>14}  {:>14}\n",
+        "spring", "misalignment RMS", "misalignment max", "force RMS", "force max"
+    );
+    for (i, spring) in springs.iter().enumerate() {
+        let column = |c: usize| (0..rows).map(move |r| interaction[r * m + i][c]);
+        let rms = |c: usize| {
+            if rows == 0 {
+                0.0
+            } else {
+                (column(c).map(|x| x * x).sum::<f64>() / rows as f64).sqrt()
+            }
+        };
+        let max = |c: usize| column(c).fold(0.0f64, f64::max);
+        s.push_str(&format!(
+            "  {:<width$}  {:>15.2} mm  {:>15.2} mm  {:>12.2} N  {:>12.2} N\n",
+            spring.name,
+            1e3 * rms(0),
+            1e3 * max(0),
+            rms(1),
+            max(1)
+        ));
+    }
+    s
+}
+
+/// Seed 001's Fig. 21: the springs' misalignments and forces over the run.
+fn interaction_plot(
+    run: &TrackRun,
+    springs: &[crate::device::PointSpring],
+    interaction: &[[f64; 2]],
+) -> Result<String, CliError> {
+    let m = springs.len();
+    let rows = run
+        .times
+        .len()
+        .min(interaction.len().checked_div(m).unwrap_or(0));
+    let columns: Vec<[Vec<f64>; 2]> = (0..m)
+        .map(|i| {
+            [0, 1].map(|c| {
+                (0..rows)
+                    .map(|r| interaction[r * m + i][c] * if c == 0 { 1e3 } else { 1.0 })
+                    .collect()
+            })
+        })
+        .collect();
+    let charts: Vec<Chart<'_>> = [("misalignment", "mm"), ("interaction force", "N")]
+        .iter()
+        .enumerate()
+        .map(|(c, (title, unit))| Chart {
+            title,
+            x_label: "time (s)",
+            y_label: unit,
+            x: &run.times[..rows],
+            series: springs
+                .iter()
+                .zip(&columns)
+                .map(|(s, col)| Series {
+                    label: &s.name,
+                    y: &col[c],
+                })
+                .collect(),
+            markers: vec![],
+            bands: vec![],
+        })
+        .collect();
+    stacked_svg(&charts, 720, 240).map_err(|e| message(format!("the interaction plot: {e}")))
 }
 
 /// Seed 001's Fig. 15 (and 18): per device DOF, the device's generalised force, the

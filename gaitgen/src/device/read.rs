@@ -2,17 +2,21 @@
 //! every unknown or missing key, mistyped or out-of-range value and unknown name, each with
 //! its place (the spec's reader does the same). Nothing here panics, whatever the text.
 //!
-//! The top level holds `name`, `[[attachment]]` and `[[joint_element]]`; other kinds of
-//! element (bodies of their own, point-to-point springs) would be further arrays of tables.
+//! The top level holds `name`, `[[attachment]]`, `[[joint_element]]`, `[[body]]` and
+//! `[[spring]]`. Bodies are read first, against the model; the model with the bodies is then
+//! what joint elements and springs name their DOFs and segments in.
 
 use nalgebra::{Matrix3, SymmetricEigen};
 use toml::Spanned;
 use toml::de::{DeTable, DeValue};
 
-use super::{Attachment, Device, Engagement, JointElement, JointElements, RigidPart, located};
+use super::bodies::{DeviceBody, Pose, append, carry_point, zero_pose};
+use super::{
+    Attachment, Device, Engagement, JointElement, JointElements, PointSpring, RigidPart, located,
+};
 use crate::SpecErrors;
 use crate::diagnostics::{Diagnostic, Span, closest};
-use crate::model::Model;
+use crate::model::{Model, SegmentId};
 use crate::track::joint_dofs;
 
 type Table<'i> = DeTable<'i>;
@@ -30,8 +34,14 @@ const COORDINATE_MAX: f64 = 1e3;
 const TRANSITION_MAX: f64 = 10.0;
 const DEFAULT_TRANSITION: f64 = 0.02;
 
-const TOP: &[&str] = &["name", "attachment", "joint_element"];
+const TOP: &[&str] = &["name", "attachment", "joint_element", "body", "spring"];
 const ATTACHMENT: &[&str] = &["name", "segment", "mass", "com", "inertia"];
+const BODY: &[&str] = &[
+    "name", "dof", "parent", "beside", "joint", "axis", "mass", "com", "inertia",
+];
+const SPRING: &[&str] = &["name", "between", "point", "stiffness", "damping"];
+/// The shortest axis accepted before it is made a unit vector.
+const AXIS_MIN: f64 = 1e-6;
 const ELEMENT: &[&str] = &[
     "name",
     "dof",
@@ -89,37 +99,96 @@ pub(super) fn parse(origin: &str, text: &str, model: &Model) -> Result<Device, S
         Some(v) => r.string_value(v, "name").unwrap_or_default(),
         None => origin.to_string(),
     };
+    let each = |r: &mut Reader<'_>, key: &str| -> Vec<(usize, Span)> {
+        match doc.get(key) {
+            Some(v) => r
+                .tables(v, key)
+                .into_iter()
+                .enumerate()
+                .map(|(k, (_, span))| (k, span))
+                .collect(),
+            None => Vec::new(),
+        }
+    };
+    let table = |key: &str, k: usize| -> Option<&DeTable<'_>> {
+        let DeValue::Array(items) = doc.get(key)?.get_ref() else {
+            return None;
+        };
+        items
+            .iter()
+            .filter_map(|i| match i.get_ref() {
+                DeValue::Table(t) => Some(t),
+                _ => None,
+            })
+            .nth(k)
+    };
+    let cx_of = |key: &str, k: usize, span: Span| -> Option<Cx<'_, '_>> {
+        Some(Cx {
+            table: table(key, k)?,
+            span,
+            what: format!("`[[{key}]]` {}", k + 1),
+        })
+    };
+    // The bodies, against the model; then the model with them.
+    let pose = zero_pose(model);
+    let mut bodies: Vec<DeviceBody> = Vec::new();
+    for (k, span) in each(&mut r, "body") {
+        let Some(cx) = cx_of("body", k, span) else {
+            continue;
+        };
+        if let Some(b) = r.body(&cx, &bodies, pose.as_deref()) {
+            bodies.push(b);
+        }
+    }
     let mut attachments = Vec::new();
-    if let Some(v) = doc.get("attachment") {
-        for (k, (t, span)) in r.tables(v, "attachment").into_iter().enumerate() {
-            let cx = Cx {
-                table: t,
-                span,
-                what: format!("`[[attachment]]` {}", k + 1),
-            };
-            if let Some(a) = r.attachment(&cx) {
-                attachments.push(a);
-            }
+    for (k, span) in each(&mut r, "attachment") {
+        let Some(cx) = cx_of("attachment", k, span) else {
+            continue;
+        };
+        if let Some(a) = r.attachment(&cx) {
+            attachments.push(a);
         }
     }
+    let (with_bodies, with_pose) = match &pose {
+        Some(pose) if !bodies.is_empty() && r.diagnostics.is_empty() => {
+            let m = append(model, pose, &bodies);
+            let p = zero_pose(&m);
+            (Some(m), p)
+        }
+        _ => (None, None),
+    };
+    let mut r = Reader {
+        model: with_bodies.as_ref().unwrap_or(model),
+        diagnostics: r.diagnostics,
+    };
     let mut elements = Vec::new();
-    if let Some(v) = doc.get("joint_element") {
-        for (k, (t, span)) in r.tables(v, "joint_element").into_iter().enumerate() {
-            let cx = Cx {
-                table: t,
-                span,
-                what: format!("`[[joint_element]]` {}", k + 1),
-            };
-            if let Some(e) = r.element(&cx) {
-                elements.push(e);
-            }
+    for (k, span) in each(&mut r, "joint_element") {
+        let Some(cx) = cx_of("joint_element", k, span) else {
+            continue;
+        };
+        if let Some(e) = r.element(&cx) {
+            elements.push(e);
         }
     }
-    if r.diagnostics.is_empty() && attachments.is_empty() && elements.is_empty() {
+    let mut springs = Vec::new();
+    for (k, span) in each(&mut r, "spring") {
+        let Some(cx) = cx_of("spring", k, span) else {
+            continue;
+        };
+        let pose = with_pose.as_deref().or(pose.as_deref());
+        if let Some(s) = r.spring(&cx, k, pose) {
+            springs.push(s);
+        }
+    }
+    if r.diagnostics.is_empty()
+        && attachments.is_empty()
+        && elements.is_empty()
+        && bodies.is_empty()
+    {
         r.diagnostics.push(
             Diagnostic::new(
                 None,
-                "the device has no `[[attachment]]` and no `[[joint_element]]`",
+                "the device has no `[[attachment]]`, no `[[joint_element]]` and no `[[body]]`",
             )
             .with_hint(
                 "[[attachment]]\nsegment = \"right_shank\"\nmass = 0.5\ncom = [0.0, 0.0, \
@@ -135,6 +204,10 @@ pub(super) fn parse(origin: &str, text: &str, model: &Model) -> Result<Device, S
         name,
         attachments,
         elements: JointElements::new(elements),
+        bodies,
+        springs,
+        pose: pose.unwrap_or_default(),
+        first_body_dof: model.dofs.len(),
     })
 }
 
@@ -398,46 +471,51 @@ impl Reader<'_> {
         Some(m)
     }
 
-    fn attachment(&mut self, cx: &Cx<'_, '_>) -> Option<Attachment> {
-        self.unknown_keys(cx, ATTACHMENT);
-        let t = cx.table;
-        if let Some(v) = t.get("name") {
-            self.string_value(v, "name");
+    /// A segment of the model named by the string `v` (`key`).
+    fn segment(&mut self, v: &Value<'_>, key: &str) -> Option<SegmentId> {
+        let name = self.string_value(v, key)?;
+        let found = self.model.segment_id(&name);
+        if found.is_none() {
+            let names = self.model.segments.iter().map(|s| s.name.as_str());
+            let hint = match closest(&name, names) {
+                Some(c) => format!("did you mean `{c}`?"),
+                None => format!(
+                    "the model's segments are: {}",
+                    self.model
+                        .segments
+                        .iter()
+                        .map(|s| s.name.as_str())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            };
+            self.error(
+                span_of(v),
+                format!("the model has no segment `{name}`"),
+                Some(hint),
+            );
         }
-        let segment = match t.get("segment") {
-            Some(v) => self.string_value(v, "segment").and_then(|name| {
-                let found = self.model.segment_id(&name);
-                if found.is_none() {
-                    let names = self.model.segments.iter().map(|s| s.name.as_str());
-                    let hint = match closest(&name, names) {
-                        Some(c) => format!("did you mean `{c}`?"),
-                        None => format!(
-                            "the model's segments are: {}",
-                            self.model
-                                .segments
-                                .iter()
-                                .map(|s| s.name.as_str())
-                                .collect::<Vec<_>>()
-                                .join(", ")
-                        ),
-                    };
-                    self.error(
-                        span_of(v),
-                        format!("the model has no segment `{name}`"),
-                        Some(hint),
-                    );
-                }
-                found
-            }),
-            None => {
-                self.missing(
-                    cx,
-                    "segment",
-                    "the segment the part is fixed to: `segment = \"right_shank\"`",
-                );
-                None
-            }
-        };
+        found
+    }
+
+    /// A point within [`COM_MAX`] of a frame's origin.
+    fn point(&mut self, v: &Value<'_>, key: &str) -> Option<[f64; 3]> {
+        let c = self.vec3_value(v, key)?;
+        if c.iter().all(|x| x.abs() <= COM_MAX) {
+            Some(c)
+        } else {
+            self.error(
+                span_of(v),
+                format!("`{key}` {c:?} is out of range: each coordinate within {COM_MAX} m"),
+                None,
+            );
+            None
+        }
+    }
+
+    /// `mass`, `com` and `inertia` of a rigid part (`frame` names the frame they are in).
+    fn rigid_part(&mut self, cx: &Cx<'_, '_>, frame: &str) -> Option<RigidPart> {
+        let t = cx.table;
         let mass = match t.get("mass") {
             Some(v) => self.number_in(v, "mass", (0.0, true, MASS_MAX), "kg"),
             None => {
@@ -446,23 +524,12 @@ impl Reader<'_> {
             }
         };
         let com = match t.get("com") {
-            Some(v) => self.vec3_value(v, "com").and_then(|c| {
-                if c.iter().all(|x| x.abs() <= COM_MAX) {
-                    Some(c)
-                } else {
-                    self.error(
-                        span_of(v),
-                        format!("`com` {c:?} is out of range: each coordinate within {COM_MAX} m"),
-                        None,
-                    );
-                    None
-                }
-            }),
+            Some(v) => self.point(v, "com"),
             None => {
                 self.missing(
                     cx,
                     "com",
-                    "the part's centre of mass in the segment frame, m: `com = [0.0, 0.0, -0.2]`",
+                    &format!("the part's centre of mass in {frame}, m: `com = [0.0, 0.0, -0.2]`"),
                 );
                 None
             }
@@ -473,19 +540,266 @@ impl Reader<'_> {
                 self.missing(
                     cx,
                     "inertia",
-                    "the part's inertia about its centre of mass along the segment axes, kg m^2: \
-                     principal moments `inertia = [0.006, 0.006, 0.0015]` or the full tensor",
+                    &format!(
+                        "the part's inertia about its centre of mass along the axes of {frame}, \
+                         kg m^2: principal moments `inertia = [0.006, 0.006, 0.0015]` or the \
+                         full tensor"
+                    ),
                 );
                 None
             }
         };
+        Some(RigidPart {
+            mass: mass?,
+            com: com?,
+            inertia: inertia?,
+        })
+    }
+
+    fn attachment(&mut self, cx: &Cx<'_, '_>) -> Option<Attachment> {
+        self.unknown_keys(cx, ATTACHMENT);
+        let t = cx.table;
+        if let Some(v) = t.get("name") {
+            self.string_value(v, "name");
+        }
+        let segment = match t.get("segment") {
+            Some(v) => self.segment(v, "segment"),
+            None => {
+                self.missing(
+                    cx,
+                    "segment",
+                    "the segment the part is fixed to: `segment = \"right_shank\"`",
+                );
+                None
+            }
+        };
+        let part = self.rigid_part(cx, "the segment frame");
         Some(Attachment {
             segment: segment?,
-            part: RigidPart {
-                mass: mass?,
-                com: com?,
-                inertia: inertia?,
+            part: part?,
+        })
+    }
+
+    /// A `[[body]]`: `earlier` the bodies read before it, `pose` the model's zero pose
+    /// (`None`: the model has no floating phase).
+    fn body(
+        &mut self,
+        cx: &Cx<'_, '_>,
+        earlier: &[DeviceBody],
+        pose: Option<&[Pose]>,
+    ) -> Option<DeviceBody> {
+        self.unknown_keys(cx, BODY);
+        let t = cx.table;
+        let taken = |r: &Self, name: &str| {
+            r.model.segment_id(name).is_some() || earlier.iter().any(|b| b.name == name)
+        };
+        let name = match t.get("name") {
+            Some(v) => self.string_value(v, "name").and_then(|name| {
+                if name.is_empty() {
+                    self.error(span_of(v), "a body's `name` is empty", None);
+                    None
+                } else if taken(self, &name) {
+                    self.error(
+                        span_of(v),
+                        format!("a segment or an earlier body is already named `{name}`"),
+                        Some("give each body a name of its own".to_string()),
+                    );
+                    None
+                } else {
+                    Some(name)
+                }
+            }),
+            None => {
+                self.missing(cx, "name", "the body's name: `name = \"right_kafo_lower\"`");
+                None
+            }
+        };
+        let dof = match (t.get("dof"), &name) {
+            (Some(v), _) => self.string_value(v, "dof").map(|d| (d, Some(span_of(v)))),
+            (None, Some(name)) => Some((format!("{name}_angle"), None)),
+            (None, None) => None,
+        };
+        let dof = dof.and_then(|(d, span)| {
+            let clash = self.model.dof_id(&d).is_some() || earlier.iter().any(|b| b.dof == d);
+            if clash || d.is_empty() {
+                self.error(
+                    span.unwrap_or(cx.span),
+                    format!("the body's DOF `{d}` is empty or already a DOF's name"),
+                    Some("name it with `dof = \"...\"`".to_string()),
+                );
+                None
+            } else {
+                Some(d)
+            }
+        });
+        let parent = match t.get("parent") {
+            Some(v) => match self.string_value(v, "parent") {
+                Some(p) => match earlier.iter().position(|b| b.name == p) {
+                    Some(i) => Some(self.model.segments.len() + i),
+                    None => self.segment(v, "parent"),
+                },
+                None => None,
             },
+            None => {
+                self.missing(
+                    cx,
+                    "parent",
+                    "what the body hangs from, a segment or an earlier body: `parent = \
+                     \"right_foot\"`",
+                );
+                None
+            }
+        };
+        let beside = match t.get("beside") {
+            Some(v) => self.segment(v, "beside"),
+            None => {
+                self.missing(
+                    cx,
+                    "beside",
+                    "the segment the body runs along, whose frame (at the zero pose) its \
+                     numbers are in: `beside = \"right_shank\"`",
+                );
+                None
+            }
+        };
+        let joint = match t.get("joint") {
+            Some(v) => self.point(v, "joint"),
+            None => {
+                self.missing(
+                    cx,
+                    "joint",
+                    "the revolute joint's centre in the `beside` segment's frame, m: `joint = \
+                     [0.0, 0.0, -0.43]`",
+                );
+                None
+            }
+        };
+        let axis = match t.get("axis") {
+            Some(v) => self.vec3_value(v, "axis").and_then(|a| {
+                let norm = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
+                if (AXIS_MIN..=COORDINATE_MAX).contains(&norm) {
+                    Some(a.map(|x| x / norm))
+                } else {
+                    self.error(
+                        span_of(v),
+                        format!("`axis` {a:?} has no direction (or is absurdly long)"),
+                        Some("the joint's axis in the `beside` segment's frame: `axis = [1.0, 0.0, 0.0]`".to_string()),
+                    );
+                    None
+                }
+            }),
+            None => {
+                self.missing(
+                    cx,
+                    "axis",
+                    "the revolute joint's axis in the `beside` segment's frame: `axis = [1.0, \
+                     0.0, 0.0]`",
+                );
+                None
+            }
+        };
+        let part = self.rigid_part(cx, "the `beside` segment's frame");
+        if pose.is_none() {
+            self.error(
+                cx.span,
+                "a device's bodies need the model's floating phase (the zero pose that places \
+                 them, and the forward dynamics that moves them)",
+                None,
+            );
+            return None;
+        }
+        Some(DeviceBody {
+            name: name?,
+            dof: dof?,
+            parent: parent?,
+            beside: beside?,
+            joint: joint?,
+            axis: axis?,
+            part: part?,
+        })
+    }
+
+    /// A `[[spring]]` (`k` its index): its second point is the first carried to the second
+    /// segment at the zero pose `pose` (the model's with the bodies).
+    fn spring(&mut self, cx: &Cx<'_, '_>, k: usize, pose: Option<&[Pose]>) -> Option<PointSpring> {
+        self.unknown_keys(cx, SPRING);
+        let t = cx.table;
+        let name = match t.get("name") {
+            Some(v) => self.string_value(v, "name"),
+            None => Some(format!("spring_{}", k + 1)),
+        };
+        let between = match t.get("between") {
+            Some(v) => match v.get_ref() {
+                DeValue::Array(items) if items.len() == 2 => {
+                    let a = self.segment(&items[0], "between");
+                    let b = self.segment(&items[1], "between");
+                    match (a, b) {
+                        (Some(a), Some(b)) if a == b => {
+                            self.error(span_of(v), "a spring joins two different segments", None);
+                            None
+                        }
+                        (Some(a), Some(b)) => Some([a, b]),
+                        _ => None,
+                    }
+                }
+                _ => {
+                    self.error(
+                        span_of(v),
+                        "`between` must be two segment names",
+                        Some("`between = [\"right_shank\", \"right_kafo_lower\"]`".to_string()),
+                    );
+                    None
+                }
+            },
+            None => {
+                self.missing(
+                    cx,
+                    "between",
+                    "the two segments (or bodies) it joins: `between = [\"right_shank\", \
+                     \"right_kafo_lower\"]`",
+                );
+                None
+            }
+        };
+        let point = match t.get("point") {
+            Some(v) => self.point(v, "point"),
+            None => {
+                self.missing(
+                    cx,
+                    "point",
+                    "where it joins the first segment, in its frame at the zero pose, m: \
+                     `point = [0.0, 0.0, -0.05]`",
+                );
+                None
+            }
+        };
+        let stiffness = match t.get("stiffness") {
+            Some(v) => self.number_in(v, "stiffness", (0.0, true, STIFFNESS_MAX), "N/m"),
+            None => {
+                self.missing(cx, "stiffness", "its stiffness, N/m: `stiffness = 2e4`");
+                None
+            }
+        };
+        let damping = match t.get("damping") {
+            Some(v) => self.number_in(v, "damping", (0.0, false, DAMPING_MAX), "N s/m"),
+            None => Some(0.0),
+        };
+        let Some(pose) = pose else {
+            self.error(
+                cx.span,
+                "a device's springs need the model's floating phase (the zero pose that places \
+                 their points, and the forward dynamics they act in)",
+                None,
+            );
+            return None;
+        };
+        let (between, point) = (between?, point?);
+        Some(PointSpring {
+            name: name?,
+            between,
+            points: [point, carry_point(pose, between[0], between[1], point)],
+            stiffness: stiffness?,
+            damping: damping?,
         })
     }
 

@@ -13,9 +13,11 @@
 //! with their own derivatives ([`Plant::contact_jacobian`], seed 001 section 6.3).
 //!
 //! A plant may carry passive elements (a device's spring-dampers on DOFs,
-//! [`InterpretedPlant::with_elements`]): their generalised forces `Q_p(q, qd)` act in the
-//! forward dynamics at every evaluation beside the given ones, and its derivatives (the
-//! tangent, the Jacobians) include theirs exactly. The inverse dynamics stays the rigid bodies'
+//! [`InterpretedPlant::with_elements`], and its point-to-point springs between segments,
+//! [`InterpretedPlant::with_springs`], the latter as external wrenches on their two segments):
+//! their generalised forces `Q_p(q, qd)` act in the forward dynamics at every evaluation
+//! beside the given ones, and its derivatives (the tangent, the Jacobians) include theirs
+//! exactly. The inverse dynamics stays the rigid bodies'
 //! (what the joints carry in all, the elements' share included): a controller that wants the
 //! accelerations `a` supplies `inverse(q, qd, a) - Q_p(q, qd)` ([`Plant::passive`]).
 //!
@@ -25,7 +27,8 @@
 
 use super::TrackError;
 use super::contact::ContactLoads;
-use crate::device::JointElements;
+use crate::device::springs::add_wrenches;
+use crate::device::{JointElements, PointSpring};
 use crate::dynamics::crba::DofTree;
 use crate::dynamics::forward::{ForwardPlan, ForwardWorkspace, floating_plan, solve_factored};
 use crate::dynamics::plan::PhasePlan;
@@ -227,6 +230,11 @@ pub struct InterpretedPlant {
     with_passive: Vec<f64>,
     passive_kq: Vec<f64>,
     passive_kqd: Vec<f64>,
+    /// The point-to-point springs (empty without a device's), the held loads' wrenches as
+    /// constant duals (for the Jacobian's columns), and a row of zeros.
+    springs: Vec<PointSpring>,
+    dual_held: Vec<Wrench<Dual>>,
+    zeros: Vec<f64>,
 }
 
 impl InterpretedPlant {
@@ -254,6 +262,9 @@ impl InterpretedPlant {
             with_passive: vec![0.0; n],
             passive_kq: vec![0.0; n],
             passive_kqd: vec![0.0; n],
+            springs: Vec::new(),
+            dual_held: vec![Wrench::zero(); model.segments.len()],
+            zeros: vec![0.0; n],
             model: model.clone(),
             plan,
             tree,
@@ -307,6 +318,82 @@ impl InterpretedPlant {
     /// The passive elements (empty without a device).
     pub fn elements(&self) -> &JointElements {
         &self.elements
+    }
+
+    /// The same plant with point-to-point spring-dampers between its segments (a device's,
+    /// [`crate::device::springs`]): their wrenches join the forward dynamics'. Refused for a
+    /// segment the model lacks.
+    pub fn with_springs(
+        mut self,
+        springs: Vec<PointSpring>,
+    ) -> Result<InterpretedPlant, TrackError> {
+        let segments = self.model.segments.len();
+        if let Some(s) = springs
+            .iter()
+            .find(|s| s.between.iter().any(|&b| b >= segments))
+        {
+            return Err(TrackError::Model(format!(
+                "the spring `{}` joins a segment the model (of {segments}) lacks",
+                s.name
+            )));
+        }
+        self.springs = springs;
+        Ok(self)
+    }
+
+    /// The point-to-point springs (empty without a device's).
+    pub fn springs(&self) -> &[PointSpring] {
+        &self.springs
+    }
+
+    /// The springs' wrenches at `(q, qd)` added to `self.external` (the kinematics in
+    /// `self.rnea`; `zeros` a row of zeros).
+    fn add_spring_wrenches(&mut self, q: &[f64], qd: &[f64], zeros: &[f64]) {
+        let st = State {
+            q,
+            qd,
+            qdd: zeros,
+            sta: 0.0,
+            external: None,
+        };
+        kinematics(&self.model, &self.numbers, &self.plan, &st, &mut self.rnea);
+        add_wrenches(&self.springs, &self.rnea.motion, &mut self.external);
+    }
+
+    /// The springs' generalised forces at `(q, qd)` added to `out`: the inverse dynamics at
+    /// rest without their wrenches less that with them.
+    fn add_spring_forces(&mut self, q: &[f64], qd: &[f64], out: &mut [f64]) {
+        if self.springs.is_empty() {
+            return;
+        }
+        let mut with = std::mem::take(&mut self.with_passive);
+        let zeros = std::mem::take(&mut self.zeros);
+        self.inverse(q, qd, &zeros, &[], &mut with);
+        for (o, w) in out.iter_mut().zip(&with) {
+            *o += w;
+        }
+        self.external.fill(Wrench::zero());
+        self.add_spring_wrenches(q, qd, &zeros);
+        let st = State {
+            q,
+            qd,
+            qdd: &zeros,
+            sta: 0.0,
+            external: Some(&self.external[..]),
+        };
+        inverse_dynamics(
+            &self.model,
+            &self.numbers,
+            &self.plan,
+            &st,
+            &mut self.rnea,
+            &mut self.output,
+        );
+        for (o, w) in out.iter_mut().zip(&self.output.tau) {
+            *o -= w;
+        }
+        self.zeros = zeros;
+        self.with_passive = with;
     }
 
     /// The diagonal gains `kq`, `kqd` plus the passive forces' derivatives at `(q, qd)` into
@@ -368,13 +455,18 @@ impl InterpretedPlant {
             std::mem::take(&mut self.passive_kq),
             std::mem::take(&mut self.passive_kqd),
         );
-        let mut loaded = load_wrenches(
+        let held = load_wrenches(
             &self.plan.loaded,
             loads,
             Dual::constant,
-            &mut self.dual_external,
+            &mut self.dual_held,
         );
+        let springs = !self.springs.is_empty();
         let contact = if contact { self.contact.as_ref() } else { None };
+        let loaded = held || springs || contact.is_some();
+        if !held {
+            self.dual_held.fill(Wrench::zero());
+        }
         let mut dual_loads = vec![[Dual::default(); LOAD_VALUES]; self.plan.loaded.len()];
         let [xq, xqd, xqdd, _] = &mut self.dual;
         for i in 0..n {
@@ -393,8 +485,9 @@ impl InterpretedPlant {
                 } else {
                     xqd[j].1 = 1.0;
                 }
-                if let Some(contact) = contact {
-                    // The contact loads on duals: their change along the column's direction.
+                if contact.is_some() || springs {
+                    // The contact loads and the springs on duals: their change along the
+                    // column's direction.
                     let st = State {
                         q: xq,
                         qd: xqd,
@@ -404,14 +497,21 @@ impl InterpretedPlant {
                     };
                     let ws = &mut self.dual_work.rnea;
                     kinematics(&self.model, &self.duals, &self.plan, &st, ws);
-                    contact.loads_into(&self.plan.loaded, &ws.motion, &mut dual_loads);
-                    measured_wrenches_into(
-                        &self.plan.loaded,
-                        &dual_loads,
-                        |x| x,
-                        &mut self.dual_external,
-                    );
-                    loaded = true;
+                    match contact {
+                        Some(contact) => {
+                            contact.loads_into(&self.plan.loaded, &ws.motion, &mut dual_loads);
+                            measured_wrenches_into(
+                                &self.plan.loaded,
+                                &dual_loads,
+                                |x| x,
+                                &mut self.dual_external,
+                            );
+                        }
+                        None => self.dual_external.copy_from_slice(&self.dual_held),
+                    }
+                    add_wrenches(&self.springs, &ws.motion, &mut self.dual_external);
+                } else if held {
+                    self.dual_external.copy_from_slice(&self.dual_held);
                 }
                 let st = State {
                     q: xq,
@@ -479,7 +579,16 @@ impl Plant for InterpretedPlant {
     }
 
     fn forward(&mut self, q: &[f64], qd: &[f64], tau: &[f64], loads: &[Load], qdd: &mut [f64]) {
-        let loaded = load_wrenches(&self.plan.loaded, loads, |x| x, &mut self.external);
+        let mut loaded = load_wrenches(&self.plan.loaded, loads, |x| x, &mut self.external);
+        if !self.springs.is_empty() {
+            if !loaded {
+                self.external.fill(Wrench::zero());
+                loaded = true;
+            }
+            let zeros = std::mem::take(&mut self.zeros);
+            self.add_spring_wrenches(q, qd, &zeros);
+            self.zeros = zeros;
+        }
         let tau = if self.elements.is_empty() {
             tau
         } else {
@@ -505,6 +614,7 @@ impl Plant for InterpretedPlant {
 
     fn passive(&mut self, q: &[f64], qd: &[f64], out: &mut [f64]) {
         self.elements.forces(q, qd, out);
+        self.add_spring_forces(q, qd, out);
     }
 
     /// With the factors of the last forward dynamics when it was at `q` (else one at rest
@@ -536,7 +646,7 @@ impl Plant for InterpretedPlant {
         dtau: &[f64],
         dqdd: &mut [f64],
     ) {
-        let loaded = load_wrenches(
+        let mut loaded = load_wrenches(
             &self.plan.loaded,
             loads,
             Dual::constant,
@@ -559,6 +669,23 @@ impl Plant for InterpretedPlant {
             xqd[i] = Dual(qd[i], dqd[i]);
             let dp = self.passive_kq[i] * dq[i] + self.passive_kqd[i] * dqd[i];
             xtau[i] = Dual(tau[i] + self.with_passive[i], dtau[i] + dp);
+        }
+        if !self.springs.is_empty() {
+            if !loaded {
+                self.dual_external.fill(Wrench::zero());
+                loaded = true;
+            }
+            let zeros = vec![Dual::constant(0.0); n];
+            let st = State {
+                q: xq,
+                qd: xqd,
+                qdd: &zeros,
+                sta: Dual::constant(0.0),
+                external: None,
+            };
+            let ws = &mut self.dual_work.rnea;
+            kinematics(&self.model, &self.duals, &self.plan, &st, ws);
+            add_wrenches(&self.springs, &ws.motion, &mut self.dual_external);
         }
         let plan = ForwardPlan {
             model: &self.model,

@@ -124,20 +124,7 @@ impl ReferenceMotion {
         }
         let derivatives = |k: usize, l: usize| -> [[f64; 6]; 3] {
             let w = |j: usize| reactions[j * loads + l];
-            let j1 = k.clamp(1, rows - 2);
-            let (j0, j2) = (j1 - 1, j1 + 1);
-            let [t0, t1, t2, t] = [j0, j1, j2, k].map(|j| self.times[j]);
-            // The Lagrange basis's first and second derivatives at t.
-            let d = [
-                ((t - t1) + (t - t2)) / ((t0 - t1) * (t0 - t2)),
-                ((t - t0) + (t - t2)) / ((t1 - t0) * (t1 - t2)),
-                ((t - t0) + (t - t1)) / ((t2 - t0) * (t2 - t1)),
-            ];
-            let e = [
-                2.0 / ((t0 - t1) * (t0 - t2)),
-                2.0 / ((t1 - t0) * (t1 - t2)),
-                2.0 / ((t2 - t0) * (t2 - t1)),
-            ];
+            let ([j0, j1, j2], d, e) = parabola(&self.times, k);
             let (a, b, c) = (w(j0), w(j1), w(j2));
             [
                 w(k),
@@ -160,6 +147,50 @@ impl ReferenceMotion {
             }
         }
         self.with_pieces(loads, pieces)
+    }
+
+    /// The same motion with `extra` DOFs more, after its own: `q` has a row of `extra` values
+    /// per sample; their velocities and accelerations at each sample are those of the
+    /// parabola through it and its neighbours (at an end, the two next to it; with two
+    /// samples, the line and no acceleration). A device's bodies' reference.
+    pub fn with_dofs(self, extra: usize, q: &[f64]) -> Result<ReferenceMotion, TrackError> {
+        let rows = self.times.len();
+        if q.len() != rows * extra {
+            return Err(TrackError::Reference(format!(
+                "{} values for {extra} more DOFs over {rows} samples",
+                q.len()
+            )));
+        }
+        let n = self.dofs + extra;
+        let (mut nq, mut nqd, mut nqdd) = (
+            Vec::with_capacity(rows * n),
+            Vec::with_capacity(rows * n),
+            Vec::with_capacity(rows * n),
+        );
+        for k in 0..rows {
+            let [oq, oqd, oqdd] = self.sample(k);
+            nq.extend_from_slice(oq);
+            nqd.extend_from_slice(oqd);
+            nqdd.extend_from_slice(oqdd);
+            let x = |j: usize, i: usize| q[j * extra + i];
+            for i in 0..extra {
+                nq.push(x(k, i));
+                if rows == 2 {
+                    nqd.push((x(1, i) - x(0, i)) / (self.times[1] - self.times[0]));
+                    nqdd.push(0.0);
+                } else {
+                    let (j, d, e) = parabola(&self.times, k);
+                    nqd.push((0..3).map(|m| d[m] * x(j[m], i)).sum());
+                    nqdd.push((0..3).map(|m| e[m] * x(j[m], i)).sum());
+                }
+            }
+        }
+        let motion = ReferenceMotion::new(n, self.times, nq, nqd, nqdd)?;
+        Ok(ReferenceMotion {
+            pieces: self.pieces,
+            loads: self.loads,
+            ..motion
+        })
     }
 
     /// The same motion carrying reactions as Hermite pieces (see the field `pieces`).
@@ -628,6 +659,26 @@ impl ReferenceMotion {
 
 /// The quintic Hermite basis on `[0, 1]` for `p0, m0, c0, p1, m1, c1` (value, first and second
 /// derivative at each end, the derivatives in units of the interval).
+/// The parabola through sample `k` of `times` and its neighbours (at an end, the two next to
+/// it; three samples at least): the samples, and the weights of their values in its first and
+/// second derivatives at `times[k]` (the Lagrange basis's).
+fn parabola(times: &[f64], k: usize) -> ([usize; 3], [f64; 3], [f64; 3]) {
+    let j1 = k.clamp(1, times.len() - 2);
+    let (j0, j2) = (j1 - 1, j1 + 1);
+    let [t0, t1, t2, t] = [j0, j1, j2, k].map(|j| times[j]);
+    let d = [
+        ((t - t1) + (t - t2)) / ((t0 - t1) * (t0 - t2)),
+        ((t - t0) + (t - t2)) / ((t1 - t0) * (t1 - t2)),
+        ((t - t0) + (t - t1)) / ((t2 - t0) * (t2 - t1)),
+    ];
+    let e = [
+        2.0 / ((t0 - t1) * (t0 - t2)),
+        2.0 / ((t1 - t0) * (t1 - t2)),
+        2.0 / ((t2 - t0) * (t2 - t1)),
+    ];
+    ([j0, j1, j2], d, e)
+}
+
 fn quintic_basis(s: f64) -> [f64; 6] {
     let (s2, s3) = (s * s, s * s * s);
     let (s4, s5) = (s3 * s, s3 * s2);

@@ -146,6 +146,7 @@ fn groups(model: &Model, d: usize) -> Option<(usize, usize)> {
 pub struct TrackRun {
     pub times: Vec<f64>,
     pub q: Vec<f64>,
+    pub qd: Vec<f64>,
     pub q_ref: Vec<f64>,
     /// The controller's generalised forces `Q_u` (underactuated: `B u`, zero at the base),
     /// and the reference's `Q_m`.
@@ -317,6 +318,10 @@ impl<'a, P: Plant> Tracking<'a, P> {
                 self.reference_at(t);
                 match c.reactions() {
                     Reactions::Base => Solver::external(c, &self.tau_m, &mut self.external),
+                    Reactions::None => {
+                        self.external.fill(0.0);
+                        Solver::push(c, &mut self.external);
+                    }
                     reactions @ (Reactions::Feet | Reactions::Contact) => {
                         if reactions == Reactions::Contact {
                             // Functions of the state: evaluated afresh.
@@ -481,6 +486,11 @@ pub fn track<P: Plant>(
     if let Some(&found) = lengths.iter().find(|&&l| l != n) {
         return Err(IntegrateError::Length { expected: n, found });
     }
+    // A device's bodies' DOFs are left to their own dynamics: neither lost nor in the errors.
+    let free: Vec<usize> = match controller {
+        Controller::Underactuated(c) => c.free().to_vec(),
+        _ => Vec::new(),
+    };
     let steps = options.steps(reference);
     let mut integrator = Integrator::new(options.method, options.step, n)?;
     let mut system = Tracking::new(plant, reference, controller);
@@ -492,6 +502,7 @@ pub fn track<P: Plant>(
     let mut run = TrackRun {
         times: Vec::with_capacity(rows),
         q: Vec::with_capacity(rows * n),
+        qd: Vec::with_capacity(rows * n),
         q_ref: Vec::with_capacity(rows * n),
         tau: Vec::with_capacity(rows * n),
         tau_ref: Vec::with_capacity(rows * n),
@@ -508,6 +519,7 @@ pub fn track<P: Plant>(
             }
             run.times.push(t);
             run.q.extend_from_slice(q);
+            run.qd.extend_from_slice(qd);
             run.q_ref.extend_from_slice(&system.r[0]);
             run.tau.extend_from_slice(&system.tau_u);
             run.tau_ref.extend_from_slice(&system.tau_m);
@@ -530,6 +542,9 @@ pub fn track<P: Plant>(
         record(&mut system, &mut run, t1, &q, &qd);
         let row = run.times.len() - 1;
         let lost = (0..n).find_map(|d| {
+            if free.contains(&d) {
+                return None;
+            }
             let (c, _) = groups(model, d)?;
             let error = (run.q[row * n + d] - run.q_ref[row * n + d]).abs();
             let limit = [options.lost_translation, options.lost_angle][c];
@@ -546,17 +561,17 @@ pub fn track<P: Plant>(
         }
         progress((k + 1) as f64 / steps as f64);
     }
-    run.errors = errors(model, &run);
+    run.errors = errors(model, &run, &free);
     Ok(run)
 }
 
-/// The RMS errors of a run's samples, grouped as [`TrackErrors`].
-fn errors(model: &Model, run: &TrackRun) -> TrackErrors {
+/// The RMS errors of a run's samples, grouped as [`TrackErrors`], the DOFs `free` left out.
+fn errors(model: &Model, run: &TrackRun, free: &[usize]) -> TrackErrors {
     let n = model.dofs.len();
     let mut sums = [0.0f64; 5];
     let mut counts = [0usize; 5];
     for row in 0..run.times.len() {
-        for d in 0..n {
+        for d in (0..n).filter(|d| !free.contains(d)) {
             let Some((c, f)) = groups(model, d) else {
                 continue;
             };

@@ -45,6 +45,14 @@
 //!
 //! The outputs are a list of [`TrackedOutput`] so that ground-reaction outputs (`y2`, first
 //! order, with the gain `K_P`) can join the coordinates.
+//!
+//! The same solve serves a model with free DOFs, which no actuator drives and no output
+//! tracks: a device's bodies (seed 001, section 7.2, "no control was exerted over the degrees
+//! of freedom of the orthoses"). With the base actuated besides ([`Underactuated::new`] with
+//! `base_actuated`) it is computed torque control of every DOF of the subject, the device left
+//! to its own dynamics: as many outputs as actuators, `P = D M^-1 B` the inverse mass matrix's
+//! block of the subject's DOFs, positive definite. The ground's push is then the base's
+//! actuation, as with full actuation ([`Reactions::None`]).
 
 use std::fmt;
 
@@ -62,6 +70,8 @@ pub enum Reactions {
     Base,
     /// From the plant's contact models at the current state, at the feet (section 6.3).
     Contact,
+    /// None: the base is actuated, and its actuation is the ground's push.
+    None,
 }
 
 impl Reactions {
@@ -104,6 +114,10 @@ pub struct Underactuated {
     /// unit of the DOF).
     push: Vec<Push>,
     actuated: Vec<DofId>,
+    /// The DOFs neither actuated nor tracked (a device's bodies').
+    free: Vec<DofId>,
+    /// Whether the base's DOFs are among the actuated.
+    base_actuated: bool,
     outputs: Vec<TrackedOutput>,
     weights: Vec<f64>,
     cp: f64,
@@ -194,6 +208,23 @@ impl Underactuated {
         cp: f64,
         perturbation: [f64; 3],
     ) -> Result<Underactuated, TrackError> {
+        Underactuated::new(model, false, &[], outputs, weights, cp, perturbation)
+    }
+
+    /// As [`Underactuated::joints`], with the DOFs `free` neither actuated nor tracked (a
+    /// device's bodies'), and with `base_actuated` the base's DOFs actuated too (computed
+    /// torque control of the rest, the ground's push the base's actuation:
+    /// [`Reactions::None`]). A free DOF named as an output is refused, as is a free DOF
+    /// the model lacks or the base's.
+    pub fn new(
+        model: &Model,
+        base_actuated: bool,
+        free: &[DofId],
+        outputs: Option<&[String]>,
+        weights: Option<&[f64]>,
+        cp: f64,
+        perturbation: [f64; 3],
+    ) -> Result<Underactuated, TrackError> {
         let bad = |why: String| Err(TrackError::Controller(why));
         let (base, push) = match &model.floating {
             Some(floating) => {
@@ -227,9 +258,20 @@ impl Underactuated {
                 }
             },
         };
-        let actuated = joint_dofs(model);
+        let joints = joint_dofs(model);
+        if let Some(&d) = free.iter().find(|d| !joints.contains(d)) {
+            return bad(format!(
+                "DOF {d} cannot be free: only a joint DOF of the model is left to its own \
+                 dynamics"
+            ));
+        }
+        let mut actuated: Vec<DofId> = joints.into_iter().filter(|d| !free.contains(d)).collect();
         if actuated.is_empty() {
             return bad("the model has no joint DOFs to actuate".to_string());
+        }
+        if base_actuated {
+            actuated.extend(&base);
+            actuated.sort_unstable();
         }
         let dofs: Vec<DofId> = match outputs {
             None => actuated.clone(),
@@ -249,6 +291,11 @@ impl Underactuated {
                     }
                     if dofs.contains(&d) {
                         return bad(format!("output `{name}` is listed twice"));
+                    }
+                    if free.contains(&d) {
+                        return bad(format!(
+                            "output `{name}` is a device's DOF, left to its own dynamics"
+                        ));
                     }
                     dofs.push(d);
                 }
@@ -281,16 +328,25 @@ impl Underactuated {
         if perturbation.iter().any(|x| !x.is_finite()) {
             return bad(format!("the perturbation {perturbation:?} is not finite"));
         }
+        let mut free = free.to_vec();
+        free.sort_unstable();
+        free.dedup();
         Ok(Underactuated {
             base,
             push,
             actuated,
+            free,
+            base_actuated,
             outputs: dofs.into_iter().map(TrackedOutput::Coordinate).collect(),
             weights,
             cp,
             cd: 2.0 * cp.sqrt(),
             perturbation,
-            reactions: Reactions::Feet,
+            reactions: if base_actuated {
+                Reactions::None
+            } else {
+                Reactions::Feet
+            },
             kp: 0.0,
         })
     }
@@ -373,6 +429,16 @@ impl Underactuated {
         &self.actuated
     }
 
+    /// The DOFs neither actuated nor tracked (a device's bodies').
+    pub fn free(&self) -> &[DofId] {
+        &self.free
+    }
+
+    /// Whether the base is actuated (the subject fully actuated, the free DOFs not).
+    pub fn base_actuated(&self) -> bool {
+        self.base_actuated
+    }
+
     pub fn outputs(&self) -> &[TrackedOutput] {
         &self.outputs
     }
@@ -412,10 +478,19 @@ impl Underactuated {
 
 impl fmt::Display for Underactuated {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let what = if self.base_actuated {
+            "computed torque control of the subject's DOFs, the base's included"
+        } else {
+            "underactuated computed torque control"
+        };
+        let actuators = if self.base_actuated {
+            "actuators"
+        } else {
+            "joint actuators"
+        };
         write!(
             f,
-            "underactuated computed torque control ({} joint actuators, {} outputs{}, c_P = {}, \
-             c_D = {:.4}",
+            "{what} ({} {actuators}, {} outputs{}, c_P = {}, c_D = {:.4}",
             self.actuated.len(),
             self.outputs.len(),
             if self.square() {
@@ -426,6 +501,9 @@ impl fmt::Display for Underactuated {
             self.cp,
             self.cd
         )?;
+        if !self.free.is_empty() {
+            write!(f, ", {} free DOFs", self.free.len())?;
+        }
         if self.kp > 0.0 {
             write!(f, ", K_P = {} on the ground reactions", self.kp)?;
         }
@@ -436,6 +514,7 @@ impl fmt::Display for Underactuated {
                 Reactions::Feet => "at the feet",
                 Reactions::Base => "on the base",
                 Reactions::Contact => "from the contact models",
+                Reactions::None => "the base's actuation",
             }
         )?;
         if self.perturbation != [0.0; 3] {
