@@ -35,6 +35,11 @@ impl Cycle {
     }
 
     /// The cycle bound to a model's DOFs and phases (errors located in the cycle's text).
+    /// Where it was read from and its TOML text.
+    pub fn source(&self) -> (String, String) {
+        (self.origin.clone(), self.text.clone())
+    }
+
     pub fn motion(&self, model: &gaitgen::Model) -> PyResult<gaitgen::cycle::Motion> {
         gaitgen::cycle::load(&self.origin, &self.text, model)
             .map(|(_, motion)| motion)

@@ -4,13 +4,7 @@
 
 use std::path::PathBuf;
 
-use gaitgen::cli::WeightsArg;
-use gaitgen::cycle::{DEFAULT_CYCLE_PATH, DEFAULT_CYCLE_TOML};
-use gaitgen::integrate::Method;
-use gaitgen::track::{
-    Controller, DEFAULT_FLOATING, InterpretedPlant, MAX_STEPS, ReferenceMotion, TrackOptions,
-    default_floating_model,
-};
+use gaitgen::cli::{Given, Setup, TrackArgs};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -19,14 +13,63 @@ use crate::cycle::Cycle;
 use crate::error;
 use crate::model::Model;
 
-fn positive(name: &str, x: f64) -> PyResult<f64> {
-    if x.is_finite() && x > 0.0 {
-        Ok(x)
-    } else {
-        Err(error(format!(
-            "{name} must be a positive finite number, not {x}"
-        )))
+/// A message of the command's set-up in the words of this function's keywords: "`--name
+/// value`" and "--name `value`" become "name = 'value'", other "--name" "name" (dashes as
+/// underscores; `--integrator` is `method` here).
+fn python_words(message: &str) -> String {
+    let keyword = |flag: &str| -> String {
+        match flag {
+            "integrator" => "method".to_string(),
+            other => other.replace('-', "_"),
+        }
+    };
+    let flag_end = |t: &str| {
+        t.find(|c: char| !(c.is_ascii_lowercase() || c == '-'))
+            .unwrap_or(t.len())
+    };
+    let mut out = String::with_capacity(message.len());
+    let mut rest = message;
+    while !rest.is_empty() {
+        if let Some(after) = rest.strip_prefix("`--") {
+            // "`--name value`" or "`--name`".
+            if let Some(close) = after.find('`') {
+                let inner = &after[..close];
+                match inner.split_once(' ') {
+                    Some((flag, value)) => out.push_str(&format!("{} = '{value}'", keyword(flag))),
+                    None => out.push_str(&keyword(inner)),
+                }
+                rest = &after[close + 1..];
+                continue;
+            }
+        }
+        if let Some(after) = rest.strip_prefix("--") {
+            let n = flag_end(after);
+            if n > 0 {
+                let flag = &after[..n];
+                let tail = &after[n..];
+                // "--name `value`".
+                if let Some(quoted) = tail.strip_prefix(" `")
+                    && let Some(close) = quoted.find('`')
+                {
+                    out.push_str(&format!("{} = '{}'", keyword(flag), &quoted[..close]));
+                    rest = &quoted[close + 1..];
+                } else {
+                    out.push_str(&keyword(flag));
+                    rest = tail;
+                }
+                continue;
+            }
+        }
+        let c = rest.chars().next().unwrap_or_default();
+        out.push(c);
+        rest = &rest[c.len_utf8()..];
     }
+    out
+}
+
+/// The command's error as this function's.
+fn setup_error(e: gaitgen::cli::CliError) -> PyErr {
+    error(python_words(e.to_string().trim_start_matches("error: ")))
 }
 
 /// Simulates `model` (default: the default model with a floating pelvis) tracking
@@ -35,26 +78,36 @@ fn positive(name: &str, x: f64) -> PyResult<f64> {
 /// with `controller` `ctc` (computed torque, gain `cp`; c_D = 2 sqrt(c_P)), `pd` (the seed's
 /// Table 1 gains from `kp`, `kd`) or `ff` (feedforward), at a fixed `step` (s) of `method`
 /// (`trapezoidal`, `rk4`, `euler`) for `duration` seconds (default: the reference's span).
+/// It is `gaitgen track`'s set-up and run, every keyword its option of the same name.
 ///
 /// `actuation` `full` (every DOF, the base's included) or `joints` (seed 001 section 6: the
-/// joints actuated, the base not; needs `ctc`), and with `joints`, as `gaitgen track`'s
-/// options of the same names: `outputs` (a list of DOF names, or the command's text, e.g.
-/// `"joints,-lumbosacral_x,pelvis_ty"`; default every joint DOF), `weights` (a list, one per
-/// output, or the command's `"W,NAME=W"` text), `perturbation` (a constant force on the
-/// pelvis, `(FX, FY, FZ)` N in the ground frame) and `reactions` (`feet`, the default: the
-/// reference's ground reactions applied at the feet; `base`: imposed on the base). A trial's
-/// coordinates carry no reactions: `grf` (the path of its external loads `.mot`, with `loads`
-/// a loads TOML or OpenSim `ExternalLoads` XML where the sets need naming) gives the feet those
-/// of `gaitgen.id(..., method="distributed")` on the trial, as `gaitgen track --grf` does.
+/// joints actuated, the base not; needs `ctc`), and with `joints`: `outputs` (a list of DOF
+/// names, or the command's text, e.g. `"joints,-lumbosacral_x,pelvis_ty"`, `"all,reactions"`;
+/// default every joint DOF), `weights` (a list, one per output, or the command's `"W,NAME=W"`
+/// text), `perturbation` (a constant force on the pelvis, `(FX, FY, FZ)` N in the ground
+/// frame), and where the ground reactions come from: `reactions` (`feet`, the default: the
+/// reference's applied at the feet; `base`: imposed on the base) or `contact` (`planar` or
+/// `spheres`: contact models at the feet, fitted to the reference's reactions first, by a
+/// particle swarm of `fit_swarm = (particles, iterations)`; `sole`, a list of the planar
+/// foot's heights, or `given_spheres=True` instead of the fit), with `reaction_gain` and
+/// `reaction_weights` `(WN, WT, WM)` for `reactions` among the outputs. A trial's coordinates
+/// carry no reactions: `grf` (the path of its external loads `.mot`, with `loads` a loads TOML
+/// or OpenSim `ExternalLoads` XML where the sets need naming) gives the feet those of
+/// `gaitgen.id(..., method="distributed")` on the trial. `orthosis`, the path of a device
+/// file (embedded parts and joint elements, or bodies of their own on springs, as
+/// `gaitgen/data/kafo.toml` and `kafo_bodies.toml`).
 ///
-/// Returns a dict: `time` (T,), `q` and `q_ref` (T, DOFs), `tau` (the controller's
+/// Returns a dict: `time` (T,), `q`, `qd` and `q_ref` (T, DOFs), `tau` (the controller's
 /// generalised forces) and `tau_ref` (the reference's) (T, DOFs), `external` (T, DOFs; the
 /// external loads' generalised forces with the joints actuated: the reactions' and the
-/// perturbation's; zero with full actuation), `errors` (RMS as the seed's Table 4:
-/// `translation` m, `angle` rad, `force` N, `moment` Nm, `torque` Nm), `failure` (None, or
-/// why and when the run ended early) and `dofs`. The GIL is released while it runs.
+/// perturbation's; zero with full actuation), `device` (T, DOFs; a device's passive
+/// generalised forces, zero without one), `errors` (RMS as the seed's Table 4: `translation`
+/// m, `angle` rad, `force` N, `moment` Nm, `torque` Nm), `failure` (None, or why and when the
+/// run ended early), `dofs` (the names; a device's bodies' DOFs after the model's), `note`
+/// (the contact models' fit, or None), and with a device's springs `springs` (their names) and
+/// `interaction` (T, springs, 2: misalignment m, force N). The GIL is released while it runs.
 #[pyfunction]
-#[pyo3(signature = (model=None, reference=None, controller="ctc", cp=1e3, kp=350.0, kd=1.0, step=1e-3, method="trapezoidal", duration=None, samples=100, cutoff=Some(6.0), actuation="full", outputs=None, weights=None, perturbation=None, reactions=None, grf=None, loads=None))]
+#[pyo3(signature = (model=None, reference=None, controller="ctc", cp=1e3, kp=350.0, kd=1.0, step=1e-3, method="trapezoidal", duration=None, samples=100, cutoff=Some(6.0), actuation="full", outputs=None, weights=None, perturbation=None, reactions=None, grf=None, loads=None, contact=None, sole=None, given_spheres=false, fit_swarm=None, reaction_gain=None, reaction_weights=None, orthosis=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn track<'py>(
     py: Python<'py>,
@@ -73,167 +126,95 @@ pub fn track<'py>(
     outputs: Option<&Bound<'py, PyAny>>,
     weights: Option<&Bound<'py, PyAny>>,
     perturbation: Option<[f64; 3]>,
-    reactions: Option<&str>,
+    reactions: Option<String>,
     grf: Option<PathBuf>,
     loads: Option<PathBuf>,
+    contact: Option<String>,
+    sole: Option<Vec<f64>>,
+    given_spheres: bool,
+    fit_swarm: Option<(usize, u64)>,
+    reaction_gain: Option<f64>,
+    reaction_weights: Option<[f64; 3]>,
+    orthosis: Option<PathBuf>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let (owned, name);
-    let model = match model {
-        Some(m) => {
-            name = m.origin.clone();
-            &m.model
-        }
-        None => {
-            owned = default_floating_model().map_err(error)?;
-            name = DEFAULT_FLOATING.to_string();
-            &owned
-        }
+    let join = |v: &[f64]| {
+        v.iter()
+            .map(|x| x.to_string())
+            .collect::<Vec<_>>()
+            .join(",")
     };
-    let step = positive("step", step)?;
-    let method = Method::parse(method).ok_or_else(|| {
-        error(format!(
-            "method = '{method}': give 'trapezoidal', 'rk4' or 'euler' (semi-implicit)"
-        ))
-    })?;
-    let controller = match controller {
-        "ff" => Controller::Feedforward,
-        "pd" => Controller::seed_pd(model, positive("kp", kp)?, positive("kd", kd)?),
-        "ctc" => Controller::computed_torque(positive("cp", cp)?),
-        other => {
-            return Err(error(format!(
-                "controller = '{other}': give 'ff' (computed feedforward), 'pd' (PD with \
-                 feedforward) or 'ctc' (computed torque control)"
-            )));
-        }
+    let mut given = Given {
+        model: model.map(|m| (m.model.clone(), m.origin.clone())),
+        ..Given::default()
     };
-    let controller = match actuation {
-        "full" => {
-            let given = [
-                ("outputs", outputs.is_some()),
-                ("weights", weights.is_some()),
-                ("perturbation", perturbation.is_some()),
-                ("reactions", reactions.is_some()),
-            ];
-            if let Some((name, _)) = given.iter().find(|(_, g)| *g) {
-                return Err(error(format!(
-                    "{name} applies to actuation = 'joints' only"
-                )));
-            }
-            controller
+    let mut reference_path = None;
+    if let Some(r) = reference {
+        match r.cast::<Cycle>() {
+            Ok(cycle) => given.cycle = Some(cycle.get().source()),
+            Err(_) => reference_path = Some(r.extract::<PathBuf>()?),
         }
-        "joints" => {
-            let Controller::ComputedTorque { cp, .. } = controller else {
-                return Err(error(
-                    "actuation = 'joints' is computed torque control: give controller = 'ctc'"
-                        .to_string(),
-                ));
-            };
-            let outputs = outputs.map(names_text).transpose()?;
-            let (text, values): (Option<String>, Option<Vec<f64>>) = match weights {
-                None => (None, None),
-                Some(w) => match w.extract::<String>() {
-                    Ok(text) => (Some(text), None),
-                    Err(_) => (None, Some(w.extract()?)),
-                },
-            };
-            let weights = match (&text, &values) {
-                (Some(t), _) => Some(WeightsArg::Text(t)),
-                (_, Some(v)) => Some(WeightsArg::Values(v)),
-                _ => None,
-            };
-            let perturbation = perturbation.map(|[x, y, z]| format!("{x},{y},{z}"));
-            let c = gaitgen::cli::underactuated(
-                model,
-                cp,
-                outputs.as_deref(),
-                weights,
-                perturbation.as_deref(),
-                reactions,
-                &[],
-            )
-            .map_err(|e| error(e.to_string().trim_start_matches("error: ").to_string()))?;
-            Controller::Underactuated(c)
-        }
-        other => {
-            return Err(error(format!(
-                "actuation = '{other}': give 'full' (every DOF, the base's included) or \
-                 'joints' (the joint DOFs only)"
-            )));
-        }
-    };
-    if let Some(c) = cutoff {
-        positive("cutoff", c)?;
     }
-    let trial = reference.is_some_and(|r| r.cast::<Cycle>().is_err());
-    if grf.is_some() && !trial {
-        return Err(error(
-            "grf gives a trial's ground reactions: give the trial's coordinates (.mot or .sto) \
-             as reference (a cycle carries its own reactions)"
-                .to_string(),
-        ));
-    }
-    if loads.is_some() && grf.is_none() {
-        return Err(error(
-            "loads names the force sets of a grf file: give grf too".to_string(),
-        ));
-    }
-    let mut plant = InterpretedPlant::new(model).map_err(|e| error(format!("{name}: {e}")))?;
-    let reference = match reference {
-        None => {
-            let (_, motion) = gaitgen::cycle::load(DEFAULT_CYCLE_PATH, DEFAULT_CYCLE_TOML, model)
-                .map_err(error)?;
-            ReferenceMotion::from_cycle(model, &motion, samples)
-                .map_err(|e| error(format!("{DEFAULT_CYCLE_PATH}: {e}")))?
+    let mut weights_text = None;
+    if let Some(w) = weights {
+        match w.extract::<String>() {
+            Ok(text) => weights_text = Some(text),
+            Err(_) => given.weights = Some(w.extract()?),
         }
-        Some(r) => match r.cast::<Cycle>() {
-            Ok(cycle) => {
-                let motion = cycle.get().motion(model)?;
-                ReferenceMotion::from_cycle(model, &motion, samples).map_err(error)?
-            }
-            Err(_) => {
-                let path: PathBuf = r.extract()?;
-                let trial = ReferenceMotion::from_trial(model, &path, cutoff).map_err(error)?;
-                match &grf {
-                    None => trial,
-                    Some(grf) => {
-                        let request = gaitgen::measured::Request {
-                            spec: name.clone(),
-                            coordinates: path.clone(),
-                            grf: Some(grf.clone()),
-                            loads: loads.clone(),
-                            coordinate_map: None,
-                            phase: None,
-                            cutoff,
-                            from: None,
-                            to: None,
-                            frame: None,
-                            method: gaitgen::measured::Method::Distributed,
-                        };
-                        let analysis = py
-                            .detach(|| gaitgen::measured::run(model, &request))
-                            .map_err(|e| error(e.to_string()))?;
-                        trial
-                            .with_measured_reactions(model, &analysis.results)
-                            .map_err(|e| error(format!("{}: {e}", grf.display())))?
-                    }
-                }
-            }
+    }
+    let args = TrackArgs {
+        spec: None,
+        reference: reference_path,
+        cutoff: cutoff.map_or("none".to_string(), |c| c.to_string()),
+        grf,
+        loads,
+        controller: controller.to_string(),
+        actuation: actuation.to_string(),
+        outputs: outputs.map(names_text).transpose()?,
+        weights: weights_text,
+        perturbation: perturbation.map(|p| join(&p)),
+        reactions,
+        contact,
+        reaction_gain,
+        reaction_weights: reaction_weights.map(|w| join(&w)),
+        sole: sole.map(|h| join(&h)),
+        given_spheres,
+        fit_swarm: fit_swarm.map(|(p, i)| format!("{p},{i}")),
+        cp,
+        kp,
+        kd,
+        step,
+        integrator: method.to_string(),
+        duration,
+        samples,
+        orthosis,
+        output: PathBuf::new(),
+        scale: gaitgen::cli::Scale {
+            mass: None,
+            height: None,
         },
     };
-    let mut options = TrackOptions::new(&reference, step);
-    options.method = method;
-    if let Some(d) = duration {
-        options.duration = positive("duration", d)?;
-    }
-    let steps = options.steps(&reference);
-    if steps == 0 || steps > MAX_STEPS {
-        return Err(error(format!(
-            "step = {step:e}: {steps} steps; give a step that makes 1 to {MAX_STEPS}"
-        )));
-    }
+    let Setup {
+        model,
+        mut plant,
+        reference,
+        controller,
+        options,
+        device,
+        note,
+        ..
+    } = py
+        .detach(|| gaitgen::cli::setup(&args, given))
+        .map_err(setup_error)?;
     let run = py
         .detach(|| {
-            gaitgen::track::track(model, &mut plant, &reference, &controller, &options, |_| {})
+            gaitgen::track::track(
+                &model,
+                &mut plant,
+                &reference,
+                &controller,
+                &options,
+                |_| {},
+            )
         })
         .map_err(error)?;
     let n = model.dofs.len();
@@ -242,10 +223,12 @@ pub fn track<'py>(
     dict.set_item("time", array(py, vec![rows], run.times.clone())?)?;
     for (key, values) in [
         ("q", &run.q),
+        ("qd", &run.qd),
         ("q_ref", &run.q_ref),
         ("tau", &run.tau),
         ("tau_ref", &run.tau_ref),
         ("external", &run.external),
+        ("device", &run.device),
     ] {
         dict.set_item(key, array(py, vec![rows, n], values.clone())?)?;
     }
@@ -264,6 +247,19 @@ pub fn track<'py>(
     dict.set_item("failure", run.failure.as_ref().map(|f| f.to_string()))?;
     let dofs: Vec<String> = model.dofs.iter().map(|d| d.name.clone()).collect();
     dict.set_item("dofs", dofs)?;
+    dict.set_item("note", note)?;
+    if let Some(device) = device.filter(|d| !d.springs.is_empty()) {
+        let springs = &device.springs;
+        let interaction = gaitgen::device::springs::interaction(&model, springs, &run.q, &run.qd)
+            .unwrap_or_default();
+        let names: Vec<String> = springs.iter().map(|s| s.name.clone()).collect();
+        dict.set_item("springs", names)?;
+        let flat: Vec<f64> = interaction.iter().flatten().copied().collect();
+        dict.set_item(
+            "interaction",
+            array(py, vec![rows, springs.len(), 2], flat)?,
+        )?;
+    }
     Ok(dict)
 }
 

@@ -34,7 +34,7 @@ def test_track_equals_the_command(gaitgen_cli, tmp_path):
 
 
 def test_track_errors(root):
-    with pytest.raises(gaitgen.GaitgenError, match=r"controller = 'lqr': give 'ff'"):
+    with pytest.raises(gaitgen.GaitgenError, match=r"controller = 'lqr': give `ff`"):
         gaitgen.track(controller="lqr")
     with pytest.raises(gaitgen.GaitgenError, match=r"step must be a positive finite number, not -0.001"):
         gaitgen.track(step=-1e-3)
@@ -107,7 +107,7 @@ def test_joints_actuated_errors():
         gaitgen.track(reactions="base")
     with pytest.raises(gaitgen.GaitgenError, match=r"give controller = 'ctc'"):
         gaitgen.track(actuation="joints", controller="pd")
-    with pytest.raises(gaitgen.GaitgenError, match=r"--reactions `hands`"):
+    with pytest.raises(gaitgen.GaitgenError, match=r"reactions = 'hands': give `feet`"):
         gaitgen.track(actuation="joints", reactions="hands")
     with pytest.raises(gaitgen.GaitgenError, match=r"give three finite numbers"):
         gaitgen.track(actuation="joints", perturbation=(0, float("nan"), 0))
@@ -145,3 +145,56 @@ def test_a_trial_with_its_measured_reactions_equals_the_command(gaitgen_cli, roo
         gaitgen.track(grf=grf)
     with pytest.raises(gaitgen.GaitgenError, match=r"loads names the force sets of a grf file"):
         gaitgen.track(model, reference=trial, loads=grf)
+
+
+def test_an_orthosis_as_bodies_equals_the_command(gaitgen_cli, root, tmp_path):
+    # The shipped KAFO as bodies of their own, fully actuated: the binding's run is the
+    # command's, to the bit, the orthoses' DOFs, the device's torques and the cuffs included.
+    kafo = root / "gaitgen/data/kafo_bodies.toml"
+    got = gaitgen.track(orthosis=kafo, duration=0.02)
+    out = tmp_path / "track"
+    done = run([gaitgen_cli, "track", "--orthosis", kafo, "--duration", "0.02", "-o", out])
+    assert done.returncode == 0, done.stderr
+    rows = _tracking_csv(out)
+    assert len(rows) == len(got["time"]) == 21
+    assert got["failure"] is None
+    dofs = got["dofs"]
+    assert dofs[-4:] == ["right_kafo_ankle", "left_kafo_ankle", "right_kafo_knee", "left_kafo_knee"]
+    assert got["springs"] == ["right_knee_cuff", "right_hip_cuff", "left_knee_cuff", "left_hip_cuff"]
+    assert got["interaction"].shape == (21, 4, 2)
+    for i, row in enumerate(rows):
+        for name in dofs:
+            if name not in row:
+                continue
+            d = dofs.index(name)
+            assert float(row[name]) == got["q"][i, d]
+            assert float(row[f"tau.{name}"]) == got["tau"][i, d]
+            if f"device.{name}" in row:
+                assert float(row[f"device.{name}"]) == got["device"][i, d]
+        for k, spring in enumerate(got["springs"]):
+            assert float(row[f"spring.{spring}.misalignment"]) == got["interaction"][i, k, 0]
+            assert float(row[f"spring.{spring}.force"]) == got["interaction"][i, k, 1]
+    # The orthoses are left free.
+    assert not got["tau"][:, -4:].any()
+    with pytest.raises(gaitgen.GaitgenError, match=r"a device's bodies are left to their own dynamics"):
+        gaitgen.track(orthosis=kafo, controller="ff")
+
+
+def test_contact_models_equal_the_command(gaitgen_cli, tmp_path):
+    # The planar foot fitted by a small swarm, the joints actuated: the same fit and run as
+    # the command's.
+    got = gaitgen.track(actuation="joints", contact="planar", fit_swarm=(6, 3), duration=0.01)
+    out = tmp_path / "track"
+    cmd = [gaitgen_cli, "track", "--actuation", "joints", "--contact", "planar", "--fit-swarm", "6,3"]
+    done = run(cmd + ["--duration", "0.01", "-o", out])
+    assert done.returncode == 0, done.stderr
+    assert got["note"] is not None and got["note"] in done.stdout
+    rows = _tracking_csv(out)
+    assert len(rows) == len(got["time"]) == 11
+    dofs = got["dofs"]
+    for i, row in enumerate(rows):
+        for name in dofs:
+            if name in row:
+                assert float(row[name]) == got["q"][i, dofs.index(name)]
+    with pytest.raises(gaitgen.GaitgenError, match=r"sole applies to contact = 'planar' only"):
+        gaitgen.track(actuation="joints", sole=[0.0, 0.0])

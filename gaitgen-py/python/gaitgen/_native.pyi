@@ -175,16 +175,22 @@ class TrackErrors(TypedDict):
     moment: float
     torque: float
 
-class TrackRun(TypedDict):
+class TrackRun(TypedDict, total=False):
     time: Array
     q: Array
+    qd: Array
     q_ref: Array
     tau: Array
     tau_ref: Array
     external: Array
+    device: Array
     errors: TrackErrors
     failure: str | None
     dofs: list[str]
+    note: str | None
+    # With a device's springs only.
+    springs: list[str]
+    interaction: Array
 
 def track(
     model: Model | None = None,
@@ -205,4 +211,11 @@ def track(
     reactions: str | None = None,
     grf: str | PathLike[str] | None = None,
     loads: str | PathLike[str] | None = None,
+    contact: str | None = None,
+    sole: Sequence[float] | None = None,
+    given_spheres: bool = False,
+    fit_swarm: tuple[int, int] | None = None,
+    reaction_gain: float | None = None,
+    reaction_weights: tuple[float, float, float] | None = None,
+    orthosis: str | PathLike[str] | None = None,
 ) -> TrackRun: ...

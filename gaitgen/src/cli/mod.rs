@@ -14,7 +14,7 @@ mod predict;
 mod skeleton;
 mod track;
 
-pub use track::{WeightsArg, underactuated};
+pub use track::{Given, Setup, WeightsArg, setup, underactuated};
 
 use std::fmt;
 use std::io::Write;

@@ -76,21 +76,46 @@ fn positive(name: &str, x: f64) -> Result<f64, CliError> {
     }
 }
 
-pub(super) fn run(args: &TrackArgs, out: &mut dyn Write) -> Result<(), CliError> {
+/// What a caller of [`setup`] has already, in place of some of the options' texts (the
+/// Python binding's objects).
+#[derive(Clone, Debug, Default)]
+pub struct Given {
+    /// The model and how messages name it, instead of `args.spec` (and its scaling).
+    pub model: Option<(Model, String)>,
+    /// A cycle's origin and TOML text, instead of `args.reference`.
+    pub cycle: Option<(String, String)>,
+    /// One weight per output, instead of `args.weights`' text.
+    pub weights: Option<Vec<f64>>,
+}
+
+/// A tracking run set up from `gaitgen track`'s options: the plant's model and its name, the
+/// reference and its origin, the plant (with the device's elements and springs, the contact
+/// models fitted), the controller, the integration's options, the device, the DOFs it acts
+/// across, and a note on the contact models' fit.
+pub struct Setup {
+    pub model: Model,
+    pub model_name: String,
+    pub origin: String,
+    pub plant: InterpretedPlant,
+    pub reference: ReferenceMotion,
+    pub controller: Controller,
+    pub options: TrackOptions,
+    pub device: Option<Device>,
+    pub device_dofs: Vec<usize>,
+    pub note: Option<String>,
+}
+
+/// Everything `gaitgen track` does before the simulation, from its options (`args`; its
+/// `output` is not looked at) and what `given` has already; every option checked against the
+/// others. One set-up for the command and the Python binding's `track`.
+pub fn setup(args: &TrackArgs, given: Given) -> Result<Setup, CliError> {
     let method = integrator(&args.integrator)?;
     let step = positive("--step", args.step)?;
     super::check_samples(args.samples, 2, 100_000)?;
-    let inputs: Vec<&Path> = args
-        .spec
-        .as_deref()
-        .into_iter()
-        .chain(args.reference.as_deref())
-        .chain(args.orthosis.as_deref())
-        .collect();
-    check_dir(&args.output, &inputs)?;
-    let (model, model_name) = match &args.spec {
-        Some(spec) => (load(spec, args.scale)?, spec.display().to_string()),
-        None => {
+    let (model, model_name) = match (given.model, &args.spec) {
+        (Some(given), _) => given,
+        (None, Some(spec)) => (load(spec, args.scale)?, spec.display().to_string()),
+        (None, None) => {
             let model = default_floating_model().map_err(|e| message(e.to_string()))?;
             let model = match (args.scale.mass, args.scale.height, model.body) {
                 (None, None, _) | (_, _, None) => model,
@@ -162,7 +187,7 @@ pub(super) fn run(args: &TrackArgs, out: &mut dyn Write) -> Result<(), CliError>
             )));
         }
     };
-    let controller = actuation(args, &model, controller, &free)?;
+    let controller = actuation(args, &model, controller, &free, given.weights.as_deref())?;
     let contact = contact_settings(args)?;
     let cutoff = super::id::parse_cutoff(&args.cutoff)?;
     let mut plant =
@@ -177,13 +202,16 @@ pub(super) fn run(args: &TrackArgs, out: &mut dyn Write) -> Result<(), CliError>
     let device_dofs = device
         .as_ref()
         .map_or(Vec::new(), |d| d.spanned_dofs(&model));
-    let springs = device.as_ref().map_or(Vec::new(), |d| d.springs.clone());
     if args.loads.is_some() && args.grf.is_none() {
         return Err(message(
             "--loads names the force sets of a --grf file: give --grf too".to_string(),
         ));
     }
-    let (origin, reference) = match &args.reference {
+    let reference_path = match given.cycle {
+        Some(_) => None,
+        None => args.reference.as_ref(),
+    };
+    let (origin, reference) = match reference_path {
         Some(path) if is_storage(path) => {
             let shown = path.display().to_string();
             let reference = ReferenceMotion::from_trial(&reference_model, path, cutoff)
@@ -221,8 +249,9 @@ pub(super) fn run(args: &TrackArgs, out: &mut dyn Write) -> Result<(), CliError>
             ));
         }
         other => {
-            let (origin, text) = match other {
-                Some(path) => {
+            let (origin, text) = match (other, given.cycle) {
+                (_, Some(cycle)) => cycle,
+                (Some(path), None) => {
                     let shown = path.display().to_string();
                     if path.is_dir() {
                         return Err(message(format!(
@@ -234,7 +263,7 @@ pub(super) fn run(args: &TrackArgs, out: &mut dyn Write) -> Result<(), CliError>
                         .map_err(|e| message(format!("cannot read {shown}: {e}")))?;
                     (shown, text)
                 }
-                None => (
+                (None, None) => (
                     DEFAULT_CYCLE_PATH.to_string(),
                     DEFAULT_CYCLE_TOML.to_string(),
                 ),
@@ -299,6 +328,43 @@ pub(super) fn run(args: &TrackArgs, out: &mut dyn Write) -> Result<(), CliError>
             "--step {step}: longer than the {span} s to simulate; give a smaller step"
         )));
     }
+    Ok(Setup {
+        model,
+        model_name,
+        origin,
+        plant,
+        reference,
+        controller,
+        options,
+        device,
+        device_dofs,
+        note: sole_note,
+    })
+}
+
+pub(super) fn run(args: &TrackArgs, out: &mut dyn Write) -> Result<(), CliError> {
+    let inputs: Vec<&Path> = args
+        .spec
+        .as_deref()
+        .into_iter()
+        .chain(args.reference.as_deref())
+        .chain(args.orthosis.as_deref())
+        .collect();
+    check_dir(&args.output, &inputs)?;
+    let Setup {
+        model,
+        model_name,
+        origin,
+        mut plant,
+        reference,
+        controller,
+        options,
+        device,
+        device_dofs,
+        note: sole_note,
+    } = setup(args, Given::default())?;
+    let steps = options.steps(&reference);
+    let springs = device.as_ref().map_or(Vec::new(), |d| d.springs.clone());
     let terminal = std::io::stderr().is_terminal();
     let bar = (terminal && steps >= PROGRESS_STEPS).then(|| {
         let bar = ProgressBar::new(1000);
@@ -380,12 +446,16 @@ fn actuation(
     model: &Model,
     full: Controller,
     free: &[usize],
+    weight_values: Option<&[f64]>,
 ) -> Result<Controller, CliError> {
     match args.actuation.as_str() {
         "full" => {
             let given = [
                 ("--outputs", args.outputs.is_some()),
-                ("--weights", args.weights.is_some()),
+                (
+                    "--weights",
+                    args.weights.is_some() || weight_values.is_some(),
+                ),
                 ("--perturbation", args.perturbation.is_some()),
                 ("--reactions", args.reactions.is_some()),
                 ("--contact", args.contact.is_some()),
@@ -460,11 +530,16 @@ fn actuation(
                         .to_string(),
                 ));
             }
+            let weights = match (args.weights.as_deref(), weight_values) {
+                (Some(text), _) => Some(WeightsArg::Text(text)),
+                (None, Some(values)) => Some(WeightsArg::Values(values)),
+                (None, None) => None,
+            };
             let c = underactuated(
                 model,
                 cp,
                 outputs_text.as_deref(),
-                args.weights.as_deref().map(WeightsArg::Text),
+                weights,
                 args.perturbation.as_deref(),
                 args.reactions.as_deref(),
                 free,
