@@ -356,9 +356,9 @@ pub struct IdArgs {
     /// batch_summary.csv has a row per trial.
     #[arg(long, value_name = "DIR", conflicts_with_all = ["coordinates", "grf"])]
     pub batch: Option<PathBuf>,
-    /// The measured loads: an OpenSim external-loads .mot (per set <prefix>ground_force_vx|vy|vz,
-    /// <prefix>ground_force_px|py|pz, optionally <prefix>ground_torque_x|y|z), or a C3D (one
-    /// set `plate<k>_` per force plate).
+    /// The measured loads: an OpenSim external-loads .mot (per set
+    /// `<prefix>ground_force_vx|vy|vz`, `<prefix>ground_force_px|py|pz`, optionally
+    /// `<prefix>ground_torque_x|y|z`), or a C3D (one set `plate<k>_` per force plate).
     #[arg(long, value_name = "GRF.mot|GRF.c3d")]
     pub grf: Option<PathBuf>,
     /// Which force set acts on which segment (TOML `[[load]]` segment, force, point, torque:

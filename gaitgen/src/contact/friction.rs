@@ -61,7 +61,7 @@ impl Friction {
 }
 
 /// A stick-slip bristle (after Gonthier et al. 2004 and Dopico et al. 2011, the seed's
-/// reference [21]): while the contact sticks, a tangential spring-damper holds the contact
+/// reference 21): while the contact sticks, a tangential spring-damper holds the contact
 /// point to an anchor on the ground; when the spring would pull harder than `mu` times the
 /// normal force, the force is that limit and the anchor slides along. At rest under a
 /// horizontal load below the limit the body does not creep, which a law of the slip velocity

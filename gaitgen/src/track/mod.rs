@@ -1,7 +1,7 @@
 //! Forward dynamics that tracks a gait (seed 001, sections 5 and 6): every DOF actuated, the
 //! base's included, or the joints only, by a controller that follows a reference motion.
 //!
-//! * [`reference`]: the reference motion, sampled and interpolated to the step; from a gait
+//! * [`mod@reference`]: the reference motion, sampled and interpolated to the step; from a gait
 //!   cycle through the stance kinematics;
 //! * [`controller`]: computed feedforward, PD with feedforward (the seed's Table 1 gains),
 //!   computed torque control;
