@@ -17,6 +17,7 @@ use gaitgen::track::{
     Controller, InterpretedPlant, Plant, ReferenceMotion, TrackOptions, TrackRun, Underactuated,
     default_floating_model, track,
 };
+use proptest::prelude::*;
 
 const KAFO_BODIES: &str = include_str!("../data/kafo_bodies.toml");
 
@@ -585,4 +586,30 @@ fn a_body_s_dof_takes_joint_elements_and_a_spring_may_name_a_body() {
         &(anatomical(false, 0.0) + "\n[[joint_element]]\ndof = \"uper_angle\"\nstiffness = 1.0\n"),
     );
     assert!(report.contains("did you mean `upper_angle`?"), "{report}");
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(200))]
+
+    /// Whatever is cut out of the shipped file or put into it, reading it and applying what
+    /// it reads does not panic.
+    #[test]
+    fn no_text_makes_the_reader_panic(cut in 0usize..4400, len in 0usize..40, insert in ".{0,12}") {
+        let model = default_floating_model().unwrap();
+        let mut text = KAFO_BODIES.to_string();
+        let mut at = cut.min(text.len());
+        while !text.is_char_boundary(at) {
+            at -= 1;
+        }
+        let mut end = (at + len).min(text.len());
+        while !text.is_char_boundary(end) {
+            end -= 1;
+        }
+        text.replace_range(at..end, &insert);
+        if let Ok(device) = Device::parse("fuzz.toml", &text, &model) {
+            let with = device.apply(&model);
+            let _ = device.spanned_dofs(&with);
+            let _ = device.embedded(&model);
+        }
+    }
 }
