@@ -36,5 +36,5 @@ pub mod track;
 
 pub use gaitgen_core::{
     BuildError, Builder, LoadError, Model, SpecErrors, anthropometry, diagnostics, dynamics, emit,
-    expr, load_spec, load_spec_file, macro_input, model, nalgebra, spec, trig,
+    expr, load_spec, load_spec_file, macro_input, model, nalgebra, spec, toml_values, trig,
 };

@@ -126,6 +126,7 @@ pub mod expr;
 pub mod macro_input;
 pub mod model;
 pub mod spec;
+pub mod toml_values;
 pub mod trig;
 
 use std::path::Path;

@@ -7,7 +7,6 @@
 //! what joint elements and springs name their DOFs and segments in.
 
 use nalgebra::{Matrix3, SymmetricEigen};
-use toml::Spanned;
 use toml::de::{DeTable, DeValue};
 
 use super::bodies::{DeviceBody, Pose, append, carry_point, zero_pose};
@@ -17,10 +16,8 @@ use super::{
 use crate::SpecErrors;
 use crate::diagnostics::{Diagnostic, Span, closest};
 use crate::model::{Model, SegmentId};
+use crate::toml_values::{LocatedValues, Table, Value, span_of};
 use crate::track::joint_dofs;
-
-type Table<'i> = DeTable<'i>;
-type Value<'i> = Spanned<DeValue<'i>>;
 
 /// Relative tolerance of the inertias' symmetry and triangle inequality (as the spec's).
 const INERTIA_TOL: f64 = 1e-9;
@@ -52,22 +49,6 @@ const ELEMENT: &[&str] = &[
     "engage_below",
     "transition",
 ];
-
-fn span_of<T>(s: &Spanned<T>) -> Span {
-    s.span().into()
-}
-
-fn type_name(v: &DeValue<'_>) -> &'static str {
-    match v {
-        DeValue::String(_) => "a string",
-        DeValue::Integer(_) => "an integer",
-        DeValue::Float(_) => "a float",
-        DeValue::Boolean(_) => "a boolean",
-        DeValue::Datetime(_) => "a date-time",
-        DeValue::Array(_) => "an array",
-        DeValue::Table(_) => "a table",
-    }
-}
 
 /// Reads a device file for `model`.
 pub(super) fn parse(origin: &str, text: &str, model: &Model) -> Result<Device, SpecErrors> {
@@ -225,77 +206,26 @@ struct Reader<'m> {
     diagnostics: Vec<Diagnostic>,
 }
 
+impl LocatedValues for Reader<'_> {
+    fn diagnostics(&mut self) -> &mut Vec<Diagnostic> {
+        &mut self.diagnostics
+    }
+}
+
 impl Reader<'_> {
-    fn error(&mut self, span: Span, message: impl Into<String>, hint: Option<String>) {
-        let d = Diagnostic::new(span, message);
-        self.diagnostics.push(match hint {
-            Some(h) => d.with_hint(h),
-            None => d,
-        });
+    fn report(&mut self, span: Span, message: impl Into<String>, hint: Option<String>) {
+        match hint {
+            Some(h) => self.error_hint(span, message, h),
+            None => self.error(span, message),
+        }
     }
 
     fn unknown_keys(&mut self, cx: &Cx<'_, '_>, known: &[&str]) {
-        for (key, _) in cx.table.iter() {
-            let k = key.get_ref().as_ref();
-            if !known.contains(&k) {
-                let hint = match closest(k, known.iter().copied()) {
-                    Some(c) => format!("did you mean `{c}`?"),
-                    None => format!("the keys of {} are: {}", cx.what, known.join(", ")),
-                };
-                self.error(
-                    span_of(key),
-                    format!("unknown key `{k}` in {}", cx.what),
-                    Some(hint),
-                );
-            }
-        }
+        self.unknown_keys_of(cx.table, known, &cx.what);
     }
 
     fn missing(&mut self, cx: &Cx<'_, '_>, key: &str, hint: &str) {
-        self.error(
-            cx.span,
-            format!("{} has no `{key}`", cx.what),
-            Some(hint.to_string()),
-        );
-    }
-
-    fn wrong_type(&mut self, v: &Value<'_>, key: &str, expected: &str) {
-        let found = type_name(v.get_ref());
-        self.error(
-            span_of(v),
-            format!("`{key}` must be {expected}, found {found}"),
-            None,
-        );
-    }
-
-    fn string_value(&mut self, v: &Value<'_>, key: &str) -> Option<String> {
-        match v.get_ref() {
-            DeValue::String(s) => Some(s.to_string()),
-            _ => {
-                self.wrong_type(v, key, "a string");
-                None
-            }
-        }
-    }
-
-    fn number_value(&mut self, v: &Value<'_>, key: &str) -> Option<f64> {
-        let x = match v.get_ref() {
-            DeValue::Float(f) => f.as_str().parse::<f64>().ok(),
-            DeValue::Integer(i) => i128::from_str_radix(i.as_str(), i.radix())
-                .ok()
-                .map(|n| n as f64),
-            _ => {
-                self.wrong_type(v, key, "a number");
-                return None;
-            }
-        };
-        match x {
-            Some(x) if x.is_finite() => Some(x),
-            _ => {
-                self.error(span_of(v), format!("`{key}` must be a finite number"), None);
-                None
-            }
-        }
+        self.error_hint(cx.span, format!("{} has no `{key}`", cx.what), hint);
     }
 
     /// A number within `[min, max]` (`min` excluded when `open`), with its span.
@@ -316,59 +246,12 @@ impl Reader<'_> {
         } else {
             format!("from {min} to {max:e} {unit}")
         };
-        self.error(
+        self.report(
             span_of(v),
             format!("`{key}` = {x} is out of range: it must be {range}"),
             None,
         );
         None
-    }
-
-    fn numbers_value(&mut self, v: &Value<'_>, key: &str) -> Option<Vec<f64>> {
-        let DeValue::Array(items) = v.get_ref() else {
-            self.wrong_type(v, key, "an array of numbers");
-            return None;
-        };
-        let mut out = Vec::with_capacity(items.len());
-        let mut ok = true;
-        for item in items.iter() {
-            match self.number_value(item, key) {
-                Some(x) => out.push(x),
-                None => ok = false,
-            }
-        }
-        ok.then_some(out)
-    }
-
-    fn vec3_value(&mut self, v: &Value<'_>, key: &str) -> Option<[f64; 3]> {
-        let xs = self.numbers_value(v, key)?;
-        match <[f64; 3]>::try_from(xs.as_slice()) {
-            Ok(a) => Some(a),
-            Err(_) => {
-                self.error(
-                    span_of(v),
-                    format!("`{key}` must have 3 components, found {}", xs.len()),
-                    Some("write it as [x, y, z]".to_string()),
-                );
-                None
-            }
-        }
-    }
-
-    /// The tables of an array of tables (`[[attachment]]`, or an inline array of tables).
-    fn tables<'t, 'i>(&mut self, v: &'t Value<'i>, key: &str) -> Vec<(&'t Table<'i>, Span)> {
-        let DeValue::Array(items) = v.get_ref() else {
-            self.wrong_type(v, key, &format!("an array of tables (write `[[{key}]]`)"));
-            return Vec::new();
-        };
-        let mut out = Vec::new();
-        for item in items.iter() {
-            match item.get_ref() {
-                DeValue::Table(t) => out.push((t, span_of(item))),
-                _ => self.wrong_type(item, key, "a table"),
-            }
-        }
-        out
     }
 
     /// `inertia`: principal moments `[Ixx, Iyy, Izz]` or the full symmetric tensor.
@@ -385,7 +268,7 @@ impl Reader<'_> {
             [[a, 0.0, 0.0], [0.0, b, 0.0], [0.0, 0.0, c]]
         } else {
             if items.len() != 3 {
-                self.error(
+                self.report(
                     span_of(v),
                     format!(
                         "a full `inertia` matrix must have 3 rows, found {}",
@@ -414,7 +297,7 @@ impl Reader<'_> {
         };
         let span = span_of(v);
         if let Some(x) = m.iter().flatten().find(|x| x.abs() > INERTIA_MAX) {
-            self.error(
+            self.report(
                 span,
                 format!(
                     "an `inertia` entry of {x} kg m^2 is out of range (at most {INERTIA_MAX:e})"
@@ -429,7 +312,7 @@ impl Reader<'_> {
             .flat_map(|i| (0..i).map(move |j| (i, j)))
             .find(|&(i, j)| (m[i][j] - m[j][i]).abs() > tol);
         if let Some((i, j)) = asymmetric {
-            self.error(
+            self.report(
                 span,
                 format!(
                     "the `inertia` is not symmetric: I[{i}][{j}] = {} but I[{j}][{i}] = {}",
@@ -446,7 +329,7 @@ impl Reader<'_> {
             .collect();
         eig.sort_by(f64::total_cmp);
         if eig[0] <= 0.0 {
-            self.error(
+            self.report(
                 span,
                 format!("the `inertia` is not positive definite (principal moments {eig:?})"),
                 Some("every principal moment of inertia must be positive, in kg m^2".to_string()),
@@ -454,7 +337,7 @@ impl Reader<'_> {
             return None;
         }
         if eig[2] > (eig[0] + eig[1]) * (1.0 + INERTIA_TOL) {
-            self.error(
+            self.report(
                 span,
                 format!(
                     "the `inertia` breaks the triangle inequality: principal moment {} exceeds \
@@ -489,7 +372,7 @@ impl Reader<'_> {
                         .join(", ")
                 ),
             };
-            self.error(
+            self.report(
                 span_of(v),
                 format!("the model has no segment `{name}`"),
                 Some(hint),
@@ -504,7 +387,7 @@ impl Reader<'_> {
         if c.iter().all(|x| x.abs() <= COM_MAX) {
             Some(c)
         } else {
-            self.error(
+            self.report(
                 span_of(v),
                 format!("`{key}` {c:?} is out of range: each coordinate within {COM_MAX} m"),
                 None,
@@ -596,10 +479,10 @@ impl Reader<'_> {
         let name = match t.get("name") {
             Some(v) => self.string_value(v, "name").and_then(|name| {
                 if name.is_empty() {
-                    self.error(span_of(v), "a body's `name` is empty", None);
+                    self.report(span_of(v), "a body's `name` is empty", None);
                     None
                 } else if taken(self, &name) {
-                    self.error(
+                    self.report(
                         span_of(v),
                         format!("a segment or an earlier body is already named `{name}`"),
                         Some("give each body a name of its own".to_string()),
@@ -622,7 +505,7 @@ impl Reader<'_> {
         let dof = dof.and_then(|(d, span)| {
             let clash = self.model.dof_id(&d).is_some() || earlier.iter().any(|b| b.dof == d);
             if clash || d.is_empty() {
-                self.error(
+                self.report(
                     span.unwrap_or(cx.span),
                     format!("the body's DOF `{d}` is empty or already a DOF's name"),
                     Some("name it with `dof = \"...\"`".to_string()),
@@ -680,7 +563,7 @@ impl Reader<'_> {
                 if (AXIS_MIN..=COORDINATE_MAX).contains(&norm) {
                     Some(a.map(|x| x / norm))
                 } else {
-                    self.error(
+                    self.report(
                         span_of(v),
                         format!("`axis` {a:?} has no direction (or is absurdly long)"),
                         Some("the joint's axis in the `beside` segment's frame: `axis = [1.0, 0.0, 0.0]`".to_string()),
@@ -700,7 +583,7 @@ impl Reader<'_> {
         };
         let part = self.rigid_part(cx, "the `beside` segment's frame");
         if pose.is_none() {
-            self.error(
+            self.report(
                 cx.span,
                 "a device's bodies need the model's floating phase (the zero pose that places \
                  them, and the forward dynamics that moves them)",
@@ -735,7 +618,7 @@ impl Reader<'_> {
                     let b = self.segment(&items[1], "between");
                     match (a, b) {
                         (Some(a), Some(b)) if a == b => {
-                            self.error(span_of(v), "a spring joins two different segments", None);
+                            self.report(span_of(v), "a spring joins two different segments", None);
                             None
                         }
                         (Some(a), Some(b)) => Some([a, b]),
@@ -743,7 +626,7 @@ impl Reader<'_> {
                     }
                 }
                 _ => {
-                    self.error(
+                    self.report(
                         span_of(v),
                         "`between` must be two segment names",
                         Some("`between = [\"right_shank\", \"right_kafo_lower\"]`".to_string()),
@@ -785,7 +668,7 @@ impl Reader<'_> {
             None => Some(0.0),
         };
         let Some(pose) = pose else {
-            self.error(
+            self.report(
                 cx.span,
                 "a device's springs need the model's floating phase (the zero pose that places \
                  their points, and the forward dynamics they act in)",
@@ -831,7 +714,7 @@ impl Reader<'_> {
                             Some(c) if found.is_none() => format!("did you mean `{c}`?"),
                             _ => format!("the model's joint DOFs are: {}", names.join(", ")),
                         };
-                        self.error(span_of(v), message, Some(hint));
+                        self.report(span_of(v), message, Some(hint));
                         None
                     }
                 }
@@ -887,7 +770,7 @@ impl Reader<'_> {
         let (rest, above, below, transition) = (rest?, above?, below?, transition?);
         let one_sided = above.is_some() || below.is_some();
         if one_sided && let Some(v) = t.get("rest") {
-            self.error(
+            self.report(
                 span_of(v),
                 "`rest` beside `engage_above` / `engage_below`: a one-sided element's spring is \
                  zero at its threshold",
@@ -896,7 +779,7 @@ impl Reader<'_> {
             return None;
         }
         if !one_sided && let Some(v) = t.get("transition") {
-            self.error(
+            self.report(
                 span_of(v),
                 "`transition` belongs to a one-sided element (with `engage_above` or \
                  `engage_below`)",
@@ -908,7 +791,7 @@ impl Reader<'_> {
             && b >= a
             && let Some(v) = t.get("engage_below")
         {
-            self.error(
+            self.report(
                 span_of(v),
                 format!(
                     "`engage_below` = {b} is not below `engage_above` = {a}: the element acts \
@@ -920,7 +803,7 @@ impl Reader<'_> {
         }
         let (stiffness, damping) = (stiffness?, damping?);
         if stiffness == 0.0 && damping == 0.0 {
-            self.error(
+            self.report(
                 cx.span,
                 format!(
                     "{} has neither stiffness nor damping: it does nothing",

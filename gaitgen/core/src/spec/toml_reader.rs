@@ -5,11 +5,11 @@
 //! (serde stops at the first). Where a value is wrong, a harmless placeholder takes its place so
 //! that validation can go on without repeating the same problem in other words.
 
-use ::toml::Spanned as TSpanned;
 use ::toml::de::{DeTable, DeValue};
 
 use super::*;
-use crate::diagnostics::{Diagnostic, Span, closest};
+use crate::diagnostics::{Diagnostic, Span};
+use crate::toml_values::{LocatedValues, Table, Value, span_of, type_name};
 
 /// Reads a spec from TOML text. Returns the spec (absent only when the text is not TOML at all)
 /// and every problem found while reading it. Validation problems are found later, by
@@ -133,25 +133,6 @@ fn parse_key(written: &str) -> Option<String> {
     }
 }
 
-type Table<'i> = DeTable<'i>;
-type Value<'i> = TSpanned<DeValue<'i>>;
-
-fn span_of<T>(s: &TSpanned<T>) -> Span {
-    s.span().into()
-}
-
-fn type_name(v: &DeValue<'_>) -> &'static str {
-    match v {
-        DeValue::String(_) => "a string",
-        DeValue::Integer(_) => "an integer",
-        DeValue::Float(_) => "a float",
-        DeValue::Boolean(_) => "a boolean",
-        DeValue::Datetime(_) => "a date-time",
-        DeValue::Array(_) => "an array",
-        DeValue::Table(_) => "a table",
-    }
-}
-
 #[derive(Default)]
 struct Reader {
     diagnostics: Vec<Diagnostic>,
@@ -176,16 +157,13 @@ impl<'t, 'i> TableCx<'t, 'i> {
     }
 }
 
+impl LocatedValues for Reader {
+    fn diagnostics(&mut self) -> &mut Vec<Diagnostic> {
+        &mut self.diagnostics
+    }
+}
+
 impl Reader {
-    fn error(&mut self, span: Span, message: impl Into<String>) {
-        self.diagnostics.push(Diagnostic::new(span, message));
-    }
-
-    fn error_hint(&mut self, span: Span, message: impl Into<String>, hint: impl Into<String>) {
-        self.diagnostics
-            .push(Diagnostic::new(span, message).with_hint(hint));
-    }
-
     /// A placeholder for a missing or mistyped name (see [`crate::spec::is_placeholder`]).
     fn placeholder_name(&mut self, key: &str) -> String {
         self.placeholders += 1;
@@ -208,17 +186,7 @@ impl Reader {
 
     /// Reports every key of the table that is not among the known ones.
     fn unknown_keys(&mut self, cx: &TableCx<'_, '_>) {
-        for (key, _) in cx.table.iter() {
-            let k = key.get_ref().as_ref();
-            if !cx.known.contains(&k) {
-                let message = format!("unknown key `{k}` in {}", cx.what);
-                let hint = match closest(k, cx.known.iter().copied()) {
-                    Some(c) => format!("did you mean `{c}`?"),
-                    None => format!("the keys of {} are: {}", cx.what, cx.known.join(", ")),
-                };
-                self.error_hint(span_of(key), message, hint);
-            }
-        }
+        self.unknown_keys_of(cx.table, cx.known, &cx.what);
     }
 
     fn missing(&mut self, cx: &TableCx<'_, '_>, key: &str, hint: &str) {
@@ -226,14 +194,6 @@ impl Reader {
             cx.span,
             format!("{} has no `{key}`", cx.what),
             hint.to_string(),
-        );
-    }
-
-    fn wrong_type(&mut self, v: &Value<'_>, key: &str, expected: &str) {
-        let found = type_name(v.get_ref());
-        self.error(
-            span_of(v),
-            format!("`{key}` must be {expected}, found {found}"),
         );
     }
 
@@ -262,24 +222,6 @@ impl Reader {
         }
     }
 
-    fn number_value(&mut self, v: &Value<'_>, key: &str) -> Option<f64> {
-        let x = match v.get_ref() {
-            DeValue::Float(f) => f.as_str().parse::<f64>().ok(),
-            DeValue::Integer(i) => parse_integer(i.as_str(), i.radix()),
-            _ => {
-                self.wrong_type(v, key, "a number");
-                return None;
-            }
-        };
-        match x {
-            Some(x) if x.is_finite() => Some(x),
-            _ => {
-                self.error(span_of(v), format!("`{key}` must be a finite number"));
-                None
-            }
-        }
-    }
-
     fn number(
         &mut self,
         cx: &TableCx<'_, '_>,
@@ -292,38 +234,6 @@ impl Reader {
             None => {
                 self.missing(cx, key, hint);
                 Spanned::new(fallback, cx.span)
-            }
-        }
-    }
-
-    /// A list of numbers of any length.
-    fn numbers_value(&mut self, v: &Value<'_>, key: &str) -> Option<Vec<f64>> {
-        let DeValue::Array(items) = v.get_ref() else {
-            self.wrong_type(v, key, "an array of numbers");
-            return None;
-        };
-        let mut out = Vec::with_capacity(items.len());
-        let mut ok = true;
-        for item in items.iter() {
-            match self.number_value(item, key) {
-                Some(x) => out.push(x),
-                None => ok = false,
-            }
-        }
-        ok.then_some(out)
-    }
-
-    fn vec3_value(&mut self, v: &Value<'_>, key: &str) -> Option<Vec3> {
-        let xs = self.numbers_value(v, key)?;
-        match <[f64; 3]>::try_from(xs.as_slice()) {
-            Ok(a) => Some(a),
-            Err(_) => {
-                self.error_hint(
-                    span_of(v),
-                    format!("`{key}` must have 3 components, found {}", xs.len()),
-                    "write it as [x, y, z]",
-                );
-                None
             }
         }
     }
@@ -371,22 +281,6 @@ impl Reader {
             }
         }
         ok.then(|| Spanned::new(out, span_of(v)))
-    }
-
-    /// The tables of an array of tables (`[[segment]]`), or of an inline array of tables.
-    fn tables<'t, 'i>(&mut self, v: &'t Value<'i>, key: &str) -> Vec<(&'t Table<'i>, Span)> {
-        let DeValue::Array(items) = v.get_ref() else {
-            self.wrong_type(v, key, &format!("an array of tables (write `[[{key}]]`)"));
-            return Vec::new();
-        };
-        let mut out = Vec::new();
-        for item in items.iter() {
-            match item.get_ref() {
-                DeValue::Table(t) => out.push((t, span_of(item))),
-                _ => self.wrong_type(item, key, "a table"),
-            }
-        }
-        out
     }
 
     fn spec(&mut self, doc: &Table<'_>, span: Span) -> Spec {
@@ -1196,10 +1090,6 @@ impl Reader {
             span,
         }
     }
-}
-
-fn parse_integer(text: &str, radix: u32) -> Option<f64> {
-    i128::from_str_radix(text, radix).ok().map(|n| n as f64)
 }
 
 #[cfg(test)]
