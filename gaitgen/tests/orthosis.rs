@@ -4,6 +4,9 @@
 //! elements, tracking with the shipped KAFO (controller + device against the reference's
 //! inverse dynamics), and bad device files reported at their place.
 
+mod common;
+
+use common::{Lcg, splice};
 use gaitgen::cycle::default_cycle;
 use gaitgen::device::{Device, Engagement, JointElement, JointElements, RigidPart, combine};
 use gaitgen::dynamics::{Forward, Reference};
@@ -21,19 +24,6 @@ const HINGE: &str = include_str!("../../tests/models/hinge.toml");
 
 fn kafo(model: &Model) -> Device {
     Device::parse("kafo.toml", KAFO, model).unwrap_or_else(|e| panic!("{e}"))
-}
-
-/// A small deterministic generator of numbers in [-1, 1).
-struct Lcg(u64);
-
-impl Lcg {
-    fn next(&mut self) -> f64 {
-        self.0 = self
-            .0
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        ((self.0 >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-    }
 }
 
 fn dof(model: &Model, name: &str) -> usize {
@@ -818,16 +808,7 @@ proptest! {
     #[test]
     fn no_text_makes_the_reader_panic(cut in 0usize..3000, len in 0usize..40, insert in ".{0,12}") {
         let model = default_floating_model().unwrap();
-        let mut text = KAFO.to_string();
-        let mut at = cut.min(text.len());
-        while !text.is_char_boundary(at) {
-            at -= 1;
-        }
-        let mut end = (at + len).min(text.len());
-        while !text.is_char_boundary(end) {
-            end -= 1;
-        }
-        text.replace_range(at..end, &insert);
+        let text = splice(KAFO, cut, len, &insert);
         let _ = Device::parse("fuzz.toml", &text, &model);
     }
 }

@@ -6,6 +6,9 @@
 //! undamped device-and-subject system kept by the integration; tracking with the shipped
 //! KAFO, fully actuated and joints only, the device left free; bad files at their places.
 
+mod common;
+
+use common::{Lcg, splice};
 use gaitgen::cycle::default_cycle;
 use gaitgen::device::bodies::zero_pose;
 use gaitgen::device::springs::interaction;
@@ -74,19 +77,6 @@ damping = {damping}
 
 fn device(text: &str, model: &Model) -> Device {
     Device::parse("device.toml", text, model).unwrap_or_else(|e| panic!("{e}"))
-}
-
-/// A small deterministic generator of numbers in [-1, 1).
-struct Lcg(u64);
-
-impl Lcg {
-    fn next(&mut self) -> f64 {
-        self.0 = self
-            .0
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        ((self.0 >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-    }
 }
 
 fn dof(model: &Model, name: &str) -> usize {
@@ -596,16 +586,7 @@ proptest! {
     #[test]
     fn no_text_makes_the_reader_panic(cut in 0usize..4400, len in 0usize..40, insert in ".{0,12}") {
         let model = default_floating_model().unwrap();
-        let mut text = KAFO_BODIES.to_string();
-        let mut at = cut.min(text.len());
-        while !text.is_char_boundary(at) {
-            at -= 1;
-        }
-        let mut end = (at + len).min(text.len());
-        while !text.is_char_boundary(end) {
-            end -= 1;
-        }
-        text.replace_range(at..end, &insert);
+        let text = splice(KAFO_BODIES, cut, len, &insert);
         if let Ok(device) = Device::parse("fuzz.toml", &text, &model) {
             let with = device.apply(&model);
             let _ = device.spanned_dofs(&with);

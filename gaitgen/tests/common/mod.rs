@@ -77,3 +77,32 @@ pub fn scratch_dir(test: &str) -> PathBuf {
 pub fn text(bytes: &[u8]) -> String {
     String::from_utf8_lossy(bytes).into_owned()
 }
+
+/// A small deterministic generator of numbers in [-1, 1).
+pub struct Lcg(pub u64);
+
+impl Lcg {
+    pub fn next(&mut self) -> f64 {
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((self.0 >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+    }
+}
+
+/// `text` with the `len` bytes from `cut` (both moved back to character boundaries, within the
+/// text) replaced by `insert`: a fuzzer's edit of a shipped file.
+pub fn splice(text: &str, cut: usize, len: usize, insert: &str) -> String {
+    let mut text = text.to_string();
+    let mut at = cut.min(text.len());
+    while !text.is_char_boundary(at) {
+        at -= 1;
+    }
+    let mut end = (at + len).min(text.len());
+    while !text.is_char_boundary(end) {
+        end -= 1;
+    }
+    text.replace_range(at..end, insert);
+    text
+}
