@@ -6,7 +6,7 @@
 
 mod common;
 
-use common::{Lcg, splice};
+use common::{Lcg, assert_tangent_is_the_jacobian, jacobian_against_differences, splice};
 use gaitgen::cycle::default_cycle;
 use gaitgen::device::{Device, Engagement, JointElement, JointElements, RigidPart, combine};
 use gaitgen::dynamics::{Forward, Reference};
@@ -481,45 +481,13 @@ fn the_plant_s_jacobian_includes_the_elements_exactly() {
         }
     }
     // Central differences of the forward dynamics.
-    let h = 1e-6;
-    let moved = plant.moved().to_vec();
-    let (mut up, mut down) = (vec![0.0; n], vec![0.0; n]);
-    let mut worst = 0.0f64;
-    for &j in &moved {
-        for (wrt, jac) in [(0, &jq), (1, &jqd)] {
-            let (mut qp, mut qm, mut vp, mut vm) = (q.clone(), q.clone(), qd.clone(), qd.clone());
-            if wrt == 0 {
-                qp[j] += h;
-                qm[j] -= h;
-            } else {
-                vp[j] += h;
-                vm[j] -= h;
-            }
-            plant.forward(&qp, &vp, &tau, &[], &mut up);
-            plant.forward(&qm, &vm, &tau, &[], &mut down);
-            for &i in &moved {
-                let numeric = (up[i] - down[i]) / (2.0 * h);
-                let e = (jac[i * n + j] - numeric).abs() / (1.0 + numeric.abs());
-                worst = worst.max(e);
-            }
-        }
-    }
+    let at = (&q[..], &qd[..], &tau[..]);
+    let worst = jacobian_against_differences(&mut plant, at, (&jq, &jqd), 1e-6);
     assert!(worst < 1e-5, "against central differences: {worst:e}");
     // The tangent along a direction equals the Jacobian times it.
     let dq: Vec<f64> = (0..n).map(|_| rng.next()).collect();
     let dqd: Vec<f64> = (0..n).map(|_| rng.next()).collect();
-    let mut tangent = vec![0.0; n];
-    plant.forward_tangent(&q, &qd, &tau, &[], &dq, &dqd, &zeros, &mut tangent);
-    for &i in &moved {
-        let expected: f64 = (0..n)
-            .map(|j| jq[i * n + j] * dq[j] + jqd[i * n + j] * dqd[j])
-            .sum();
-        assert!(
-            (tangent[i] - expected).abs() < 1e-9 * (1.0 + expected.abs()),
-            "row {i}: {} against {expected}",
-            tangent[i]
-        );
-    }
+    assert_tangent_is_the_jacobian(&mut plant, at, (&jq, &jqd), (&dq, &dqd));
 }
 
 fn setup_with_kafo() -> (Model, Model, Device, ReferenceMotion) {

@@ -8,14 +8,12 @@
 
 mod common;
 
-use common::{Lcg, splice};
+use common::{Lcg, assert_tangent_is_the_jacobian, jacobian_against_differences, splice};
 use gaitgen::cycle::default_cycle;
-use gaitgen::device::bodies::zero_pose;
+use gaitgen::device::bodies::{Kinematics, zero_pose};
 use gaitgen::device::springs::interaction;
 use gaitgen::device::{Aligner, Device};
-use gaitgen::dynamics::rnea::{State, kinematics};
-use gaitgen::dynamics::{Numbers, Workspace};
-use gaitgen::model::{Model, Value};
+use gaitgen::model::Model;
 use gaitgen::track::{
     Controller, InterpretedPlant, Plant, ReferenceMotion, TrackOptions, TrackRun, Underactuated,
     default_floating_model, track,
@@ -97,23 +95,14 @@ fn spring_energy(model: &Model, device: &Device, q: &[f64]) -> f64 {
 
 /// The misalignment vectors `d` of the springs at `q` (ground frame).
 fn misalignments(model: &Model, device: &Device, q: &[f64]) -> Vec<[f64; 3]> {
-    let (_, plan, _) = gaitgen::dynamics::forward::floating_plan(model).unwrap();
-    let numbers = Numbers::new(model, |v: Value| v.nominal(model));
-    let mut ws = Workspace::new(model);
+    let mut kinematics = Kinematics::new(model, |x| x).unwrap();
     let zeros = vec![0.0; q.len()];
-    let st = State {
-        q,
-        qd: &zeros,
-        qdd: &zeros,
-        sta: 0.0,
-        external: None,
-    };
-    kinematics(model, &numbers, &plan, &st, &mut ws);
+    let motion = kinematics.motion(q, &zeros);
     device
         .springs
         .iter()
         .map(|s| {
-            let (d, ..) = s.state(&ws.motion);
+            let (d, ..) = s.state(motion);
             [d.x, d.y, d.z]
         })
         .collect()
@@ -292,44 +281,13 @@ fn the_plant_s_jacobian_includes_the_springs_exactly() {
     let (mut jq, mut jqd) = (vec![0.0; n * n], vec![0.0; n * n]);
     plant.forward_jacobian(&q, &qd, &tau, &[], &zeros, &zeros, &mut jq, &mut jqd);
     // The stiff cuffs make the accelerations large: 1e-6 leaves their rounding above 1e-5.
-    let h = 1e-5;
-    let moved = plant.moved().to_vec();
-    let (mut up, mut down) = (vec![0.0; n], vec![0.0; n]);
-    let mut worst = 0.0f64;
-    for &j in &moved {
-        for (wrt, jac) in [(0, &jq), (1, &jqd)] {
-            let (mut qp, mut qm, mut vp, mut vm) = (q.clone(), q.clone(), qd.clone(), qd.clone());
-            if wrt == 0 {
-                qp[j] += h;
-                qm[j] -= h;
-            } else {
-                vp[j] += h;
-                vm[j] -= h;
-            }
-            plant.forward(&qp, &vp, &tau, &[], &mut up);
-            plant.forward(&qm, &vm, &tau, &[], &mut down);
-            for &i in &moved {
-                let numeric = (up[i] - down[i]) / (2.0 * h);
-                worst = worst.max((jac[i * n + j] - numeric).abs() / (1.0 + numeric.abs()));
-            }
-        }
-    }
+    let at = (&q[..], &qd[..], &tau[..]);
+    let worst = jacobian_against_differences(&mut plant, at, (&jq, &jqd), 1e-5);
     assert!(worst < 1e-5, "against central differences: {worst:e}");
-    // The tangent along a direction is the Jacobian times it.
+    // The tangent along a direction equals the Jacobian times it.
     let dq: Vec<f64> = (0..n).map(|_| rng.next()).collect();
     let dqd: Vec<f64> = (0..n).map(|_| rng.next()).collect();
-    let mut tangent = vec![0.0; n];
-    plant.forward_tangent(&q, &qd, &tau, &[], &dq, &dqd, &zeros, &mut tangent);
-    for &i in &moved {
-        let expected: f64 = (0..n)
-            .map(|j| jq[i * n + j] * dq[j] + jqd[i * n + j] * dqd[j])
-            .sum();
-        assert!(
-            (tangent[i] - expected).abs() < 1e-9 * (1.0 + expected.abs()),
-            "row {i}: {} against {expected}",
-            tangent[i]
-        );
-    }
+    assert_tangent_is_the_jacobian(&mut plant, at, (&jq, &jqd), (&dq, &dqd));
 }
 
 #[test]

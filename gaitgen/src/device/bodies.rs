@@ -20,8 +20,9 @@ use nalgebra::{Matrix3, Vector3};
 
 use super::RigidPart;
 use crate::dynamics::forward::floating_plan;
-use crate::dynamics::rnea::{State, kinematics};
-use crate::dynamics::{Numbers, Workspace};
+use crate::dynamics::plan::PhasePlan;
+use crate::dynamics::rnea::{BodyMotion, State, kinematics};
+use crate::dynamics::{Dual, Numbers, Real, Workspace};
 use crate::model::{
     Amount, DofOwner, Frame, Function, GeneralJoint, Joint, JointKind, Model, Segment, SegmentId,
     Step, StepKind, Value,
@@ -49,22 +50,50 @@ pub struct DeviceBody {
 /// A segment's pose at the zero pose: ground <- segment rotation, origin in the ground frame.
 pub type Pose = (Matrix3<f64>, Vector3<f64>);
 
+/// A model's floating-phase kinematics in the scalar `S`: every segment's motion at a state,
+/// the accelerations zero (what the device's placement, alignment and springs need).
+pub struct Kinematics<'m, S: Real> {
+    model: &'m Model,
+    plan: PhasePlan,
+    numbers: Numbers<S>,
+    ws: Workspace<S>,
+    zeros: Vec<S>,
+}
+
+impl<'m, S: Real> Kinematics<'m, S> {
+    /// `value` makes the model's numbers scalars; `None` without a floating phase.
+    pub fn new(model: &'m Model, value: impl Fn(f64) -> S) -> Option<Kinematics<'m, S>> {
+        let (_, plan, _) = floating_plan(model).ok()?;
+        Some(Kinematics {
+            numbers: Numbers::new(model, |v: Value| value(v.nominal(model))),
+            ws: Workspace::new(model),
+            zeros: vec![S::zero(); model.dofs.len()],
+            model,
+            plan,
+        })
+    }
+
+    /// Every segment's motion at `(q, qd)` (model DOF order).
+    pub fn motion(&mut self, q: &[S], qd: &[S]) -> &[BodyMotion<S>] {
+        let st = State {
+            q,
+            qd,
+            qdd: &self.zeros,
+            sta: S::zero(),
+            external: None,
+        };
+        kinematics(self.model, &self.numbers, &self.plan, &st, &mut self.ws);
+        &self.ws.motion
+    }
+}
+
 /// Every segment's pose with every coordinate 0 (the floating phase's kinematics); `None`
 /// without a floating phase.
 pub fn zero_pose(model: &Model) -> Option<Vec<Pose>> {
-    let (_, plan, _) = floating_plan(model).ok()?;
-    let numbers = Numbers::new(model, |v: Value| v.nominal(model));
-    let mut ws = Workspace::new(model);
+    let mut k = Kinematics::new(model, |x| x)?;
     let zeros = vec![0.0; model.dofs.len()];
-    let st = State {
-        q: &zeros,
-        qd: &zeros,
-        qdd: &zeros,
-        sta: 0.0,
-        external: None,
-    };
-    kinematics(model, &numbers, &plan, &st, &mut ws);
-    Some(ws.motion.iter().map(|m| (m.rotation, m.position)).collect())
+    let motion = k.motion(&zeros, &zeros);
+    Some(motion.iter().map(|m| (m.rotation, m.position)).collect())
 }
 
 /// `point` (in segment `from`'s frame) in segment `to`'s frame, at the zero pose.
@@ -158,12 +187,12 @@ pub fn as_parts(bodies: &[DeviceBody]) -> Vec<super::Attachment> {
 /// residuals `sqrt(k) d`, the Jacobian from forward-mode duals through the kinematics). They
 /// are the pose a massless device would take; a device's reference motion.
 pub struct Aligner<'m> {
-    model: &'m Model,
-    plan: crate::dynamics::plan::PhasePlan,
-    numbers: Numbers<crate::dynamics::Dual>,
-    ws: Workspace<crate::dynamics::Dual>,
+    kinematics: Kinematics<'m, Dual>,
     springs: &'m [super::PointSpring],
     dofs: Vec<crate::model::DofId>,
+    /// The coordinates and rates as duals (the rates zero).
+    q: Vec<Dual>,
+    qd: Vec<Dual>,
 }
 
 impl<'m> Aligner<'m> {
@@ -174,37 +203,25 @@ impl<'m> Aligner<'m> {
         springs: &'m [super::PointSpring],
         dofs: Vec<crate::model::DofId>,
     ) -> Option<Aligner<'m>> {
-        use crate::dynamics::Dual;
-        let (_, plan, _) = floating_plan(model).ok()?;
+        let n = model.dofs.len();
         Some(Aligner {
-            numbers: Numbers::new(model, |v: Value| Dual::constant(v.nominal(model))),
-            ws: Workspace::new(model),
-            model,
-            plan,
+            kinematics: Kinematics::new(model, Dual::constant)?,
             springs,
             dofs,
+            q: vec![Dual::constant(0.0); n],
+            qd: vec![Dual::constant(0.0); n],
         })
     }
 
     /// The springs' residuals `sqrt(k) d` at `q`, and their derivative along DOF `along`.
     fn residuals(&mut self, q: &[f64], along: Option<usize>, out: &mut Vec<[f64; 2]>) {
-        use crate::dynamics::Dual;
-        let n = q.len();
-        let xq: Vec<Dual> = (0..n)
-            .map(|i| Dual(q[i], if Some(i) == along { 1.0 } else { 0.0 }))
-            .collect();
-        let zeros = vec![Dual::constant(0.0); n];
-        let st = State {
-            q: &xq,
-            qd: &zeros,
-            qdd: &zeros,
-            sta: Dual::constant(0.0),
-            external: None,
-        };
-        kinematics(self.model, &self.numbers, &self.plan, &st, &mut self.ws);
+        for (i, x) in self.q.iter_mut().enumerate() {
+            *x = Dual(q[i], if Some(i) == along { 1.0 } else { 0.0 });
+        }
+        let motion = self.kinematics.motion(&self.q, &self.qd);
         out.clear();
         for s in self.springs {
-            let (d, ..) = s.state(&self.ws.motion);
+            let (d, ..) = s.state(motion);
             let w = s.stiffness.sqrt();
             out.extend(d.iter().map(|x| [w * x.0, w * x.1]));
         }
@@ -221,9 +238,9 @@ impl<'m> Aligner<'m> {
         let mut r = Vec::new();
         let mut columns: Vec<Vec<f64>> = vec![Vec::new(); k];
         for _ in 0..50 {
-            for (j, &d) in self.dofs.clone().iter().enumerate() {
-                self.residuals(q, Some(d), &mut r);
-                columns[j] = r.iter().map(|x| x[1]).collect();
+            for (j, column) in columns.iter_mut().enumerate() {
+                self.residuals(q, Some(self.dofs[j]), &mut r);
+                *column = r.iter().map(|x| x[1]).collect();
             }
             let value: Vec<f64> = r.iter().map(|x| x[0]).collect();
             // The normal equations, a little damped so that a body no spring holds stays put.

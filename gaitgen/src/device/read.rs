@@ -59,9 +59,10 @@ pub(super) fn parse(origin: &str, text: &str, model: &Model) -> Result<Device, S
             format!("invalid TOML: {}", first.message().trim_end()),
         )
         .with_hint(
-            "a device file is `[[attachment]]` tables (segment, mass, com, inertia) and \
+            "a device file is `[[attachment]]` tables (segment, mass, com, inertia), \
              `[[joint_element]]` tables (dof, stiffness, damping, rest or engage_above / \
-             engage_below)",
+             engage_below), `[[body]]` tables (name, parent, beside, joint, axis, mass, com, \
+             inertia) and `[[spring]]` tables (between, point, stiffness, damping)",
         );
         return Err(located(origin, text, vec![d]));
     }
@@ -80,52 +81,16 @@ pub(super) fn parse(origin: &str, text: &str, model: &Model) -> Result<Device, S
         Some(v) => r.string_value(v, "name").unwrap_or_default(),
         None => origin.to_string(),
     };
-    let each = |r: &mut Reader<'_>, key: &str| -> Vec<(usize, Span)> {
-        match doc.get(key) {
-            Some(v) => r
-                .tables(v, key)
-                .into_iter()
-                .enumerate()
-                .map(|(k, (_, span))| (k, span))
-                .collect(),
-            None => Vec::new(),
-        }
-    };
-    let table = |key: &str, k: usize| -> Option<&DeTable<'_>> {
-        let DeValue::Array(items) = doc.get(key)?.get_ref() else {
-            return None;
-        };
-        items
-            .iter()
-            .filter_map(|i| match i.get_ref() {
-                DeValue::Table(t) => Some(t),
-                _ => None,
-            })
-            .nth(k)
-    };
-    let cx_of = |key: &str, k: usize, span: Span| -> Option<Cx<'_, '_>> {
-        Some(Cx {
-            table: table(key, k)?,
-            span,
-            what: format!("`[[{key}]]` {}", k + 1),
-        })
-    };
     // The bodies, against the model; then the model with them.
     let pose = zero_pose(model);
     let mut bodies: Vec<DeviceBody> = Vec::new();
-    for (k, span) in each(&mut r, "body") {
-        let Some(cx) = cx_of("body", k, span) else {
-            continue;
-        };
+    for cx in tables_of(&mut r, doc, "body") {
         if let Some(b) = r.body(&cx, &bodies, pose.as_deref()) {
             bodies.push(b);
         }
     }
     let mut attachments = Vec::new();
-    for (k, span) in each(&mut r, "attachment") {
-        let Some(cx) = cx_of("attachment", k, span) else {
-            continue;
-        };
+    for cx in tables_of(&mut r, doc, "attachment") {
         if let Some(a) = r.attachment(&cx) {
             attachments.push(a);
         }
@@ -143,19 +108,13 @@ pub(super) fn parse(origin: &str, text: &str, model: &Model) -> Result<Device, S
         diagnostics: r.diagnostics,
     };
     let mut elements = Vec::new();
-    for (k, span) in each(&mut r, "joint_element") {
-        let Some(cx) = cx_of("joint_element", k, span) else {
-            continue;
-        };
+    for cx in tables_of(&mut r, doc, "joint_element") {
         if let Some(e) = r.element(&cx) {
             elements.push(e);
         }
     }
     let mut springs = Vec::new();
-    for (k, span) in each(&mut r, "spring") {
-        let Some(cx) = cx_of("spring", k, span) else {
-            continue;
-        };
+    for (k, cx) in tables_of(&mut r, doc, "spring").into_iter().enumerate() {
         let pose = with_pose.as_deref().or(pose.as_deref());
         if let Some(s) = r.spring(&cx, k, pose) {
             springs.push(s);
@@ -190,6 +149,23 @@ pub(super) fn parse(origin: &str, text: &str, model: &Model) -> Result<Device, S
         pose: pose.unwrap_or_default(),
         first_body_dof: model.dofs.len(),
     })
+}
+
+/// The tables of the document's array of tables `key` (none without it; a mistyped one
+/// reported), each with its place and its name in messages ("`[[body]]` 2").
+fn tables_of<'t, 'i>(r: &mut Reader<'_>, doc: &'t Table<'i>, key: &str) -> Vec<Cx<'t, 'i>> {
+    let Some(v) = doc.get(key) else {
+        return Vec::new();
+    };
+    r.tables(v, key)
+        .into_iter()
+        .enumerate()
+        .map(|(k, (table, span))| Cx {
+            table,
+            span,
+            what: format!("`[[{key}]]` {}", k + 1),
+        })
+        .collect()
 }
 
 /// One table being read.

@@ -94,26 +94,14 @@ pub fn interaction(
     q: &[f64],
     qd: &[f64],
 ) -> Option<Vec<[f64; 2]>> {
-    use crate::dynamics::rnea::{State, kinematics};
-    use crate::dynamics::{Numbers, Workspace};
-    let (_, plan, _) = crate::dynamics::forward::floating_plan(model).ok()?;
-    let numbers = Numbers::new(model, |v: crate::model::Value| v.nominal(model));
-    let mut ws = Workspace::new(model);
+    let mut k = super::bodies::Kinematics::new(model, |x| x)?;
     let n = model.dofs.len();
-    let zeros = vec![0.0; n];
     let rows = q.len().checked_div(n).unwrap_or(0);
     let mut out = Vec::with_capacity(rows * springs.len());
     for r in 0..rows {
-        let st = State {
-            q: &q[r * n..(r + 1) * n],
-            qd: &qd[r * n..(r + 1) * n],
-            qdd: &zeros,
-            sta: 0.0,
-            external: None,
-        };
-        kinematics(model, &numbers, &plan, &st, &mut ws);
+        let motion = k.motion(&q[r * n..(r + 1) * n], &qd[r * n..(r + 1) * n]);
         for s in springs {
-            let (d, _, force, _) = s.state(&ws.motion);
+            let (d, _, force, _) = s.state(motion);
             out.push([d.norm(), force.norm()]);
         }
     }

@@ -231,10 +231,11 @@ pub struct InterpretedPlant {
     passive_kq: Vec<f64>,
     passive_kqd: Vec<f64>,
     /// The point-to-point springs (empty without a device's), the held loads' wrenches as
-    /// constant duals (for the Jacobian's columns), and a row of zeros.
+    /// constant duals (for the Jacobian's columns), and rows of zeros.
     springs: Vec<PointSpring>,
     dual_held: Vec<Wrench<Dual>>,
     zeros: Vec<f64>,
+    dual_zeros: Vec<Dual>,
 }
 
 impl InterpretedPlant {
@@ -265,6 +266,7 @@ impl InterpretedPlant {
             springs: Vec::new(),
             dual_held: vec![Wrench::zero(); model.segments.len()],
             zeros: vec![0.0; n],
+            dual_zeros: vec![Dual::constant(0.0); n],
             model: model.clone(),
             plan,
             tree,
@@ -366,20 +368,29 @@ impl InterpretedPlant {
         if self.springs.is_empty() {
             return;
         }
-        let mut with = std::mem::take(&mut self.with_passive);
         let zeros = std::mem::take(&mut self.zeros);
-        self.inverse(q, qd, &zeros, &[], &mut with);
-        for (o, w) in out.iter_mut().zip(&with) {
+        self.rigid_inverse(q, qd, &zeros, false);
+        for (o, w) in out.iter_mut().zip(&self.output.tau) {
             *o += w;
         }
         self.external.fill(Wrench::zero());
         self.add_spring_wrenches(q, qd, &zeros);
+        self.rigid_inverse(q, qd, &zeros, true);
+        for (o, w) in out.iter_mut().zip(&self.output.tau) {
+            *o -= w;
+        }
+        self.zeros = zeros;
+    }
+
+    /// The rigid bodies' inverse dynamics at `(q, qd, qdd)` into `self.output`, under the
+    /// wrenches in `self.external` when `external`.
+    fn rigid_inverse(&mut self, q: &[f64], qd: &[f64], qdd: &[f64], external: bool) {
         let st = State {
             q,
             qd,
-            qdd: &zeros,
+            qdd,
             sta: 0.0,
-            external: Some(&self.external[..]),
+            external: external.then_some(&self.external[..]),
         };
         inverse_dynamics(
             &self.model,
@@ -389,11 +400,6 @@ impl InterpretedPlant {
             &mut self.rnea,
             &mut self.output,
         );
-        for (o, w) in out.iter_mut().zip(&self.output.tau) {
-            *o -= w;
-        }
-        self.zeros = zeros;
-        self.with_passive = with;
     }
 
     /// The diagonal gains `kq`, `kqd` plus the passive forces' derivatives at `(q, qd)` into
@@ -560,21 +566,7 @@ impl Plant for InterpretedPlant {
 
     fn inverse(&mut self, q: &[f64], qd: &[f64], qdd: &[f64], loads: &[Load], tau: &mut [f64]) {
         let loaded = load_wrenches(&self.plan.loaded, loads, |x| x, &mut self.external);
-        let st = State {
-            q,
-            qd,
-            qdd,
-            sta: 0.0,
-            external: loaded.then_some(&self.external[..]),
-        };
-        inverse_dynamics(
-            &self.model,
-            &self.numbers,
-            &self.plan,
-            &st,
-            &mut self.rnea,
-            &mut self.output,
-        );
+        self.rigid_inverse(q, qd, qdd, loaded);
         tau.copy_from_slice(&self.output.tau);
     }
 
@@ -675,11 +667,10 @@ impl Plant for InterpretedPlant {
                 self.dual_external.fill(Wrench::zero());
                 loaded = true;
             }
-            let zeros = vec![Dual::constant(0.0); n];
             let st = State {
                 q: xq,
                 qd: xqd,
-                qdd: &zeros,
+                qdd: &self.dual_zeros,
                 sta: Dual::constant(0.0),
                 external: None,
             };

@@ -106,3 +106,62 @@ pub fn splice(text: &str, cut: usize, len: usize, insert: &str) -> String {
     text.replace_range(at..end, insert);
     text
 }
+
+/// The largest difference, relative to `1 + |difference|`, over the plant's moved DOFs, between
+/// its Jacobians `jq`, `jqd` (row-major `n x n`, row: the acceleration) and central differences
+/// of its forward dynamics at step `h`, at `(q, qd)` under `tau` and no loads.
+pub fn jacobian_against_differences(
+    plant: &mut impl gaitgen::track::Plant,
+    (q, qd, tau): (&[f64], &[f64], &[f64]),
+    (jq, jqd): (&[f64], &[f64]),
+    h: f64,
+) -> f64 {
+    let n = q.len();
+    let moved = plant.moved().to_vec();
+    let (mut up, mut down) = (vec![0.0; n], vec![0.0; n]);
+    let mut worst = 0.0f64;
+    for &j in &moved {
+        for (wrt, jac) in [(0, jq), (1, jqd)] {
+            let (mut qp, mut qm, mut vp, mut vm) =
+                (q.to_vec(), q.to_vec(), qd.to_vec(), qd.to_vec());
+            if wrt == 0 {
+                qp[j] += h;
+                qm[j] -= h;
+            } else {
+                vp[j] += h;
+                vm[j] -= h;
+            }
+            plant.forward(&qp, &vp, tau, &[], &mut up);
+            plant.forward(&qm, &vm, tau, &[], &mut down);
+            for &i in &moved {
+                let numeric = (up[i] - down[i]) / (2.0 * h);
+                worst = worst.max((jac[i * n + j] - numeric).abs() / (1.0 + numeric.abs()));
+            }
+        }
+    }
+    worst
+}
+
+/// Asserts that the plant's tangent along `(dq, dqd)` at `(q, qd)` under `tau` is its
+/// Jacobians `jq`, `jqd` times the direction, within 1e-9 of `1 + |product|` on the moved DOFs.
+pub fn assert_tangent_is_the_jacobian(
+    plant: &mut impl gaitgen::track::Plant,
+    (q, qd, tau): (&[f64], &[f64], &[f64]),
+    (jq, jqd): (&[f64], &[f64]),
+    (dq, dqd): (&[f64], &[f64]),
+) {
+    let n = q.len();
+    let zeros = vec![0.0; n];
+    let mut tangent = vec![0.0; n];
+    plant.forward_tangent(q, qd, tau, &[], dq, dqd, &zeros, &mut tangent);
+    for &i in plant.moved() {
+        let expected: f64 = (0..n)
+            .map(|j| jq[i * n + j] * dq[j] + jqd[i * n + j] * dqd[j])
+            .sum();
+        assert!(
+            (tangent[i] - expected).abs() < 1e-9 * (1.0 + expected.abs()),
+            "row {i}: {} against {expected}",
+            tangent[i]
+        );
+    }
+}
