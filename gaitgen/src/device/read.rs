@@ -6,7 +6,6 @@
 //! `[[spring]]`. Bodies are read first, against the model; the model with the bodies is then
 //! what joint elements and springs name their DOFs and segments in.
 
-use nalgebra::{Matrix3, SymmetricEigen};
 use toml::de::{DeTable, DeValue};
 
 use super::bodies::{DeviceBody, Pose, append, carry_point, zero_pose};
@@ -15,12 +14,10 @@ use super::{
 };
 use crate::SpecErrors;
 use crate::diagnostics::{Diagnostic, Span, closest};
-use crate::model::{Model, SegmentId};
+use crate::model::{InertiaFault, Model, SegmentId, inertia_fault};
 use crate::toml_values::{LocatedValues, Table, Value, span_of};
 use crate::track::joint_dofs;
 
-/// Relative tolerance of the inertias' symmetry and triangle inequality (as the spec's).
-const INERTIA_TOL: f64 = 1e-9;
 /// The largest magnitudes accepted.
 const MASS_MAX: f64 = 1e3;
 const COM_MAX: f64 = 10.0;
@@ -282,52 +279,35 @@ impl Reader<'_> {
             );
             return None;
         }
-        let scale = m.iter().flatten().fold(0.0f64, |a, x| a.max(x.abs()));
-        let tol = INERTIA_TOL * scale.max(f64::MIN_POSITIVE);
-        let asymmetric = (0..3)
-            .flat_map(|i| (0..i).map(move |j| (i, j)))
-            .find(|&(i, j)| (m[i][j] - m[j][i]).abs() > tol);
-        if let Some((i, j)) = asymmetric {
-            self.report(
+        match inertia_fault(&m, true) {
+            // Worded with the lower entry first, as read.
+            Some(InertiaFault::Asymmetric { i, j }) => self.report(
                 span,
                 format!(
-                    "the `inertia` is not symmetric: I[{i}][{j}] = {} but I[{j}][{i}] = {}",
-                    m[i][j], m[j][i]
+                    "the `inertia` is not symmetric: I[{j}][{i}] = {} but I[{i}][{j}] = {}",
+                    m[j][i], m[i][j]
                 ),
                 Some("an inertia tensor is symmetric: I[i][j] = I[j][i]".to_string()),
-            );
-            return None;
-        }
-        let mut eig: Vec<f64> = SymmetricEigen::new(Matrix3::from_fn(|i, j| m[i][j]))
-            .eigenvalues
-            .iter()
-            .copied()
-            .collect();
-        eig.sort_by(f64::total_cmp);
-        if eig[0] <= 0.0 {
-            self.report(
+            ),
+            Some(InertiaFault::NotPositiveDefinite { moments }) => self.report(
                 span,
-                format!("the `inertia` is not positive definite (principal moments {eig:?})"),
+                format!("the `inertia` is not positive definite (principal moments {moments:?})"),
                 Some("every principal moment of inertia must be positive, in kg m^2".to_string()),
-            );
-            return None;
-        }
-        if eig[2] > (eig[0] + eig[1]) * (1.0 + INERTIA_TOL) {
-            self.report(
+            ),
+            Some(InertiaFault::Triangle { moments: [a, b, c] }) => self.report(
                 span,
                 format!(
-                    "the `inertia` breaks the triangle inequality: principal moment {} exceeds \
-                     {} + {}",
-                    eig[2], eig[0], eig[1]
+                    "the `inertia` breaks the triangle inequality: principal moment {c} exceeds \
+                     {a} + {b}"
                 ),
                 Some(
                     "no rigid body has one principal moment larger than the sum of the other two"
                         .to_string(),
                 ),
-            );
-            return None;
+            ),
+            None => return Some(m),
         }
-        Some(m)
+        None
     }
 
     /// A segment of the model named by the string `v` (`key`).

@@ -10,12 +10,14 @@
 
 mod axes;
 pub mod general;
+pub mod inertia;
 mod scale;
 pub mod spline;
 mod validate;
 
 pub use axes::{Axis, AxisSeq};
 pub use general::{Amount, Frame, Function, GeneralJoint, Step, StepKind};
+pub use inertia::{InertiaFault, inertia_fault};
 pub use scale::ScaleError;
 pub use spline::Spline;
 

@@ -11,8 +11,6 @@
 
 use std::collections::{HashMap, HashSet};
 
-use nalgebra::{Matrix3, SymmetricEigen};
-
 use super::axes::AxisSeqError;
 use super::*;
 use crate::diagnostics::{Diagnostic, Span, closest};
@@ -21,9 +19,6 @@ use crate::spec::{
     AnkleProfileSpec, FloatingBaseSpec, InertiaSpec, JointSpec, PhaseKind, PhaseSpec, SegmentSpec,
     Spanned, Spec, Vec3, is_placeholder,
 };
-
-/// Relative tolerance for symmetry and the triangle inequality of inertia tensors.
-const INERTIA_TOL: f64 = 1e-9;
 
 /// The segment name reserved for the ground.
 pub const GROUND: &str = "ground";
@@ -608,38 +603,23 @@ impl Validator {
         if !in_range {
             return; // symmetry and definiteness of such numbers say nothing more
         }
-        let scale = inertia.iter().flatten().fold(0.0f64, |a, x| a.max(x.abs()));
-        let sym_tol = INERTIA_TOL * scale.max(f64::MIN_POSITIVE);
-        let asym = (0..3)
-            .flat_map(|i| (0..3).map(move |j| (i, j)))
-            .find(|&(i, j)| (inertia[i][j] - inertia[j][i]).abs() > sym_tol);
-        if let Some((i, j)) = asym {
-            self.error(
+        match inertia_fault(&inertia, self.triangle_inequality) {
+            Some(InertiaFault::Asymmetric { i, j }) => self.error(
                 s.inertia.span,
                 format!("inertia of segment `{name}` is not symmetric: I[{i}][{j}] = {} but I[{j}][{i}] = {}", inertia[i][j], inertia[j][i]),
                 "an inertia tensor is symmetric: I[i][j] = I[j][i]",
-            );
-            return;
-        }
-        let m3 = Matrix3::from_fn(|i, j| inertia[i][j]);
-        let mut eig: Vec<f64> = SymmetricEigen::new(m3)
-            .eigenvalues
-            .iter()
-            .copied()
-            .collect();
-        eig.sort_by(f64::total_cmp);
-        if eig[0] <= 0.0 {
-            self.error(
+            ),
+            Some(InertiaFault::NotPositiveDefinite { moments }) => self.error(
                 s.inertia.span,
-                format!("inertia of segment `{name}` is not positive definite (principal moments {eig:?})"),
+                format!("inertia of segment `{name}` is not positive definite (principal moments {moments:?})"),
                 "every principal moment of inertia must be positive, in kg m^2",
-            );
-        } else if eig[2] > (eig[0] + eig[1]) * (1.0 + INERTIA_TOL) && self.triangle_inequality {
-            self.error(
+            ),
+            Some(InertiaFault::Triangle { moments: [a, b, c] }) => self.error(
                 s.inertia.span,
-                format!("inertia of segment `{name}` breaks the triangle inequality: principal moment {} exceeds {} + {}", eig[2], eig[0], eig[1]),
+                format!("inertia of segment `{name}` breaks the triangle inequality: principal moment {c} exceeds {a} + {b}"),
                 "no rigid body has one principal moment larger than the sum of the other two",
-            );
+            ),
+            None => {}
         }
     }
 
