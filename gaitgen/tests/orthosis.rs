@@ -648,6 +648,64 @@ fn errors(text: &str) -> String {
 }
 
 #[test]
+fn a_device_in_another_ground_frame_than_the_models_is_refused() {
+    // The KAFO's numbers are in the default skeleton's segment frames (Z up); the planar seed
+    // model keeps OpenSim's (Y up), where the same com and axes would point elsewhere.
+    let planar = gaitgen::load_spec("seed_planar.toml", include_str!("../data/seed_planar.toml"))
+        .unwrap_or_else(|e| panic!("{e}"));
+    let report = match Device::parse("kafo.toml", KAFO, &planar) {
+        Ok(_) => panic!("the KAFO was read for an OpenSim-frame model"),
+        Err(e) => e.to_string(),
+    };
+    for expected in [
+        "error: kafo.toml:20:16: the device's numbers are in the `gaitgen` ground frame's \
+         segment frames, and model `seed_planar` has the `opensim` ground frame",
+        "hint: write the device's numbers in the model's segment frames and say so with \
+         `ground_frame = \"opensim\"`",
+    ] {
+        assert!(
+            report.contains(expected),
+            "missing `{expected}` in\n{report}"
+        );
+    }
+    // Without the key the file is taken to be in the default skeleton's frames.
+    let unsaid = KAFO.replace("ground_frame = \"gaitgen\"\n", "");
+    assert_ne!(unsaid, KAFO);
+    let report = match Device::parse("kafo.toml", &unsaid, &planar) {
+        Ok(_) => panic!("the KAFO was read for an OpenSim-frame model"),
+        Err(e) => e.to_string(),
+    };
+    assert!(
+        report.contains(
+            "error: kafo.toml:1:1: the device's numbers are in the `gaitgen` ground \
+             frame's (the default: the file has no `ground_frame`) segment frames"
+        ),
+        "{report}"
+    );
+    let model = default_floating_model().unwrap();
+    let device = Device::parse("kafo.toml", &unsaid, &model).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(device, kafo(&model));
+    // Another frame said in the file is refused on the default skeleton, at its key.
+    let report = errors(&KAFO.replace("\"gaitgen\"", "\"opensim\""));
+    assert!(
+        report.contains(
+            "error: bad.toml:20:16: the device's numbers are in the `opensim` ground \
+             frame's segment frames, and model"
+        ),
+        "{report}"
+    );
+    let report = errors(&KAFO.replace("\"gaitgen\"", "\"z-up\""));
+    assert!(
+        report.contains("error: bad.toml:20:16: unknown `ground_frame` \"z-up\""),
+        "{report}"
+    );
+    assert!(
+        report.contains("hint: the ground frames are `gaitgen`"),
+        "{report}"
+    );
+}
+
+#[test]
 fn a_bad_device_file_is_reported_at_its_places() {
     let text = r#"name = "bad"
 colour = "red"

@@ -7,6 +7,7 @@
 //!
 //! ```toml
 //! name = "kafo"                      # optional
+//! ground_frame = "gaitgen"           # its numbers' frames, the model's; default "gaitgen"
 //!
 //! [[attachment]]                     # a rigid part fixed to a segment
 //! segment = "right_shank"

@@ -2,9 +2,9 @@
 //! every unknown or missing key, mistyped or out-of-range value and unknown name, each with
 //! its place (the spec's reader does the same). Nothing here panics, whatever the text.
 //!
-//! The top level holds `name`, `[[attachment]]`, `[[joint_element]]`, `[[body]]` and
-//! `[[spring]]`. Bodies are read first, against the model; the model with the bodies is then
-//! what joint elements and springs name their DOFs and segments in.
+//! The top level holds `name`, `ground_frame` (checked against the model's), `[[attachment]]`,
+//! `[[joint_element]]`, `[[body]]` and `[[spring]]`. Bodies are read first, against the model; the
+//! model with the bodies is then what joint elements and springs name their DOFs and segments in.
 
 use toml::de::{DeTable, DeValue};
 
@@ -14,7 +14,7 @@ use super::{
 };
 use crate::SpecErrors;
 use crate::diagnostics::{Diagnostic, Span, closest};
-use crate::model::{InertiaFault, Model, SegmentId, inertia_fault};
+use crate::model::{GroundFrame, InertiaFault, Model, SegmentId, inertia_fault};
 use crate::toml_values::{LocatedValues, Table, Value, span_of};
 use crate::track::joint_dofs;
 
@@ -28,7 +28,14 @@ const COORDINATE_MAX: f64 = 1e3;
 const TRANSITION_MAX: f64 = 10.0;
 const DEFAULT_TRANSITION: f64 = 0.02;
 
-const TOP: &[&str] = &["name", "attachment", "joint_element", "body", "spring"];
+const TOP: &[&str] = &[
+    "name",
+    "ground_frame",
+    "attachment",
+    "joint_element",
+    "body",
+    "spring",
+];
 const ATTACHMENT: &[&str] = &["name", "segment", "mass", "com", "inertia"];
 const BODY: &[&str] = &[
     "name", "dof", "parent", "beside", "joint", "axis", "mass", "com", "inertia",
@@ -56,7 +63,8 @@ pub(super) fn parse(origin: &str, text: &str, model: &Model) -> Result<Device, S
             format!("invalid TOML: {}", first.message().trim_end()),
         )
         .with_hint(
-            "a device file is `[[attachment]]` tables (segment, mass, com, inertia), \
+            "a device file is a `name`, a `ground_frame` (`gaitgen` unless said), \
+             `[[attachment]]` tables (segment, mass, com, inertia), \
              `[[joint_element]]` tables (dof, stiffness, damping, rest or engage_above / \
              engage_below), `[[body]]` tables (name, parent, beside, joint, axis, mass, com, \
              inertia) and `[[spring]]` tables (between, point, stiffness, damping)",
@@ -78,6 +86,7 @@ pub(super) fn parse(origin: &str, text: &str, model: &Model) -> Result<Device, S
         Some(v) => r.string_value(v, "name").unwrap_or_default(),
         None => origin.to_string(),
     };
+    r.ground_frame(doc.get("ground_frame"));
     // The bodies, against the model; then the model with them.
     let pose = zero_pose(model);
     let mut bodies: Vec<DeviceBody> = Vec::new();
@@ -191,6 +200,59 @@ impl Reader<'_> {
             Some(h) => self.error_hint(span, message, h),
             None => self.error(span, message),
         }
+    }
+
+    /// `ground_frame`: the frame convention the file's numbers are written in (its segments'
+    /// frames at the zero pose are the ground's), `gaitgen` unless it says otherwise, which
+    /// must be the model's: a com, axis or point written with Z up means something else on a
+    /// model whose segments have Y up.
+    fn ground_frame(&mut self, v: Option<&Value<'_>>) {
+        let (frame, span, said) = match v {
+            None => (GroundFrame::Gaitgen, Span::new(0, 0), false),
+            Some(v) => {
+                let Some(name) = self.string_value(v, "ground_frame") else {
+                    return;
+                };
+                match GroundFrame::parse(&name) {
+                    Some(frame) => (frame, span_of(v), true),
+                    None => {
+                        self.error_hint(
+                            span_of(v),
+                            format!("unknown `ground_frame` \"{name}\""),
+                            GroundFrame::HINT,
+                        );
+                        return;
+                    }
+                }
+            }
+        };
+        let model = self.model.ground_frame;
+        if frame == model {
+            return;
+        }
+        let whose = if said {
+            format!("the `{}` ground frame's", frame.name())
+        } else {
+            format!(
+                "the `{}` ground frame's (the default: the file has no `ground_frame`)",
+                frame.name()
+            )
+        };
+        self.error_hint(
+            span,
+            format!(
+                "the device's numbers are in {whose} segment frames, and model `{}` has the \
+                 `{}` ground frame: its coms, axes and points would point the wrong way",
+                self.model.name,
+                model.name()
+            ),
+            format!(
+                "write the device's numbers in the model's segment frames and say so with \
+                 `ground_frame = \"{}\"`; {}",
+                model.name(),
+                GroundFrame::HINT
+            ),
+        );
     }
 
     fn unknown_keys(&mut self, cx: &Cx<'_, '_>, known: &[&str]) {
