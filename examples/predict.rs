@@ -87,7 +87,7 @@ fn main() {
     println!();
     print!("{}", Summary::of(&model, &ev).table(&model, None));
     println!("\nwrote {}", path.display());
-    for p in write_all(&dir, &model, &motion, &ev).expect("the plots") {
+    for p in write_all(&dir, &model, &motion, &ev, &[]).expect("the plots") {
         println!("wrote {}", p.display());
     }
     let path = dir.join("sagittal_vs_normative.svg");

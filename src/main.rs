@@ -176,7 +176,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
         t_reference * 1e6,
         t_reference / t_generated
     );
-    for path in write_all(&out_dir, &model, &motion, &ev)? {
+    for path in write_all(&out_dir, &model, &motion, &ev, &[])? {
         println!("wrote {}", path.display());
     }
     // The sagittal moments over the normative mean +- 1 SD.

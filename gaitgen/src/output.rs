@@ -93,6 +93,7 @@ pub fn check_file(path: &Path, inputs: &[&Path]) -> Result<(), OutputError> {
     if path.is_dir() {
         return Err(error(path, "is a folder; give the path of a file to write"));
     }
+    check_not_special(path)?;
     let dir = parent_of(path);
     if !dir.is_dir() {
         let what = if dir.exists() {
@@ -131,6 +132,58 @@ pub fn check_dir(dir: &Path, inputs: &[&Path]) -> Result<(), OutputError> {
     probe_writable(existing, dir)
 }
 
+/// An error if `path` exists and is not a regular file (or a link to one): a FIFO, a device
+/// or a socket would be replaced by the renamed file instead of being written to.
+fn check_not_special(path: &Path) -> Result<(), OutputError> {
+    match fs::metadata(path) {
+        Ok(m) if !m.is_file() && !m.is_dir() => Err(error(
+            path,
+            "is not a regular file (a pipe, device or socket); give the path of a file to write",
+        )),
+        _ => Ok(()),
+    }
+}
+
+/// Checks, before any work, that none of the files `names` a command writes into `dir` would
+/// replace one of its `inputs` (a reference `states.sto` in the folder the new `states.sto`
+/// goes to), or replace something that is not a regular file.
+pub fn check_outputs(dir: &Path, names: &[&str], inputs: &[&Path]) -> Result<(), OutputError> {
+    for name in names {
+        let path = dir.join(name);
+        if let Some(input) = inputs.iter().find(|input| same_file(&path, input)) {
+            return Err(error(
+                &path,
+                format!(
+                    "the output would replace the input {} (choose another folder with -o)",
+                    input.display()
+                ),
+            ));
+        }
+        check_not_special(&path)?;
+    }
+    Ok(())
+}
+
+/// Writes the files `(name, contents)` into `dir` (created if needed), each whole or not at
+/// all, after checking them all ([`check_outputs`]): none is written if one would replace an
+/// input. Returns the paths written.
+pub fn write_files<N: AsRef<str>, C: AsRef<[u8]>>(
+    dir: &Path,
+    files: &[(N, C)],
+    inputs: &[&Path],
+) -> Result<Vec<PathBuf>, OutputError> {
+    let names: Vec<&str> = files.iter().map(|(n, _)| n.as_ref()).collect();
+    check_outputs(dir, &names, inputs)?;
+    create_dir(dir)?;
+    let mut written = Vec::new();
+    for (name, contents) in files {
+        let path = dir.join(name.as_ref());
+        write_atomic(&path, contents.as_ref())?;
+        written.push(path);
+    }
+    Ok(written)
+}
+
 /// Creates the output folder `dir` (and its parents) if it does not exist.
 pub fn create_dir(dir: &Path) -> Result<(), OutputError> {
     fs::create_dir_all(dir).map_err(|e| error(dir, format!("cannot create the folder: {e}")))
@@ -146,11 +199,18 @@ pub fn write_atomic_with<E>(
 where
     E: From<OutputError>,
 {
-    let name = path
+    check_not_special(path)?;
+    // A link is written through: its target is replaced, the link left as it is.
+    let resolved = match fs::symlink_metadata(path) {
+        Ok(m) if m.file_type().is_symlink() => fs::canonicalize(path)
+            .map_err(|e| error(path, format!("is a link that cannot be followed: {e}")))?,
+        _ => path.to_path_buf(),
+    };
+    let name = resolved
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .ok_or_else(|| error(path, "the output path has no file name"))?;
-    let temp = parent_of(path).join(format!(".{name}.gaitgen-{}.tmp", std::process::id()));
+    let temp = parent_of(&resolved).join(format!(".{name}.gaitgen-{}.tmp", std::process::id()));
     let file = File::create(&temp).map_err(|e| error(path, format!("cannot create: {e}")))?;
     let mut sink = BufWriter::new(file);
     let written = write(&mut sink).and_then(|()| {
@@ -164,7 +224,7 @@ where
         let _ = fs::remove_file(&temp);
         return Err(e);
     }
-    fs::rename(&temp, path).map_err(|e| {
+    fs::rename(&temp, &resolved).map_err(|e| {
         let _ = fs::remove_file(&temp);
         E::from(error(path, format!("cannot replace: {e}")))
     })
@@ -188,6 +248,53 @@ mod tests {
         let _ = fs::remove_dir_all(&dir);
         fs::create_dir_all(&dir).unwrap();
         dir
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn a_pipe_is_not_replaced_and_a_link_is_written_through() {
+        let dir = scratch("special");
+        let fifo = dir.join("pipe.csv");
+        let made = std::process::Command::new("mkfifo").arg(&fifo).status();
+        if made.is_ok_and(|s| s.success()) {
+            let e = check_file(&fifo, &[]).unwrap_err();
+            assert!(e.message.contains("not a regular file"), "{e}");
+            let e = write_atomic(&fifo, b"x").unwrap_err();
+            assert!(e.message.contains("not a regular file"), "{e}");
+            use std::os::unix::fs::FileTypeExt;
+            assert!(fs::symlink_metadata(&fifo).unwrap().file_type().is_fifo());
+        }
+        let target = dir.join("target.csv");
+        fs::write(&target, "old\n").unwrap();
+        let link = dir.join("link.csv");
+        std::os::unix::fs::symlink(&target, &link).unwrap();
+        write_atomic(&link, b"new\n").unwrap();
+        assert!(
+            fs::symlink_metadata(&link)
+                .unwrap()
+                .file_type()
+                .is_symlink()
+        );
+        assert_eq!(fs::read_to_string(&target).unwrap(), "new\n");
+    }
+
+    #[test]
+    fn an_output_in_the_folder_that_is_an_input_is_refused_before_anything_is_written() {
+        let dir = scratch("outputs");
+        let input = dir.join("states.sto");
+        fs::write(&input, "reference\n").unwrap();
+        let files = [("tracking.csv", "a\n"), ("states.sto", "b\n")];
+        let e = write_files(&dir, &files, &[&input]).unwrap_err();
+        assert!(e.message.contains("would replace the input"), "{e}");
+        assert!(!dir.join("tracking.csv").exists());
+        assert_eq!(fs::read_to_string(&input).unwrap(), "reference\n");
+        let e = check_outputs(&dir, &["states.sto"], &[&input]).unwrap_err();
+        assert!(
+            e.to_string().contains("choose another folder with -o"),
+            "{e}"
+        );
+        let written = write_files(&dir.join("new"), &files, &[&input]).unwrap();
+        assert_eq!(written.len(), 2);
     }
 
     #[test]

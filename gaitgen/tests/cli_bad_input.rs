@@ -151,6 +151,90 @@ fn fit_refuses_a_period_out_of_range_and_times_out_of_order() {
     fails_with(&["fit", input.to_str().unwrap()], "line 3");
 }
 
+/// The default cycle's angles as `gaitgen fit` reads them (`time` and a column per DOF), with
+/// `edit(row, column, value)` applied to each cell.
+fn sampled_angles(dir: &std::path::Path, edit: impl Fn(usize, &str, f64) -> f64) -> String {
+    let out = gaitgen(&["cycle", "-o", dir.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let csv = std::fs::read_to_string(dir.join("cycle.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let keep: Vec<(usize, String)> = header
+        .iter()
+        .enumerate()
+        .filter_map(|(i, h)| match *h {
+            "time" => Some((i, "time".to_string())),
+            h => h.strip_prefix("q.").map(|n| (i, n.to_string())),
+        })
+        .collect();
+    let mut text = keep
+        .iter()
+        .map(|(_, n)| n.as_str())
+        .collect::<Vec<_>>()
+        .join(",");
+    text.push('\n');
+    for (row, line) in lines.enumerate() {
+        let cells: Vec<&str> = line.split(',').collect();
+        let values: Vec<String> = keep
+            .iter()
+            .map(|(i, n)| format!("{:e}", edit(row, n, cells[*i].parse::<f64>().unwrap())))
+            .collect();
+        text.push_str(&values.join(","));
+        text.push('\n');
+    }
+    text
+}
+
+#[test]
+fn fit_writes_no_cycle_the_cycle_file_refuses() {
+    let dir = scratch("fit-range");
+    std::fs::create_dir_all(&dir).unwrap();
+    let output = dir.join("fitted.toml");
+    let output_s = output.to_str().unwrap();
+    // As sampled, the angles fit and the file reads back.
+    let plain = dir.join("plain.csv");
+    std::fs::write(&plain, sampled_angles(&dir.join("a"), |_, _, x| x)).unwrap();
+    let out = gaitgen(&["fit", plain.to_str().unwrap(), "-o", output_s]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let out = gaitgen(&[
+        "cycle",
+        "--cycle",
+        output_s,
+        "-o",
+        dir.join("b").to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    std::fs::remove_file(&output).unwrap();
+    // An angle of 1e300 rad, and times in picoseconds (the period derived from them).
+    let huge = dir.join("huge.csv");
+    let edited = sampled_angles(&dir.join("c"), |row, name, x| {
+        if row == 6 && name == "left_hip_y" {
+            1e300
+        } else {
+            x
+        }
+    });
+    std::fs::write(&huge, edited).unwrap();
+    fails_with(
+        &["fit", huge.to_str().unwrap(), "-o", output_s],
+        "nothing was written",
+    );
+    let tiny = dir.join("tiny.csv");
+    let edited = sampled_angles(
+        &dir.join("d"),
+        |_, name, x| {
+            if name == "time" { x * 1e-12 } else { x }
+        },
+    );
+    std::fs::write(&tiny, edited).unwrap();
+    let e = fails_with(
+        &["fit", tiny.to_str().unwrap(), "-o", output_s],
+        "the period",
+    );
+    assert!(e.contains("Nothing was written"), "{e}");
+    assert!(!output.exists());
+}
+
 #[test]
 fn no_command_overwrites_its_input() {
     let dir = scratch("clobber");
@@ -168,6 +252,85 @@ fn no_command_overwrites_its_input() {
     let input_s = input.to_str().unwrap();
     fails_with(&["fit", input_s, "-o", input_s], "would replace it");
     assert_eq!(std::fs::read_to_string(&input).unwrap(), csv);
+
+    // An input in the output folder under the name of a file the command writes there: a
+    // reference `states.sto` (as the README suggests, an earlier run's), a device file, a
+    // prediction's starting cycle, a spec named like the sampled cycle.
+    let folder = dir.join("out");
+    std::fs::create_dir_all(&folder).unwrap();
+    let folder_s = folder.to_str().unwrap();
+    let named = |name: &str, contents: &str| {
+        let path = folder.join(name);
+        std::fs::write(&path, contents).unwrap();
+        path.to_str().unwrap().to_string()
+    };
+    let states = named("states.sto", "reference");
+    fails_with(
+        &["track", "--reference", &states, "-o", folder_s],
+        "would replace the input",
+    );
+    let device = named("tracking.csv", "device");
+    fails_with(
+        &["track", "--orthosis", &device, "-o", folder_s],
+        "choose another folder with -o",
+    );
+    let start = named("unconverged_cycle.toml", "start");
+    fails_with(
+        &["predict", "--from", &start, "-o", folder_s],
+        "would replace the input",
+    );
+    let cycle_spec = named("cycle.csv", &original);
+    fails_with(&["cycle", &cycle_spec, "-o", folder_s], "would replace the input");
+    for (path, contents) in [
+        (&states, "reference"),
+        (&device, "device"),
+        (&start, "start"),
+        (&cycle_spec, original.as_str()),
+    ] {
+        assert_eq!(&std::fs::read_to_string(path).unwrap(), contents);
+    }
+    assert_eq!(
+        std::fs::read_dir(&folder).unwrap().count(),
+        4,
+        "nothing written"
+    );
+}
+
+#[cfg(unix)]
+#[test]
+fn an_output_that_is_a_pipe_is_refused_and_a_link_is_written_through() {
+    let dir = scratch("special");
+    std::fs::create_dir_all(&dir).unwrap();
+    let spec = default_spec();
+    let spec = spec.as_str();
+    let pipe = dir.join("pipe.rs");
+    let made = std::process::Command::new("mkfifo").arg(&pipe).status();
+    if made.is_ok_and(|s| s.success()) {
+        fails_with(
+            &["generate", spec, "-o", pipe.to_str().unwrap()],
+            "is not a regular file",
+        );
+        use std::os::unix::fs::FileTypeExt;
+        assert!(
+            std::fs::symlink_metadata(&pipe)
+                .unwrap()
+                .file_type()
+                .is_fifo()
+        );
+    }
+    let target = dir.join("target.rs");
+    std::fs::write(&target, "old").unwrap();
+    let link = dir.join("link.rs");
+    std::os::unix::fs::symlink(&target, &link).unwrap();
+    let out = gaitgen(&["generate", spec, "-o", link.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert!(
+        std::fs::symlink_metadata(&link)
+            .unwrap()
+            .file_type()
+            .is_symlink()
+    );
+    assert!(std::fs::read_to_string(&target).unwrap().contains("pub fn"));
 }
 
 #[test]

@@ -24,6 +24,7 @@ pub(super) fn run(
     super::check_samples(samples, 2, MAX_SAMPLES)?;
     let inputs: Vec<&Path> = spec.into_iter().chain(cycle_file).collect();
     crate::output::check_dir(dir, &inputs)?;
+    crate::output::check_outputs(dir, &[crate::cycle::report::CYCLE_CSV], &inputs)?;
     let model = load_or_default(spec)?;
     let (origin, (cycle, motion)) = match cycle_file {
         Some(path) => {
@@ -94,7 +95,7 @@ pub(super) fn run(
     let summary = Summary::of(&model, &ev);
     out.write_all(summary.table(&model, Some(seconds)).as_bytes())
         .map_err(write_err)?;
-    let written = write_all(dir, &model, &motion, &ev).map_err(message)?;
+    let written = write_all(dir, &model, &motion, &ev, &inputs).map_err(message)?;
     writeln!(out).map_err(write_err)?;
     for path in written {
         writeln!(out, "wrote {}", path.display()).map_err(write_err)?;

@@ -69,40 +69,25 @@ const OUTPUTS: [&str; 5] = [
 /// An error if one of a trial's outputs in `dir` would replace one of `inputs` (e.g. a
 /// coordinates file named inverse_dynamics.sto in the output folder).
 fn check_outputs(dir: &Path, inputs: &[&Path]) -> Result<(), CliError> {
-    for name in OUTPUTS {
-        let path = dir.join(name);
-        let Ok(out) = path.canonicalize() else {
-            continue;
-        };
-        if let Some(input) = inputs
-            .iter()
-            .find(|i| i.canonicalize().is_ok_and(|c| c == out))
-        {
-            return Err(message(format!(
-                "{}: the output {name} would replace the input {}; choose another folder with -o",
-                dir.display(),
-                input.display()
-            )));
-        }
-    }
-    Ok(())
+    Ok(crate::output::check_outputs(dir, &OUTPUTS, inputs)?)
 }
 
-/// Writes a trial's files into `dir` (created if needed), each atomically; their paths.
-fn write_files(dir: &Path, files: &results::Files) -> Result<Vec<String>, CliError> {
-    create_dir(dir)?;
+/// Writes a trial's files into `dir` (created if needed), each atomically, none if one would
+/// replace one of `inputs`; their paths.
+fn write_files(
+    dir: &Path,
+    files: &results::Files,
+    inputs: &[&Path],
+) -> Result<Vec<String>, CliError> {
     let mut written: Vec<(&str, &String)> = vec![
         (results::INVERSE_DYNAMICS, &files.inverse_dynamics),
         (results::JOINT_LOADS, &files.joint_loads),
         (results::RESIDUALS, &files.residuals),
     ];
     written.extend(files.plots.iter().map(|(n, t)| (n.as_str(), t)));
-    for (name, text) in &written {
-        write_atomic(&dir.join(name), text.as_bytes())?;
-    }
-    Ok(written
+    Ok(crate::output::write_files(dir, &written, inputs)?
         .iter()
-        .map(|(name, _)| dir.join(name).display().to_string())
+        .map(|p| p.display().to_string())
         .collect())
 }
 
@@ -165,7 +150,7 @@ pub(super) fn run(args: &IdArgs, out: &mut dyn Write) -> Result<(), CliError> {
         bar.finish_and_clear();
     }
     let measured::Analysis { files, summary, .. } = result.map_err(cli_error)?;
-    let paths = write_files(&args.output, &files)?;
+    let paths = write_files(&args.output, &files, &inputs)?;
     write!(out, "{summary}").map_err(write_err)?;
     writeln!(out, "wrote {}", paths.join(", ")).map_err(write_err)
 }
@@ -220,7 +205,7 @@ fn run_batch(
         let mut cells = vec![trial.name.clone()];
         let error = match analysis {
             Ok(a) => {
-                write_files(&output.join(&trial.name), &a.files)?;
+                write_files(&output.join(&trial.name), &a.files, inputs)?;
                 let s = &a.summary;
                 cells.extend([
                     s.frames.to_string(),

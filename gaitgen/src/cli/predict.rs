@@ -76,8 +76,19 @@ pub(super) fn run(args: &PredictArgs, out: &mut dyn Write) -> Result<(), CliErro
             )));
         }
     }
-    let inputs: Vec<&Path> = args.spec.iter().map(|p| p.as_path()).collect();
+    let from = Path::new(&args.from);
+    let inputs: Vec<&Path> = args
+        .spec
+        .iter()
+        .map(|p| p.as_path())
+        .chain((!matches!(args.from.as_str(), "standing" | "default")).then_some(from))
+        .collect();
     crate::output::check_dir(&args.output, &inputs)?;
+    crate::output::check_outputs(
+        &args.output,
+        &[PREDICTED, UNCONVERGED, crate::cycle::report::CYCLE_CSV],
+        &inputs,
+    )?;
     let model = load_or_default(args.spec.as_deref())?;
     let start = match args.from.as_str() {
         "standing" => Start::Standing,
@@ -160,8 +171,12 @@ pub(super) fn run(args: &PredictArgs, out: &mut dyn Write) -> Result<(), CliErro
             format!(" Largest constraint violation {violation:.3} of its tolerance.")
         }
     );
-    crate::output::create_dir(&args.output)?;
-    crate::output::write_atomic(&path, result.cycle.to_toml(&header).as_bytes())?;
+    let name = if feasible { PREDICTED } else { UNCONVERGED };
+    crate::output::write_files(
+        &args.output,
+        &[(name, result.cycle.to_toml(&header))],
+        &inputs,
+    )?;
     if !feasible {
         return Err(message(format!(
             "the prediction failed: it ended ({}) with a constraint violated by {violation:.3} \
@@ -189,7 +204,7 @@ pub(super) fn run(args: &PredictArgs, out: &mut dyn Write) -> Result<(), CliErro
         )
         .map_err(write_err)?;
     }
-    let written = write_all(&args.output, &model, &motion, &ev).map_err(message)?;
+    let written = write_all(&args.output, &model, &motion, &ev, &inputs).map_err(message)?;
     writeln!(out, "\nwrote {}", path.display()).map_err(write_err)?;
     for p in written {
         writeln!(out, "wrote {}", p.display()).map_err(write_err)?;

@@ -38,7 +38,7 @@ use crate::device::{Device, DeviceError};
 use crate::integrate::Method;
 use crate::measured::{Frame, model_frame, to_model};
 use crate::model::{Amount, Axis, DofOwner, Function, GeneralJoint, JointKind, Model, StepKind};
-use crate::output::{check_dir, create_dir, write_atomic};
+use crate::output::{check_dir, check_outputs, write_files};
 use crate::plot::{Chart, Series, stacked_svg};
 use crate::track::contact::reaction_frames;
 use crate::track::{
@@ -54,6 +54,15 @@ pub const COORDINATES_PLOT: &str = "coordinates.svg";
 pub const TORQUES_PLOT: &str = "torques.svg";
 pub const ORTHOSIS_PLOT: &str = "orthosis.svg";
 pub const INTERACTION_PLOT: &str = "interaction.svg";
+/// Every file a run may write.
+const OUTPUTS: [&str; 6] = [
+    STATES,
+    TRACKING,
+    COORDINATES_PLOT,
+    TORQUES_PLOT,
+    ORTHOSIS_PLOT,
+    INTERACTION_PLOT,
+];
 
 /// Runs of at least this many steps get a progress bar (on a terminal).
 const PROGRESS_STEPS: usize = 2000;
@@ -314,6 +323,14 @@ pub fn setup(args: &TrackArgs, given: Given) -> Result<Setup, CliError> {
     options.method = method;
     if let Some(d) = args.duration {
         options.duration = positive("--duration", d)?;
+        let span = reference.end() - reference.start();
+        if d > span * (1.0 + 1e-9) {
+            return Err(message(format!(
+                "--duration {d} s: longer than the reference, which spans {span} s (from \
+                 {start} s); give at most {span} s, or leave --duration out for all of it",
+                start = reference.start()
+            )));
+        }
     }
     let steps = options.steps(&reference);
     let span = options.duration.min(reference.end() - reference.start());
@@ -351,6 +368,7 @@ pub(super) fn run(args: &TrackArgs, out: &mut dyn Write) -> Result<(), CliError>
         .chain(args.orthosis.as_deref())
         .collect();
     check_dir(&args.output, &inputs)?;
+    check_outputs(&args.output, &OUTPUTS, &inputs)?;
     let Setup {
         model,
         model_name,
@@ -417,10 +435,7 @@ pub(super) fn run(args: &TrackArgs, out: &mut dyn Write) -> Result<(), CliError>
             interaction_plot(&run, &springs, &interaction)?,
         ));
     }
-    create_dir(&args.output)?;
-    for (name, text) in &files {
-        write_atomic(&args.output.join(name), text.as_bytes())?;
-    }
+    let paths = write_files(&args.output, &files, &inputs)?;
     if let Some(note) = &sole_note {
         writeln!(out, "{note}").map_err(write_err)?;
     }
@@ -432,10 +447,7 @@ pub(super) fn run(args: &TrackArgs, out: &mut dyn Write) -> Result<(), CliError>
     if !springs.is_empty() {
         write!(out, "{}", interaction_summary(&springs, &interaction)).map_err(write_err)?;
     }
-    let paths: Vec<String> = files
-        .iter()
-        .map(|(name, _)| args.output.join(name).display().to_string())
-        .collect();
+    let paths: Vec<String> = paths.iter().map(|p| p.display().to_string()).collect();
     writeln!(out, "wrote {}", paths.join(", ")).map_err(write_err)
 }
 

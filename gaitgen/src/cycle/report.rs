@@ -477,14 +477,18 @@ pub fn first_non_finite(model: &Model, ev: &Evaluator) -> Option<(usize, String)
     })
 }
 
+/// The name of the sampled cycle's table among the files [`write_all`] writes.
+pub const CYCLE_CSV: &str = "cycle.csv";
+
 /// Writes `cycle.csv` and the plots into `dir` (created if needed); returns the paths written.
-/// Nothing is written if a value is not finite (the error names the sample and the column),
-/// and each file is written whole or not at all.
+/// Nothing is written if a value is not finite (the error names the sample and the column) or
+/// if a file would replace one of `inputs`, and each file is written whole or not at all.
 pub fn write_all(
     dir: &Path,
     model: &Model,
     motion: &Motion,
     ev: &Evaluator,
+    inputs: &[&Path],
 ) -> Result<Vec<PathBuf>, String> {
     if let Some((i, column)) = first_non_finite(model, ev) {
         return Err(format!(
@@ -492,18 +496,11 @@ pub fn write_all(
             100.0 * i as f64 / ev.samples().max(1) as f64
         ));
     }
-    crate::output::create_dir(dir).map_err(|e| e.to_string())?;
     let mut csv = Vec::new();
     write_csv(model, ev, &mut csv)?;
-    let mut files = vec![("cycle.csv".to_string(), csv)];
+    let mut files = vec![(CYCLE_CSV.to_string(), csv)];
     for (name, svg) in plots(model, motion, ev).map_err(|e| format!("plotting: {e}"))? {
         files.push((name, svg.into_bytes()));
     }
-    let mut written = Vec::new();
-    for (name, contents) in files {
-        let path = dir.join(name);
-        crate::output::write_atomic(&path, &contents).map_err(|e| e.to_string())?;
-        written.push(path);
-    }
-    Ok(written)
+    crate::output::write_files(dir, &files, inputs).map_err(|e| e.to_string())
 }
