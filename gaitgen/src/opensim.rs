@@ -380,6 +380,11 @@ impl<'a, 'i> Reader<'a, 'i> {
             return None;
         }
         let mass = self.number(n, "mass", None)?;
+        if mass < 0.0 {
+            let at = child(n, "mass").unwrap_or(n);
+            self.error(at, format!("a negative mass ({mass} kg)"));
+            return None;
+        }
         let com = self.vec3(n, "mass_center", [0.0; 3])?;
         let i = if let Some(c) = child(n, "inertia") {
             let xs = self.numbers(c)?;

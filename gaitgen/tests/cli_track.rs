@@ -83,6 +83,42 @@ fn a_controller_that_loses_the_reference_is_reported_with_the_time() {
 }
 
 #[test]
+fn loads_that_overflow_end_the_run_as_a_divergence_and_nothing_written_is_infinite() {
+    // A gain of 1e300 keeps the states finite for a step or two while the actuation
+    // overflows: the run ends there, reported, and its files hold finite numbers only.
+    let dir = scratch_dir("track-overflow");
+    let out_dir = dir.join("out");
+    let out = gaitgen(&[
+        "track",
+        "--controller",
+        "pd",
+        "--kp",
+        "1e300",
+        "--integrator",
+        "euler",
+        "--duration",
+        "0.2",
+        "-o",
+        s(&out_dir),
+    ]);
+    let report = text(&out.stdout);
+    assert!(out.status.success(), "{}{}", report, text(&out.stderr));
+    assert!(report.contains("(diverged)"), "{report}");
+    assert!(
+        !report.contains("inf") && !report.contains("NaN"),
+        "{report}"
+    );
+    for name in ["states.sto", "tracking.csv"] {
+        let written = std::fs::read_to_string(out_dir.join(name)).unwrap();
+        assert!(
+            !written.contains("inf") && !written.contains("NaN"),
+            "{name} holds a value that is not finite"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
 fn bad_arguments_say_what_is_wrong() {
     let dir = scratch_dir("track-bad");
     let out_dir = dir.join("out");
@@ -124,6 +160,10 @@ fn bad_arguments_say_what_is_wrong() {
         (
             vec!["--duration", "0", "-o", o],
             "--duration must be a positive finite number",
+        ),
+        (
+            vec!["--duration", "2", "-o", o],
+            "--duration 2 s: longer than the reference, which spans 1.1 s",
         ),
         (vec!["--samples", "1", "-o", o], "--samples must be from 2"),
         (vec!["--reference", s(&dir), "-o", o], "a folder"),

@@ -49,6 +49,20 @@ fn an_unsupported_model_fails_naming_every_element_and_its_line() {
 }
 
 #[test]
+fn a_negative_mass_is_refused_at_its_line_in_the_model() {
+    let text = model("chain_custom");
+    let at = text.find("<mass>").expect("a body's mass");
+    let end = at + text[at..].find("</mass>").unwrap();
+    let bad = format!("{}<mass>-1{}", &text[..at], &text[end..]);
+    let line = bad[..at].lines().count() as u32;
+    let errors = import(&bad, &ImportOptions::default()).unwrap_err().0;
+    assert_eq!(errors.len(), 1, "{errors:?}");
+    assert_eq!(errors[0].line, line);
+    assert!(errors[0].element.starts_with("<mass>"), "{:?}", errors[0]);
+    assert_eq!(errors[0].message, "a negative mass (-1 kg)");
+}
+
+#[test]
 fn muscles_and_markers_are_left_out_with_one_note() {
     let text = model("chain_joints_a").replace(
         "<ForceSet name=\"forceset\">",

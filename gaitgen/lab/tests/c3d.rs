@@ -831,6 +831,27 @@ fn errors_name_the_place() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("short.c3d") && e.contains("512"), "{e}");
+    // ANALOG:USED set to 0 in the shared trial, whose header keeps its 420 analog samples per
+    // frame: the frames' layout is contradicted, said at the parameter, not read as points.
+    let used = shared()
+        .parameters
+        .iter()
+        .find(|p| p.group == "ANALOG" && p.name == "USED")
+        .expect("the trial's ANALOG:USED");
+    let count = used.counts()[0] as i16;
+    let mut bytes = shared_bytes().to_vec();
+    let at = (used.byte..used.byte + 64)
+        .find(|&i| i16::from_le_bytes([bytes[i], bytes[i + 1]]) == count)
+        .expect("the count's bytes in its record");
+    bytes[at..at + 2].copy_from_slice(&0i16.to_le_bytes());
+    let e = C3d::from_bytes("used0.c3d", &bytes)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("ANALOG:USED")
+            && e.contains("no analog channels, but the header gives 420 analog samples per frame"),
+        "{e}"
+    );
     let e = C3d::read_file("/nonexistent/x.c3d")
         .unwrap_err()
         .to_string();

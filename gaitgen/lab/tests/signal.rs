@@ -782,6 +782,19 @@ fn error_cases() {
         assert!(e.to_string().contains("Nyquist"));
     }
     assert!(Butterworth::low_pass(49.999, 100.0).is_ok());
+    // Far below the rate the coefficients are lost in rounding: refused, not left to
+    // overflow in the samples. At the floor the filter still passes a constant exactly.
+    for fc in [1e-20, 1e-300, 9.9e-3] {
+        let e = Butterworth::low_pass(fc, 100.0).unwrap_err();
+        assert!(matches!(e, SignalError::CutoffTooLow { .. }), "{fc}: {e}");
+        assert!(e.to_string().contains("lost in rounding"), "{e}");
+    }
+    let floor = Butterworth::low_pass(1e-2, 100.0).unwrap();
+    let steady = floor.filtfilt(&[2.5; 50]).unwrap();
+    assert!(
+        steady.iter().all(|y| (y - 2.5).abs() < 2.5e-8),
+        "{steady:?}"
+    );
     // Non-positive or non-finite rate.
     for fs in [0.0, -100.0, f64::NAN, f64::INFINITY] {
         assert!(

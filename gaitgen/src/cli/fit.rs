@@ -96,6 +96,27 @@ pub(super) fn run(args: &FitArgs, out: &mut dyn Write) -> Result<(), CliError> {
         let _ = writeln!(header, "Unused columns: {}", unused.join(", "));
     }
     let text = cycle.to_toml(header.trim_end());
+    // The file must read back under the cycle file's own rules (period, coefficient ranges),
+    // as `gaitgen cycle --cycle` reads it: angles of 1e300 rad or times in picoseconds fit to
+    // numbers no cycle file may hold, and the residuals to infinity.
+    if let Some((name, _)) = report.rms.iter().find(|(_, r)| !r.is_finite()) {
+        return Err(message(format!(
+            "{}: the fit's residual of `{name}` is not finite (are the angles in rad and \
+             finite?); nothing was written",
+            input.display()
+        )));
+    }
+    if let Err(e) = crate::cycle::load("the fitted cycle", &text, &model) {
+        let first = e
+            .diagnostics
+            .first()
+            .map_or(String::new(), |d| d.message.clone());
+        return Err(message(format!(
+            "{}: the fitted cycle breaks the cycle file's rules ({first}); are the times in s \
+             and the angles in rad? Nothing was written",
+            input.display()
+        )));
+    }
     let Some(path) = &args.output else {
         return out.write_all(text.as_bytes()).map_err(write_err);
     };

@@ -37,7 +37,7 @@ pub(super) fn run(
     // The spec must load: what the generator refuses is said now, at the import.
     let origin = output.map_or_else(
         || "<imported spec>".to_string(),
-        |p| p.display().to_string(),
+        |p| format!("{} (not written)", p.display()),
     );
     let model = crate::load_spec(&origin, &imported.toml).map_err(|e| {
         message(format!(

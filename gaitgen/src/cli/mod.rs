@@ -316,7 +316,7 @@ pub struct TrackArgs {
     /// `trapezoidal` (implicit, Newton with exact Jacobians), `rk4` or `euler` (semi-implicit).
     #[arg(long, value_name = "NAME", default_value = "trapezoidal")]
     pub integrator: String,
-    /// Seconds to simulate (default: the whole cycle).
+    /// Seconds to simulate, at most the reference's span (default: all of it).
     #[arg(long, value_name = "S", allow_hyphen_values = true)]
     pub duration: Option<f64>,
     /// Samples of the reference per cycle (interpolated to the step by quintic pieces).

@@ -445,7 +445,10 @@ pub fn run_with_progress(
         if !strikes.right.is_empty() || !strikes.left.is_empty() {
             strikes.source = format!("{}'s EVENT foot strikes", file.origin);
         }
-        if let (Some(mass), Some(height)) = (file.body_mass(), file.height()) {
+        // A subject's numbers are noted only where they are numbers a subject has.
+        let plausible = |x: Option<f64>| x.filter(|x| x.is_finite() && *x > 0.0);
+        if let (Some(mass), Some(height)) = (plausible(file.body_mass()), plausible(file.height()))
+        {
             let height = height * file.points.metres_per_unit().unwrap_or(1e-3);
             notes.push(format!(
                 "subject (C3D PROCESSING): {} kg, {} m; the model: {} kg{} (rescale it with \

@@ -43,6 +43,10 @@ fn filter_for(
                     trimmed(rate, 6),
                     trimmed(nyquist_hz, 6)
                 ),
+                SignalError::CutoffTooLow { .. } => format!(
+                    "--cutoff: {origin} is sampled at {} Hz; the {e}",
+                    trimmed(rate, 6)
+                ),
                 e => format!("{origin}: {e}"),
             })
         }),

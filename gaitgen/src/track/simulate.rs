@@ -541,6 +541,28 @@ pub fn track<P: Plant>(
         let t1 = t + options.step;
         record(&mut system, &mut run, t1, &q, &qd);
         let row = run.times.len() - 1;
+        // The state is finite (the integrator sees to that), but the loads recorded with it
+        // need not be: a gain of 1e300 overflows the actuation. Such a row is not kept.
+        let recorded = [&run.tau, &run.tau_ref, &run.external, &run.device];
+        if recorded
+            .iter()
+            .any(|values| values[row * n..].iter().any(|x| !x.is_finite()))
+        {
+            for values in [
+                &mut run.q,
+                &mut run.qd,
+                &mut run.q_ref,
+                &mut run.tau,
+                &mut run.tau_ref,
+                &mut run.external,
+                &mut run.device,
+            ] {
+                values.truncate(row * n);
+            }
+            run.times.truncate(row);
+            run.failure = Some(Failure::Diverged { time: t1 });
+            break;
+        }
         let lost = (0..n).find_map(|d| {
             if free.contains(&d) {
                 return None;
@@ -568,27 +590,42 @@ pub fn track<P: Plant>(
 /// The RMS errors of a run's samples, grouped as [`TrackErrors`], the DOFs `free` left out.
 fn errors(model: &Model, run: &TrackRun, free: &[usize]) -> TrackErrors {
     let n = model.dofs.len();
+    // Per group: the largest magnitude and the sum of squares relative to it (as a norm is
+    // taken without overflow), so that a run that ends on a huge load still has finite RMS.
+    let mut scales = [0.0f64; 5];
     let mut sums = [0.0f64; 5];
     let mut counts = [0usize; 5];
+    let mut add = |i: usize, x: f64| {
+        counts[i] += 1;
+        let a = x.abs();
+        if a == 0.0 || a.is_nan() {
+            return;
+        }
+        if scales[i] < a {
+            sums[i] = 1.0 + sums[i] * (scales[i] / a).powi(2);
+            scales[i] = a;
+        } else {
+            sums[i] += (a / scales[i]).powi(2);
+        }
+    };
     for row in 0..run.times.len() {
         for d in (0..n).filter(|d| !free.contains(d)) {
             let Some((c, f)) = groups(model, d) else {
                 continue;
             };
             let k = row * n + d;
-            let dq = run.q[k] - run.q_ref[k];
-            let dt = run.tau[k] + run.external[k] + run.device[k] - run.tau_ref[k];
-            sums[c] += dq * dq;
-            counts[c] += 1;
-            sums[2 + f] += dt * dt;
-            counts[2 + f] += 1;
+            add(c, run.q[k] - run.q_ref[k]);
+            add(
+                2 + f,
+                run.tau[k] + run.external[k] + run.device[k] - run.tau_ref[k],
+            );
         }
     }
     let rms = |i: usize| {
         if counts[i] == 0 {
             0.0
         } else {
-            (sums[i] / counts[i] as f64).sqrt()
+            scales[i] * (sums[i] / counts[i] as f64).sqrt()
         }
     };
     TrackErrors {

@@ -236,7 +236,20 @@ impl C3d {
         }
         let analog_channels = c3d.count("ANALOG", "USED").map_or(0, |v| v as usize);
         let analog_total = header_analog_total;
-        let samples_per_frame = if analog_channels == 0 {
+        let samples_per_frame = if analog_channels == 0 && analog_total > 0 {
+            // The frames hold the header's analog samples; with no channel to put them in,
+            // where the points end and the samples begin is anybody's guess.
+            return Err(C3dError::new(
+                origin,
+                Place::Parameter {
+                    name: "ANALOG:USED".into(),
+                    byte: c3d.parameter("ANALOG", "USED").map(|p| p.byte),
+                },
+                format!(
+                    "no analog channels, but the header gives {analog_total} analog samples per frame"
+                ),
+            ));
+        } else if analog_channels == 0 {
             0
         } else if header_analog_per_frame > 0
             && header_analog_per_frame * analog_channels == analog_total

@@ -20,6 +20,14 @@ pub enum SignalError {
         /// Half the sample rate, in Hz.
         nyquist_hz: f64,
     },
+    /// A low-pass cut-off so far below the sample rate (under [`MIN_CUTOFF_FRACTION`] of it)
+    /// that the filter's coefficients are lost in rounding.
+    CutoffTooLow {
+        /// The cut-off given, in Hz.
+        cutoff_hz: f64,
+        /// The sample rate, in Hz.
+        rate_hz: f64,
+    },
     /// The signal has fewer samples than the operation needs.
     TooShort {
         /// Number of samples given.
@@ -75,6 +83,11 @@ pub enum SignalError {
     },
 }
 
+/// The smallest low-pass cut-off, as a fraction of the sample rate, that the filters take
+/// (0.01 Hz at 100 Hz): below it the coefficients' `tan(pi f_c / f_s)^2` is lost in rounding
+/// against 1 and the filter's output is noise or overflows.
+pub const MIN_CUTOFF_FRACTION: f64 = 1e-4;
+
 /// The largest output, in samples, that a function of [`crate::signal`] will allocate
 /// (2^28, i.e. 268 435 456 samples, 2 GiB of `f64`): a request for more (e.g. resampling to an
 /// absurd rate) is refused with [`SignalError::TooLarge`] instead of aborting on allocation.
@@ -92,6 +105,11 @@ impl fmt::Display for SignalError {
             } => write!(
                 f,
                 "cut-off {cutoff_hz} Hz is not strictly between 0 and the Nyquist frequency {nyquist_hz} Hz"
+            ),
+            Self::CutoffTooLow { cutoff_hz, rate_hz } => write!(
+                f,
+                "cut-off {cutoff_hz:e} Hz is below {MIN_CUTOFF_FRACTION:e} of the {rate_hz} Hz \
+                 sample rate, where the filter's coefficients are lost in rounding"
             ),
             Self::TooShort { len, min } => {
                 write!(f, "signal has {len} samples, at least {min} are needed")

@@ -1,6 +1,8 @@
 //! Zero-lag low-pass Butterworth filter (second-order section, forward and backward).
 
-use super::error::{Result, SignalError, check_finite, check_len, check_output, check_rate};
+use super::error::{
+    MIN_CUTOFF_FRACTION, Result, SignalError, check_finite, check_len, check_output, check_rate,
+};
 
 /// Winter's correction for two passes of a second-order Butterworth filter:
 /// `(√2 − 1)^(1/4) = 0.80225…`. Running the filter forward and backward squares its gain, so
@@ -74,7 +76,8 @@ impl Butterworth {
     ///
     /// # Errors
     /// [`SignalError::InvalidRate`] unless `rate_hz` is finite and above 0;
-    /// [`SignalError::InvalidCutoff`] unless `0 < cutoff_hz < rate_hz / 2`.
+    /// [`SignalError::InvalidCutoff`] unless `0 < cutoff_hz < rate_hz / 2`;
+    /// [`SignalError::CutoffTooLow`] below [`MIN_CUTOFF_FRACTION`] of the rate.
     pub fn low_pass(cutoff_hz: f64, rate_hz: f64) -> Result<Self> {
         Self::low_pass_with(cutoff_hz, rate_hz, CutoffConvention::SinglePass)
     }
@@ -95,6 +98,9 @@ impl Butterworth {
                 cutoff_hz,
                 nyquist_hz,
             });
+        }
+        if cutoff_hz < MIN_CUTOFF_FRACTION * rate_hz {
+            return Err(SignalError::CutoffTooLow { cutoff_hz, rate_hz });
         }
         let warped = (std::f64::consts::PI * cutoff_hz / rate_hz).tan();
         let k = match convention {

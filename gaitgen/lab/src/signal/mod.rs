@@ -118,7 +118,7 @@ pub use cycle::{CycleStats, DEFAULT_POINTS, mean_sd, normalize_cycle, normalize_
 pub use derivative::{
     Accuracy, Derivative, acceleration, derivative, derivative_into, min_len, velocity,
 };
-pub use error::{MAX_OUTPUT_LEN, Result, SignalError};
+pub use error::{MAX_OUTPUT_LEN, MIN_CUTOFF_FRACTION, Result, SignalError};
 pub use events::{
     Contact, ContactOptions, GaitCycle, GaitEvent, Side, contact_events, cycles, cycles_of_side,
     detect_contacts,
