@@ -280,7 +280,10 @@ fn no_command_overwrites_its_input() {
         "would replace the input",
     );
     let cycle_spec = named("cycle.csv", &original);
-    fails_with(&["cycle", &cycle_spec, "-o", folder_s], "would replace the input");
+    fails_with(
+        &["cycle", &cycle_spec, "-o", folder_s],
+        "would replace the input",
+    );
     for (path, contents) in [
         (&states, "reference"),
         (&device, "device"),

@@ -235,20 +235,23 @@ impl C3d {
             }
         }
         let analog_channels = c3d.count("ANALOG", "USED").map_or(0, |v| v as usize);
-        let analog_total = header_analog_total;
-        let samples_per_frame = if analog_channels == 0 && analog_total > 0 {
-            // The frames hold the header's analog samples; with no channel to put them in,
-            // where the points end and the samples begin is anybody's guess.
-            return Err(C3dError::new(
+        let analog_used_error = |message: String| {
+            C3dError::new(
                 origin,
                 Place::Parameter {
                     name: "ANALOG:USED".into(),
                     byte: c3d.parameter("ANALOG", "USED").map(|p| p.byte),
                 },
-                format!(
-                    "no analog channels, but the header gives {analog_total} analog samples per frame"
-                ),
-            ));
+                message,
+            )
+        };
+        let analog_total = header_analog_total;
+        let samples_per_frame = if analog_channels == 0 && analog_total > 0 {
+            // The frames hold the header's analog samples; with no channel to put them in,
+            // where the points end and the samples begin is anybody's guess.
+            return Err(analog_used_error(format!(
+                "no analog channels, but the header gives {analog_total} analog samples per frame"
+            )));
         } else if analog_channels == 0 {
             0
         } else if header_analog_per_frame > 0
@@ -258,16 +261,9 @@ impl C3d {
         } else if analog_total % analog_channels == 0 {
             analog_total / analog_channels
         } else {
-            return Err(C3dError::new(
-                origin,
-                Place::Parameter {
-                    name: "ANALOG:USED".into(),
-                    byte: c3d.parameter("ANALOG", "USED").map(|p| p.byte),
-                },
-                format!(
-                    "{analog_channels} channels do not divide the header's {analog_total} analog samples per frame"
-                ),
-            ));
+            return Err(analog_used_error(format!(
+                "{analog_channels} channels do not divide the header's {analog_total} analog samples per frame"
+            )));
         };
         let analog_words = if analog_channels == 0 {
             0
