@@ -150,9 +150,8 @@ pub(super) fn run(args: &PredictArgs, out: &mut dyn Write) -> Result<(), CliErro
 
     let violation = result.worst.as_ref().map_or(0.0, |(_, v)| *v);
     let feasible = violation <= 1.0;
-    let path = args
-        .output
-        .join(if feasible { PREDICTED } else { UNCONVERGED });
+    let name = if feasible { PREDICTED } else { UNCONVERGED };
+    let path = args.output.join(name);
     let header = format!(
         "{} by gaitgen {} for model `{}`: {} m/s, stride {} m, from {}.{}",
         if feasible {
@@ -171,7 +170,6 @@ pub(super) fn run(args: &PredictArgs, out: &mut dyn Write) -> Result<(), CliErro
             format!(" Largest constraint violation {violation:.3} of its tolerance.")
         }
     );
-    let name = if feasible { PREDICTED } else { UNCONVERGED };
     crate::output::write_files(
         &args.output,
         &[(name, result.cycle.to_toml(&header))],

@@ -321,19 +321,20 @@ pub fn setup(args: &TrackArgs, given: Given) -> Result<Setup, CliError> {
     }
     let mut options = TrackOptions::new(&reference, step);
     options.method = method;
+    let reference_span = reference.end() - reference.start();
     if let Some(d) = args.duration {
         options.duration = positive("--duration", d)?;
-        let span = reference.end() - reference.start();
-        if d > span * (1.0 + 1e-9) {
+        if d > reference_span * (1.0 + 1e-9) {
             return Err(message(format!(
-                "--duration {d} s: longer than the reference, which spans {span} s (from \
-                 {start} s); give at most {span} s, or leave --duration out for all of it",
+                "--duration {d} s: longer than the reference, which spans {reference_span} s \
+                 (from {start} s); give at most {reference_span} s, or leave --duration out for \
+                 all of it",
                 start = reference.start()
             )));
         }
     }
     let steps = options.steps(&reference);
-    let span = options.duration.min(reference.end() - reference.start());
+    let span = options.duration.min(reference_span);
     if steps > MAX_STEPS {
         return Err(message(format!(
             "--step {step:e}: {steps} steps for {span} s; at most {MAX_STEPS} are recorded, so \

@@ -164,6 +164,24 @@ pub struct TrackRun {
     pub failure: Option<Failure>,
 }
 
+impl TrackRun {
+    /// Keeps the first `rows` samples of every recorded series (`n` values a sample).
+    fn truncate(&mut self, rows: usize, n: usize) {
+        self.times.truncate(rows);
+        for values in [
+            &mut self.q,
+            &mut self.qd,
+            &mut self.q_ref,
+            &mut self.tau,
+            &mut self.tau_ref,
+            &mut self.external,
+            &mut self.device,
+        ] {
+            values.truncate(rows * n);
+        }
+    }
+}
+
 /// The closed loop: plant, controller and reference, as a second-order system. The reference
 /// and a PD controller's gains have the plant's DOFs ([`track`] checks it).
 pub struct Tracking<'a, P: Plant> {
@@ -548,18 +566,7 @@ pub fn track<P: Plant>(
             .iter()
             .any(|values| values[row * n..].iter().any(|x| !x.is_finite()))
         {
-            for values in [
-                &mut run.q,
-                &mut run.qd,
-                &mut run.q_ref,
-                &mut run.tau,
-                &mut run.tau_ref,
-                &mut run.external,
-                &mut run.device,
-            ] {
-                values.truncate(row * n);
-            }
-            run.times.truncate(row);
+            run.truncate(row, n);
             run.failure = Some(Failure::Diverged { time: t1 });
             break;
         }
@@ -598,7 +605,7 @@ fn errors(model: &Model, run: &TrackRun, free: &[usize]) -> TrackErrors {
     let mut add = |i: usize, x: f64| {
         counts[i] += 1;
         let a = x.abs();
-        if a == 0.0 || a.is_nan() {
+        if a == 0.0 {
             return;
         }
         if scales[i] < a {
